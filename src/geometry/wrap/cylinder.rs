@@ -1,0 +1,270 @@
+//! Wrapping over a finite cylinder along local z (OpenSim `WrapCylinder`):
+//! tangent points from the 2-D tangent construction, slid along the axis to
+//! the plane through both end points and the apex, and a helical path between
+//! them. When the path has several wrap objects, the tangent points are
+//! iterated until the straight segments meet the helix within 0.1°, as OpenSim
+//! does; with a single wrap object they are not (OpenSim without a visualiser).
+
+use nalgebra::{Rotation3, Unit, Vector3};
+
+use super::math::{closest_point_on_line, distance_sq_point_to_line, dsign, intersect_lines, intersect_segment_plane, normalize_or_zero};
+use super::{WrapCode, WrapOutcome};
+use crate::model::Quadrant;
+
+const P0: Vector3<f64> = Vector3::new(0.0, 0.0, -1.0);
+const DN: Vector3<f64> = Vector3::new(0.0, 0.0, 1.0);
+const MAX_ITERATIONS: usize = 100;
+/// Tangency is accepted within 0.1° (OpenSim's TANGENCY_THRESHOLD).
+const TANGENCY_THRESHOLD: f64 = 0.1 * std::f64::consts::PI / 180.0;
+
+fn acos(x: f64) -> f64 {
+    x.acos()
+}
+
+/// Wrap segment p1→p2 (cylinder frame) over a cylinder of `radius` and `length`.
+pub fn wrap(p1: Vector3<f64>, p2: Vector3<f64>, radius: f64, length: f64, quadrant: Quadrant, single_wrap: bool) -> WrapOutcome {
+    let r_sq = radius * radius;
+    let constrained = quadrant.sign != 0;
+    let (axis, sign) = (quadrant.axis, quadrant.sign);
+    let mut far_side_wrap = false;
+    let mut long_wrap = false;
+    let mut code = WrapCode::Wrapped;
+
+    if distance_sq_point_to_line(&p1, &P0, &DN) < r_sq || distance_sq_point_to_line(&p2, &P0, &DN) < r_sq {
+        return WrapOutcome::none(WrapCode::InsideRadius);
+    }
+    let cyl_start = Vector3::new(0.0, 0.0, -0.5 * length);
+    let cyl_end = Vector3::new(0.0, 0.0, 0.5 * length);
+    let nan = Vector3::repeat(f64::NAN);
+    let (near12, t12, near00, _t00) = intersect_lines(&p1, &p2, &cyl_start, &cyl_end).unwrap_or((nan, f64::NAN, nan, f64::NAN));
+    let hits = (near12 - near00).norm_squared() < r_sq && t12 > 0.0 && t12 < 1.0;
+
+    if !constrained {
+        if hits {
+            code = WrapCode::Mandatory;
+        } else {
+            return WrapOutcome::none(WrapCode::NoWrap);
+        }
+    }
+
+    let (p11, _) = closest_point_on_line(&p1, &P0, &DN);
+    let (p22, _) = closest_point_on_line(&p2, &P0, &DN);
+    let candidates = |p: &Vector3<f64>, pa: &Vector3<f64>| -> (Vector3<f64>, Vector3<f64>, f64) {
+        let d = p - pa;
+        let dist_p = d.norm();
+        let vv = normalize_or_zero(d);
+        let sin_theta = radius / dist_p;
+        let dist = radius * sin_theta;
+        let pp = pa + dist * vv;
+        let h = (r_sq - dist * dist).sqrt();
+        let uu = DN.cross(&vv);
+        (pp + h * uu, pp - h * uu, dist_p)
+    };
+    let (r1a, r1b, p11_dist) = candidates(&p1, &p11);
+    let (r2a, r2b, p22_dist) = candidates(&p2, &p22);
+    let mut r1;
+    let mut r2;
+
+    if constrained {
+        let on = |v: &Vector3<f64>| dsign(v[axis]) == sign;
+        if on(&p1) || on(&p2) {
+            if hits {
+                code = WrapCode::Mandatory;
+            } else if dsign(p1[axis]) != dsign(p2[axis]) && dsign(near12[axis]) != sign {
+                code = WrapCode::Wrapped;
+            } else {
+                return WrapOutcome::none(WrapCode::NoWrap);
+            }
+        }
+        let r1am = r1a - p11;
+        let r1bm = r1b - p11;
+        let r2am = r2a - p22;
+        let r2bm = r2b - p22;
+        let alpha = acos(r1am.dot(&r2bm) / (r1am.norm() * r2bm.norm()));
+        let beta = acos(r1bm.dot(&r2am) / (r1bm.norm() * r2am.norm()));
+        let (a_on, b_on) = (on(&r1a), on(&r1b));
+        if a_on && b_on {
+            if on(&r2a) {
+                r1 = r1b;
+                r2 = r2a;
+                far_side_wrap = !(alpha > beta);
+            } else {
+                r1 = r1a;
+                r2 = r2b;
+                far_side_wrap = alpha > beta;
+            }
+        } else if a_on && !b_on {
+            r1 = r1a;
+            r2 = r2b;
+            far_side_wrap = alpha > beta;
+        } else if !a_on && b_on {
+            r1 = r1b;
+            r2 = r2a;
+            far_side_wrap = !(alpha > beta);
+        } else if on(&r2a) {
+            r1 = r1b;
+            r2 = r2a;
+            far_side_wrap = !(alpha > beta);
+        } else if on(&r2b) {
+            r1 = r1a;
+            r2 = r2b;
+            far_side_wrap = alpha > beta;
+        } else {
+            if alpha > beta {
+                r1 = r1a;
+                r2 = r2b;
+            } else {
+                r1 = r1b;
+                r2 = r2a;
+            }
+            far_side_wrap = true;
+        }
+        let sum_musc = (r1 - p1) + (r2 - p2);
+        let sum_r = (r1 - p11) + (r2 - p22);
+        if sum_r.dot(&sum_musc) < 0.0 {
+            long_wrap = true;
+        }
+    } else {
+        let r1am = normalize_or_zero(r1a - p11);
+        let r1bm = normalize_or_zero(r1b - p11);
+        let r2am = normalize_or_zero(r2a - p22);
+        let r2bm = normalize_or_zero(r2b - p22);
+        let dot1 = r1am.dot(&r2am);
+        let dot2 = r1am.dot(&r2bm);
+        let dot3 = r1bm.dot(&r2am);
+        let dot4 = r1bm.dot(&r2bm);
+        if dot1 > dot2 && dot1 > dot3 && dot1 > dot4 {
+            r1 = r1a;
+            r2 = r2a;
+        } else if dot2 > dot3 && dot2 > dot4 {
+            r1 = r1a;
+            r2 = r2b;
+        } else if dot3 > dot4 {
+            r1 = r1b;
+            r2 = r2a;
+        } else {
+            r1 = r1b;
+            r2 = r2b;
+        }
+    }
+
+    // Apex edge of the cylinder, from the ratio of the end points' axial distances.
+    let t = p11_dist / (p11_dist + p22_dist);
+    let mpt = p1 + t * (p2 - p1);
+    let (axispt, _) = closest_point_on_line(&mpt, &P0, &DN);
+    let l1 = normalize_or_zero(p1 - axispt);
+    let l2 = normalize_or_zero(p2 - axispt);
+    let plane_normal = normalize_or_zero(l1.cross(&l2));
+    let vert1 = normalize_or_zero(DN.cross(&plane_normal));
+    let vert2 = normalize_or_zero(plane_normal.cross(&DN));
+    let apex1 = axispt + radius * vert1;
+    let apex2 = axispt + radius * vert2;
+    let dist1 = (mpt - apex1).norm_squared();
+    let dist2 = (mpt - apex2).norm_squared();
+    let apex = if far_side_wrap {
+        if dist1 < dist2 { apex2 } else { apex1 }
+    } else if dist1 < dist2 {
+        apex1
+    } else {
+        apex2
+    };
+
+    // Slide r1, r2 along their lines of tangency to the plane (p1, p2, apex).
+    let uu = normalize_or_zero(p1 - apex);
+    let vv = normalize_or_zero(p2 - apex);
+    let n = uu.cross(&vv);
+    let n = n / n.norm();
+    let d = -p1.dot(&n);
+    let slide = |r: &Vector3<f64>| intersect_segment_plane(&(r - 10.0 * DN), &(r + 10.0 * DN), &n, d);
+    // OpenSim passes p22 itself as the line direction here; both points lie on
+    // the axis, so this is the axis unless p22 is the origin.
+    if let Some(r1p) = slide(&r1) {
+        let (c, _) = closest_point_on_line(&r1p, &p11, &p22);
+        if (c - p22).norm_squared() < (p11 - p22).norm_squared() {
+            r1 = r1p;
+        }
+    }
+    if let Some(r2p) = slide(&r2) {
+        let (c, _) = closest_point_on_line(&r2p, &p11, &p22);
+        if (c - p11).norm_squared() < (p22 - p11).norm_squared() {
+            r2 = r2p;
+        }
+    }
+
+    let half = length / 2.0;
+    if (r1.z < -half || r1.z > half) && (r2.z < -half || r2.z > half) {
+        return WrapOutcome::none(WrapCode::NoWrap);
+    }
+    let len = spiral_path(&p1, &p2, long_wrap, single_wrap, radius, &mut r1, &mut r2);
+    WrapOutcome { code, r1, r2, length: len, valid: true }
+}
+
+/// Helix length between r1 and r2 (adjusting r1, r2 for tangency unless
+/// `single_wrap`), OpenSim `_make_spiral_path`.
+fn spiral_path(
+    p1: &Vector3<f64>,
+    p2: &Vector3<f64>,
+    far_side_wrap: bool,
+    single_wrap: bool,
+    radius: f64,
+    r1: &mut Vector3<f64>,
+    r2: &mut Vector3<f64>,
+) -> f64 {
+    let sense = if far_side_wrap { -1.0 } else { 1.0 };
+    let mut iterations = 0;
+    loop {
+        let (r1a, _) = closest_point_on_line(r1, &P0, &DN);
+        let (r2a, _) = closest_point_on_line(r2, &P0, &DN);
+        let axial_vec = r2a - r1a;
+        let axial_dist = axial_vec.norm();
+        let uu = (*r1 - r1a) / radius;
+        let vv = (*r2 - r2a) / radius;
+        let mut theta = acos(uu.dot(&vv) / (uu.norm() * vv.norm()));
+        if far_side_wrap {
+            theta = 2.0 * std::f64::consts::PI - theta;
+        }
+        let x = radius * theta;
+        let len = (x * x + axial_dist * axial_dist).sqrt();
+        if single_wrap {
+            return len;
+        }
+        let ax = normalize_or_zero(uu.cross(&vv));
+        let n_segments = ((len / 0.002) as i64).max(1);
+        if n_segments < 2 || iterations >= MAX_ITERATIONS {
+            return len;
+        }
+        let point = |t: f64| -> Vector3<f64> {
+            let rot = Rotation3::from_axis_angle(&Unit::new_unchecked(ax), sense * t * theta);
+            r1a + radius * (rot * uu) + t * axial_vec
+        };
+        let t = 1.0 / n_segments as f64;
+        let w1 = point(t);
+        let adj1 = adjust_tangent_point(p1, r1, &w1);
+        let w2 = point(1.0 - t);
+        let adj2 = adjust_tangent_point(p2, r2, &w2);
+        if adj1 || adj2 {
+            iterations += 1;
+            continue;
+        }
+        return len;
+    }
+}
+
+/// Slide tangent point `r` along the axis so that the line pt→r meets the
+/// helix (towards wrap point `w`) within the tangency threshold.
+fn adjust_tangent_point(pt: &Vector3<f64>, r: &mut Vector3<f64>, w: &Vector3<f64>) -> bool {
+    let pr = normalize_or_zero(*r - pt);
+    let rw = normalize_or_zero(w - *r);
+    let alpha = pr.dot(&DN).acos();
+    let omega = rw.dot(&DN).acos();
+    if (alpha - omega).abs() > TANGENCY_THRESHOLD {
+        let (p1a, _) = closest_point_on_line(pt, r, &DN);
+        let (w1a, _) = closest_point_on_line(w, r, &DN);
+        if let Some((_, _, on_axis, _)) = intersect_lines(pt, w, &p1a, &w1a) {
+            *r += 1.5 * (on_axis - *r);
+        }
+        true
+    } else {
+        false
+    }
+}

@@ -1,0 +1,16 @@
+//! # brachium
+//!
+//! A simulator of the human elbow driven by Hill-type muscle–tendon complexes
+//! (MTCs). The crate is laid out as the stages of a simulation step:
+//!
+//! * [`model`] — the immutable model description (URDF + `model.toml`, OpenSim import);
+//! * [`geometry`] — forward kinematics, MTC paths with wrapping, lever arms;
+//!
+//! Units are SI inside (m, N, s, rad); degrees appear only at the edges, in
+//! names ending in `_deg`.
+
+pub mod error;
+pub mod geometry;
+pub mod model;
+
+pub use error::{Error, Result};

@@ -1,0 +1,602 @@
+//! Model description: the immutable data of an arm (links, joints, coordinates,
+//! wrap surfaces, MTCs with their paths and parameters), read from a model
+//! directory (`model.toml` + URDF) or imported from OpenSim.
+//!
+//! A [`Model`] never changes during a run; everything that does lives in the
+//! simulation state of later stages.
+
+pub mod addition;
+pub mod file;
+pub mod osim;
+pub mod params;
+pub mod urdf;
+pub mod vtp;
+pub mod write;
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
+
+use crate::error::{read_to_string, Error, Result};
+pub use file::{ModelFile, MODEL_FORMAT};
+pub use params::{FirstOrderActivation, HillParameters, Millard2012Params, Thelen2003Curves};
+
+/// Name of the model file inside a model directory.
+pub const MODEL_FILE_NAME: &str = "model.toml";
+
+/// A rigid link: mass properties and visual meshes, in its own frame.
+#[derive(Debug, Clone)]
+pub struct Link {
+    /// Link name.
+    pub name: String,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Centre of mass in the link frame (m).
+    pub com: Vector3<f64>,
+    /// Inertia about the centre of mass, link axes (kg m²).
+    pub inertia: Matrix3<f64>,
+    /// Meshes drawn with this link.
+    pub visuals: Vec<Visual>,
+}
+
+/// A mesh attached to a link.
+#[derive(Debug, Clone)]
+pub struct Visual {
+    /// Mesh file (resolved path).
+    pub mesh: PathBuf,
+    /// Mesh frame in the link frame.
+    pub origin: Isometry3<f64>,
+    /// Per-axis scale.
+    pub scale: Vector3<f64>,
+}
+
+/// How a joint moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum JointKind {
+    /// No relative motion.
+    Fixed,
+    /// Rotation about `axis` (child frame) by the value of `coordinate`.
+    Revolute {
+        /// Unit rotation axis in the joint (child) frame.
+        axis: Unit<Vector3<f64>>,
+        /// Index into [`Model::coordinates`].
+        coordinate: usize,
+    },
+}
+
+/// A joint between a parent and a child link (URDF semantics: the child frame
+/// sits at `origin` in the parent frame and rotates about `axis`).
+#[derive(Debug, Clone)]
+pub struct Joint {
+    /// Joint name.
+    pub name: String,
+    /// Parent link index.
+    pub parent: usize,
+    /// Child link index.
+    pub child: usize,
+    /// Child frame in the parent frame at zero joint angle.
+    pub origin: Isometry3<f64>,
+    /// Motion type.
+    pub kind: JointKind,
+}
+
+/// A generalised coordinate (one revolute joint's angle).
+#[derive(Debug, Clone)]
+pub struct Coordinate {
+    /// Coordinate name (OpenSim's, e.g. `r_elbow_flex`).
+    pub name: String,
+    /// Index of the joint it drives.
+    pub joint: usize,
+    /// Allowed range [min, max] (rad).
+    pub range: [f64; 2],
+    /// Default value (rad).
+    pub default_value: f64,
+    /// Locked by default.
+    pub locked: bool,
+}
+
+/// Which side of a wrap surface a path may wrap over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Quadrant {
+    /// Axis index 0, 1, 2 (ignored when `sign == 0`).
+    pub axis: usize,
+    /// +1 or −1 for a constrained side, 0 for all sides.
+    pub sign: i32,
+}
+
+impl Quadrant {
+    /// Parse OpenSim's quadrant names (`all`, `x`, `+x`, `-x`, …, case-insensitive).
+    pub fn parse(s: &str) -> Option<Self> {
+        let t = s.trim().to_ascii_lowercase();
+        let (sign, rest) = match t.as_bytes().first() {
+            Some(b'-') => (-1, &t[1..]),
+            Some(b'+') => (1, &t[1..]),
+            _ => (1, &t[..]),
+        };
+        match rest {
+            "all" | "unassigned" if sign == 1 => Some(Quadrant { axis: 0, sign: 0 }),
+            "x" => Some(Quadrant { axis: 0, sign }),
+            "y" => Some(Quadrant { axis: 1, sign }),
+            "z" => Some(Quadrant { axis: 2, sign }),
+            _ => None,
+        }
+    }
+
+    /// The name written to model files.
+    pub fn name(&self) -> String {
+        if self.sign == 0 {
+            return "all".into();
+        }
+        let ax = ["x", "y", "z"][self.axis];
+        if self.sign > 0 { ax.to_string() } else { format!("-{ax}") }
+    }
+}
+
+/// Shape of a wrap surface.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum WrapShape {
+    /// Cylinder along local z, centred at the origin.
+    Cylinder {
+        /// Radius (m).
+        radius: f64,
+        /// Length (m).
+        length: f64,
+    },
+    /// Sphere at the origin.
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
+    /// Ellipsoid with semi-axes along the local axes.
+    Ellipsoid {
+        /// Semi-axes (m).
+        radii: Vector3<f64>,
+    },
+}
+
+/// A wrap surface fixed to a link.
+#[derive(Debug, Clone)]
+pub struct WrapObject {
+    /// Name.
+    pub name: String,
+    /// Link index.
+    pub body: usize,
+    /// Shape.
+    pub shape: WrapShape,
+    /// Surface frame in the link frame.
+    pub pose: Isometry3<f64>,
+    /// Active side.
+    pub quadrant: Quadrant,
+    /// Inactive surfaces are skipped.
+    pub active: bool,
+}
+
+/// Activity condition of a conditional via point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointCondition {
+    /// Coordinate index.
+    pub coordinate: usize,
+    /// Closed range (rad).
+    pub range: [f64; 2],
+}
+
+/// A path point fixed to a link.
+#[derive(Debug, Clone)]
+pub struct PathPoint {
+    /// Name.
+    pub name: String,
+    /// Link index.
+    pub body: usize,
+    /// Position in the link frame (m).
+    pub location: Vector3<f64>,
+    /// Present for conditional via points.
+    pub condition: Option<PointCondition>,
+}
+
+/// How an ellipsoid wrap chooses its wrapping plane (OpenSim `PathWrap::method`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WrapMethod {
+    /// Blend of the axial ("Frans") and fan techniques (OpenSim default).
+    Hybrid,
+    /// Plane through the midpoint of the chord.
+    Midpoint,
+    /// Axial technique only.
+    Axial,
+}
+
+impl WrapMethod {
+    /// Parse OpenSim's method names.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "hybrid" => Some(WrapMethod::Hybrid),
+            "midpoint" => Some(WrapMethod::Midpoint),
+            "axial" => Some(WrapMethod::Axial),
+            _ => None,
+        }
+    }
+
+    /// Name for model files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            WrapMethod::Hybrid => "hybrid",
+            WrapMethod::Midpoint => "midpoint",
+            WrapMethod::Axial => "axial",
+        }
+    }
+}
+
+/// A path's use of a wrap surface.
+#[derive(Debug, Clone, Copy)]
+pub struct PathWrap {
+    /// Wrap object index.
+    pub object: usize,
+    /// Plane-selection method (ellipsoids).
+    pub method: WrapMethod,
+    /// 1-based first and last path point considered (< 1 = path end).
+    pub range: [i32; 2],
+}
+
+/// The geometric path of an MTC.
+#[derive(Debug, Clone)]
+pub struct PathDef {
+    /// Points, origin to insertion.
+    pub points: Vec<PathPoint>,
+    /// Wraps in application order.
+    pub wraps: Vec<PathWrap>,
+}
+
+/// A landmark on a link.
+#[derive(Debug, Clone)]
+pub struct Marker {
+    /// Name.
+    pub name: String,
+    /// Link index.
+    pub body: usize,
+    /// Position in the link frame (m).
+    pub location: Vector3<f64>,
+}
+
+/// One muscle–tendon complex: its path and its parameters.
+#[derive(Debug, Clone)]
+pub struct Mtc {
+    /// Name.
+    pub name: String,
+    /// Groups (`flexors`, `extensors`, …).
+    pub groups: Vec<String>,
+    /// Contraction model name.
+    pub contraction: String,
+    /// Shared Hill parameters.
+    pub hill: HillParameters,
+    /// Thelen 2003 curve parameters (OpenSim defaults when the file has none).
+    pub thelen2003: Thelen2003Curves,
+    /// Millard 2012 parameters, if imported.
+    pub millard2012: Option<Millard2012Params>,
+    /// First-order activation parameters.
+    pub activation: FirstOrderActivation,
+    /// Geometric path.
+    pub path: PathDef,
+}
+
+/// The immutable description of an arm model.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// Model name.
+    pub name: String,
+    /// Directory the model was loaded from.
+    pub dir: PathBuf,
+    /// The model file as read (kept so the model can be written back unchanged).
+    pub file: ModelFile,
+    /// Links in topological order; index 0 is the root (ground).
+    pub links: Vec<Link>,
+    /// Joints, each after its parent's joint.
+    pub joints: Vec<Joint>,
+    /// Generalised coordinates.
+    pub coordinates: Vec<Coordinate>,
+    /// Wrap surfaces.
+    pub wrap_objects: Vec<WrapObject>,
+    /// Landmarks.
+    pub markers: Vec<Marker>,
+    /// MTCs in model order.
+    pub mtcs: Vec<Mtc>,
+    /// Gravity in the ground frame (m/s²).
+    pub gravity: Vector3<f64>,
+}
+
+/// Rotation from OpenSim body-fixed X-Y-Z Euler angles: R = Rx(a)·Ry(b)·Rz(c).
+pub fn rotation_body_fixed_xyz(a: [f64; 3]) -> Rotation3<f64> {
+    Rotation3::from_axis_angle(&Vector3::x_axis(), a[0])
+        * Rotation3::from_axis_angle(&Vector3::y_axis(), a[1])
+        * Rotation3::from_axis_angle(&Vector3::z_axis(), a[2])
+}
+
+/// Isometry from a translation and body-fixed X-Y-Z Euler angles.
+pub fn isometry_xyz(translation: [f64; 3], xyz_body_rotation: [f64; 3]) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(translation[0], translation[1], translation[2]),
+        UnitQuaternion::from_rotation_matrix(&rotation_body_fixed_xyz(xyz_body_rotation)),
+    )
+}
+
+impl Model {
+    /// Load a model directory (`DIR/model.toml` and the URDF it names).
+    pub fn load(dir: impl AsRef<Path>) -> Result<Model> {
+        let dir = dir.as_ref();
+        let path = if dir.is_file() { dir.to_path_buf() } else { dir.join(MODEL_FILE_NAME) };
+        let text = read_to_string(&path)?;
+        let file: ModelFile = toml::from_str(&text).map_err(|e| Error::parse(path.display().to_string(), e))?;
+        let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+        Model::from_file(file, &base, &path.display().to_string())
+    }
+
+    /// Build a model from a parsed model file whose relative paths start at `base`.
+    pub fn from_file(file: ModelFile, base: &Path, file_label: &str) -> Result<Model> {
+        if file.format != MODEL_FORMAT {
+            return Err(Error::invalid(
+                file_label,
+                "format",
+                format!("unknown format `{}`", file.format),
+                format!("set `format = \"{MODEL_FORMAT}\"`"),
+            ));
+        }
+        let urdf_path = base.join(&file.urdf);
+        let robot = urdf::read(&urdf_path)?;
+        let (links, joints, joint_index) = urdf::links_and_joints(&robot, &urdf_path)?;
+        let link_index: HashMap<String, usize> =
+            links.iter().enumerate().map(|(i, l)| (l.name.clone(), i)).collect();
+
+        // Coordinates: one per revolute joint, named by the model file where it says so.
+        let mut coordinates = Vec::new();
+        let mut joints = joints;
+        for (ji, j) in robot.joints.iter().enumerate() {
+            if !matches!(j.joint_type, urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous) {
+                continue;
+            }
+            let settings = file.coordinates.iter().find(|c| c.joint == j.name);
+            let name = settings.map(|c| c.name.clone()).unwrap_or_else(|| j.name.clone());
+            let range = if matches!(j.joint_type, urdf_rs::JointType::Continuous) {
+                [f64::NEG_INFINITY, f64::INFINITY]
+            } else {
+                [j.limit.lower, j.limit.upper]
+            };
+            let jdx = joint_index[&j.name];
+            let _ = ji;
+            let cidx = coordinates.len();
+            if let JointKind::Revolute { coordinate, .. } = &mut joints[jdx].kind {
+                *coordinate = cidx;
+            }
+            coordinates.push(Coordinate {
+                name,
+                joint: jdx,
+                range,
+                default_value: settings.map(|c| c.default_value).unwrap_or(0.0),
+                locked: settings.map(|c| c.locked).unwrap_or(false),
+            });
+        }
+        for c in &file.coordinates {
+            if !joint_index.contains_key(&c.joint) {
+                return Err(Error::invalid(
+                    file_label,
+                    format!("coordinates[{}].joint", c.name),
+                    format!("no joint `{}` in {}", c.joint, urdf_path.display()),
+                    "name a revolute joint of the URDF",
+                ));
+            }
+            let coord = coordinates.iter().find(|k| k.name == c.name);
+            match coord {
+                Some(k) if (c.default_value < k.range[0] - 1e-12) || (c.default_value > k.range[1] + 1e-12) => {
+                    return Err(Error::invalid(
+                        file_label,
+                        format!("coordinates[{}].default_value", c.name),
+                        format!(
+                            "{} rad lies outside the joint range [{}, {}]",
+                            c.default_value, k.range[0], k.range[1]
+                        ),
+                        "choose a default inside the URDF limits",
+                    ))
+                }
+                Some(_) => {}
+                None => {
+                    return Err(Error::invalid(
+                        file_label,
+                        format!("coordinates[{}]", c.name),
+                        format!("joint `{}` is not revolute", c.joint),
+                        "coordinates can only name revolute joints",
+                    ))
+                }
+            }
+        }
+        let coord_index: HashMap<String, usize> =
+            coordinates.iter().enumerate().map(|(i, c)| (c.name.clone(), i)).collect();
+
+        let find_link = |name: &str, field: String| -> Result<usize> {
+            link_index.get(name).copied().ok_or_else(|| {
+                Error::invalid(
+                    file_label,
+                    field,
+                    format!("no link `{name}` in {}", urdf_path.display()),
+                    format!("use one of: {}", links.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", ")),
+                )
+            })
+        };
+
+        let mut wrap_objects = Vec::new();
+        for w in &file.wrap_objects {
+            let body = find_link(&w.body, format!("wrap_objects[{}].body", w.name))?;
+            let shape = match w.shape {
+                file::WrapShapeFile::Cylinder { radius, length } => WrapShape::Cylinder { radius, length },
+                file::WrapShapeFile::Sphere { radius } => WrapShape::Sphere { radius },
+                file::WrapShapeFile::Ellipsoid { dimensions } => {
+                    WrapShape::Ellipsoid { radii: Vector3::from(dimensions) }
+                }
+            };
+            let dims_ok = match shape {
+                WrapShape::Cylinder { radius, length } => radius > 0.0 && length > 0.0,
+                WrapShape::Sphere { radius } => radius > 0.0,
+                WrapShape::Ellipsoid { radii } => radii.iter().all(|r| *r > 0.0),
+            };
+            if !dims_ok || !w.translation.iter().chain(w.xyz_body_rotation.iter()).all(|v| v.is_finite()) {
+                return Err(Error::invalid(
+                    file_label,
+                    format!("wrap_objects[{}].shape", w.name),
+                    "dimensions must be positive and finite, pose finite",
+                    "give positive radii/lengths",
+                ));
+            }
+            let quadrant = Quadrant::parse(&w.quadrant).ok_or_else(|| {
+                Error::invalid(
+                    file_label,
+                    format!("wrap_objects[{}].quadrant", w.name),
+                    format!("unknown quadrant `{}`", w.quadrant),
+                    "use all, x, -x, y, -y, z or -z",
+                )
+            })?;
+            wrap_objects.push(WrapObject {
+                name: w.name.clone(),
+                body,
+                shape,
+                pose: isometry_xyz(w.translation, w.xyz_body_rotation),
+                quadrant,
+                active: w.active,
+            });
+        }
+        let wrap_index: HashMap<String, usize> =
+            wrap_objects.iter().enumerate().map(|(i, w)| (w.name.clone(), i)).collect();
+
+        let mut markers = Vec::new();
+        for m in &file.markers {
+            markers.push(Marker {
+                name: m.name.clone(),
+                body: find_link(&m.body, format!("markers[{}].body", m.name))?,
+                location: Vector3::from(m.location),
+            });
+        }
+
+        let mut mtcs = Vec::new();
+        let mut seen = HashMap::new();
+        for m in &file.mtcs {
+            if seen.insert(m.name.clone(), ()).is_some() {
+                return Err(Error::invalid(file_label, format!("mtcs[{}]", m.name), "duplicate MTC name", "give every MTC a unique name"));
+            }
+            let field = |f: &str| format!("mtcs[{}].{f}", m.name);
+            let hill = m.hill();
+            for (name, v, lo) in [
+                ("max_isometric_force", hill.max_isometric_force, 0.0),
+                ("optimal_fiber_length", hill.optimal_fiber_length, 0.0),
+                ("tendon_slack_length", hill.tendon_slack_length, 0.0),
+                ("max_contraction_velocity", hill.max_contraction_velocity, 0.0),
+            ] {
+                if !(v.is_finite() && v > lo) {
+                    return Err(Error::invalid(file_label, field(name), format!("{v} is not a positive finite number"), "give a positive value in SI units"));
+                }
+            }
+            if !(0.0..std::f64::consts::FRAC_PI_2).contains(&hill.pennation_angle_at_optimal) {
+                return Err(Error::invalid(
+                    file_label,
+                    field("pennation_angle_at_optimal"),
+                    format!("{} rad is outside [0, π/2)", hill.pennation_angle_at_optimal),
+                    "give the pennation angle in radians",
+                ));
+            }
+            let a = m.activation;
+            if !(a.tau_act > 0.0 && a.tau_deact > 0.0 && (0.0..1.0).contains(&a.a_min)) {
+                return Err(Error::invalid(file_label, field("activation"), "time constants must be positive and a_min in [0, 1)", "e.g. tau_act = 0.01, tau_deact = 0.04, a_min = 0.01"));
+            }
+            if m.path.len() < 2 {
+                return Err(Error::invalid(file_label, field("path"), "a path needs at least two points", "give an origin and an insertion"));
+            }
+            let mut points = Vec::new();
+            for p in &m.path {
+                let body = find_link(&p.body, field(&format!("path[{}].body", p.name)))?;
+                if !p.location.iter().all(|v| v.is_finite()) {
+                    return Err(Error::invalid(file_label, field(&format!("path[{}].location", p.name)), "not finite", "give finite coordinates in metres"));
+                }
+                let condition = match &p.conditional {
+                    None => None,
+                    Some(c) => {
+                        let coordinate = *coord_index.get(&c.coordinate).ok_or_else(|| {
+                            Error::invalid(file_label, field(&format!("path[{}].conditional.coordinate", p.name)), format!("no coordinate `{}`", c.coordinate), "name a coordinate of the model")
+                        })?;
+                        if !(c.range[0] <= c.range[1]) {
+                            return Err(Error::invalid(file_label, field(&format!("path[{}].conditional.range", p.name)), "min exceeds max", "give [min, max] in radians"));
+                        }
+                        Some(PointCondition { coordinate, range: c.range })
+                    }
+                };
+                points.push(PathPoint { name: p.name.clone(), body, location: Vector3::from(p.location), condition });
+            }
+            if points.iter().filter(|p| p.condition.is_none()).count() < 2 {
+                return Err(Error::invalid(file_label, field("path"), "a path needs at least two unconditional points", "make the origin and insertion fixed points"));
+            }
+            let mut wraps = Vec::new();
+            for w in &m.wraps {
+                let object = *wrap_index.get(&w.object).ok_or_else(|| {
+                    Error::invalid(file_label, field(&format!("wraps[{}].object", w.object)), format!("no wrap object `{}`", w.object), "define it under [[wrap_objects]]")
+                })?;
+                let method = WrapMethod::parse(&w.method).ok_or_else(|| {
+                    Error::invalid(file_label, field(&format!("wraps[{}].method", w.object)), format!("unknown method `{}`", w.method), "use hybrid, midpoint or axial")
+                })?;
+                wraps.push(PathWrap { object, method, range: w.range });
+            }
+            mtcs.push(Mtc {
+                name: m.name.clone(),
+                groups: m.groups.clone(),
+                contraction: m.contraction.clone().unwrap_or_else(|| file.default_contraction.clone()),
+                hill,
+                thelen2003: m.thelen2003.unwrap_or_default(),
+                millard2012: m.millard2012,
+                activation: m.activation,
+                path: PathDef { points, wraps },
+            });
+        }
+        if !file.gravity.iter().all(|g| g.is_finite()) {
+            return Err(Error::invalid(file_label, "gravity", "not finite", "e.g. gravity = [0, -9.80665, 0]"));
+        }
+        Ok(Model {
+            name: file.name.clone(),
+            dir: base.to_path_buf(),
+            gravity: Vector3::from(file.gravity),
+            file,
+            links,
+            joints,
+            coordinates,
+            wrap_objects,
+            markers,
+            mtcs,
+        })
+    }
+
+    /// Index of a coordinate by name.
+    pub fn coordinate_index(&self, name: &str) -> Option<usize> {
+        self.coordinates.iter().position(|c| c.name == name)
+    }
+
+    /// Index of an MTC by name.
+    pub fn mtc_index(&self, name: &str) -> Option<usize> {
+        self.mtcs.iter().position(|m| m.name == name)
+    }
+
+    /// Index of a link by name.
+    pub fn link_index(&self, name: &str) -> Option<usize> {
+        self.links.iter().position(|l| l.name == name)
+    }
+
+    /// Default value of every coordinate.
+    pub fn default_pose(&self) -> Vec<f64> {
+        self.coordinates.iter().map(|c| c.default_value).collect()
+    }
+
+    /// The elbow coordinate: the one named `r_elbow_flex`/`elbow_flexion`, or
+    /// else the last revolute coordinate of the chain.
+    pub fn elbow_coordinate(&self) -> usize {
+        self.coordinates
+            .iter()
+            .position(|c| c.name.contains("elbow"))
+            .unwrap_or(self.coordinates.len().saturating_sub(1))
+    }
+
+    /// The shoulder coordinate, if the model has one.
+    pub fn shoulder_coordinate(&self) -> Option<usize> {
+        self.coordinates.iter().position(|c| c.name.contains("shoulder"))
+    }
+}

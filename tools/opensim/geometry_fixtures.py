@@ -1,0 +1,132 @@
+#!/usr/bin/env python3
+"""OpenSim 4.6 reference for MTC lengths and lever arms of arm26 (+ BRD).
+
+Writes tests/fixtures/opensim/geometry_shoulder{0,45,90}.csv with, for elbow
+0..130 deg in 1 deg steps, every MTC's GeometryPath::getLength and
+computeMomentArm about r_elbow_flex and r_shoulder_elev, plus
+<MTC>_points_length_m: the length summed from OpenSim's own current path
+points (each point's local location mapped to ground, wrap lengths between a
+wrap's two points). The two differ where OpenSim 4.6 measures a multi-wrap path
+with wrap points' ground positions cached from the first wrap iteration
+(arm26 TRIlong at 90 deg shoulder elevation). <MTC>_shoulder_dldq_moment_arm_m
+is the tendon-displacement lever arm about the shoulder of that path-point
+length, -(L(q+h) - L(q-h))/2h, h = 1e-4 rad.
+
+BRD is added to arm26 exactly as models/arm26/source/brachioradialis.toml
+states (MoBL-ARMS points, radius frame frozen at pro_sup = 0 and mapped into
+r_ulna_radius_hand), as a Thelen2003Muscle with the file's parameters.
+
+Usage: python tools/opensim/geometry_fixtures.py   (needs `pip install opensim==4.6`)
+Data credit: arm26 by The OpenSim Development Team (Reinbolt, Seth, Habib,
+Hamner), adapted from a model by Kate Holzbaur, CC BY 3.0; Holzbaur, Murray,
+Delp (2005) Ann Biomed Eng 33:829-840. BRD: Saul et al. (2015) MoBL-ARMS.
+"""
+import csv, math, os, sys, tomllib
+import opensim as osim
+
+
+def points_length(state, gp):
+    """Length of OpenSim's current path from fresh point positions."""
+    cp = gp.getCurrentPath(state)
+    total, prev, prev_obj = 0.0, None, None
+    for j in range(cp.getSize()):
+        p = cp.get(j)
+        g = p.getParentFrame().findStationLocationInGround(state, p.getLocation(state))
+        g = (g[0], g[1], g[2])
+        pw = osim.PathWrapPoint.safeDownCast(p)
+        obj = pw.getWrapObject().getName() if pw else None
+        if prev is not None:
+            if obj is not None and obj == prev_obj:
+                total += pw.getWrapLength(state)
+            else:
+                total += math.dist(g, prev)
+        prev, prev_obj = g, obj
+    return total
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SRC = os.path.join(ROOT, "models", "arm26", "source")
+OUT = os.path.join(ROOT, "tests", "fixtures", "opensim")
+
+
+def frozen_frame(f):
+    """Rotation (3x3) and translation of a frozen frame in its link (as brachium's FrozenFrame)."""
+    ax = f["axis"]; n = math.sqrt(sum(a * a for a in ax)); ax = [a / n for a in ax]
+    th = f["angle"]; c, s = math.cos(th), math.sin(th); C = 1 - c
+    x, y, z = ax
+    R = [[c + x*x*C, x*y*C - z*s, x*z*C + y*s],
+         [y*x*C + z*s, c + y*y*C, y*z*C - x*s],
+         [z*x*C - y*s, z*y*C + x*s, c + z*z*C]]
+    assert all(v == 0.0 for v in f.get("xyz_body_rotation", [0, 0, 0])), "only unrotated joint frames here"
+    return R, f["translation"]
+
+
+def build_model():
+    model = osim.Model(os.path.join(SRC, "arm26.osim"))
+    add = tomllib.load(open(os.path.join(SRC, "brachioradialis.toml"), "rb"))
+    frames = {f["name"]: (f["link"], frozen_frame(f)) for f in add["frames"]}
+    for w in add["wrap_objects"]:
+        body = model.getBodySet().get(w["body"])
+        e = osim.WrapEllipsoid()
+        e.setName(w["name"])
+        e.set_dimensions(osim.Vec3(*w["shape"]["dimensions"]))
+        e.set_translation(osim.Vec3(*w["translation"]))
+        e.set_xyz_body_rotation(osim.Vec3(*w["xyz_body_rotation"]))
+        e.set_quadrant(w["quadrant"])
+        body.addWrapObject(e)
+    for m in add["mtcs"]:
+        mus = osim.Thelen2003Muscle(m["name"], m["max_isometric_force"], m["optimal_fiber_length"],
+                                    m["tendon_slack_length"], m["pennation_angle_at_optimal"])
+        for p in m["path"]:
+            body, loc = p["body"], p["location"]
+            if body in frames:
+                link, (R, t) = frames[body]
+                loc = [t[i] + sum(R[i][k] * loc[k] for k in range(3)) for i in range(3)]
+                body = link
+            mus.addNewPathPoint(p["name"], model.getBodySet().get(body), osim.Vec3(*loc))
+        model.addForce(mus)
+        for w in m["wraps"]:
+            mus.updGeometryPath().addPathWrap(model.getBodySet().get("r_humerus").getWrapObject(w["object"]))
+    model.finalizeConnections()
+    return model
+
+
+def main():
+    os.makedirs(OUT, exist_ok=True)
+    model = build_model()
+    state = model.initSystem()
+    sh = model.getCoordinateSet().get("r_shoulder_elev")
+    el = model.getCoordinateSet().get("r_elbow_flex")
+    muscles = [model.getMuscles().get(i) for i in range(model.getMuscles().getSize())]
+    for sh_deg in (0, 45, 90):
+        path = os.path.join(OUT, f"geometry_shoulder{sh_deg}.csv")
+        with open(path, "w", newline="") as fh:
+            fh.write(f"# OpenSim {osim.__version__} GeometryPath::getLength / computeMomentArm, arm26 + BRD, shoulder {sh_deg} deg; generated by tools/opensim/geometry_fixtures.py\n")
+            w = csv.writer(fh)
+            hdr = ["elbow_deg"]
+            for m in muscles:
+                hdr += [f"{m.getName()}_length_m", f"{m.getName()}_points_length_m", f"{m.getName()}_elbow_moment_arm_m",
+                        f"{m.getName()}_shoulder_moment_arm_m", f"{m.getName()}_shoulder_dldq_moment_arm_m"]
+            w.writerow(hdr)
+            for e_deg in range(0, 131):
+                sh.setValue(state, math.radians(sh_deg))
+                el.setValue(state, math.radians(e_deg))
+                model.realizePosition(state)
+                row = [e_deg]
+                h = 1e-4
+                for m in muscles:
+                    gp = m.getGeometryPath()
+                    sh.setValue(state, math.radians(sh_deg)); model.realizePosition(state)
+                    length = gp.getLength(state)
+                    vals = [length, points_length(state, gp), gp.computeMomentArm(state, el), gp.computeMomentArm(state, sh)]
+                    sh.setValue(state, math.radians(sh_deg) + h); model.realizePosition(state)
+                    lp = points_length(state, gp)
+                    sh.setValue(state, math.radians(sh_deg) - h); model.realizePosition(state)
+                    lm = points_length(state, gp)
+                    vals.append(-(lp - lm) / (2 * h))
+                    row += [f"{v:.10f}" for v in vals]
+                w.writerow(row)
+        print("wrote", path)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
