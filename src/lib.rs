@@ -12,5 +12,6 @@
 pub mod error;
 pub mod geometry;
 pub mod model;
+pub mod plant;
 
 pub use error::{Error, Result};

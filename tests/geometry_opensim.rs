@@ -136,24 +136,31 @@ fn sphere_cylinder_ellipsoid_and_conditional_points_match_opensim() {
     let q0 = m.coordinate_index("hinge_q").unwrap();
     let t = Table::read("tests/fixtures/opensim/wrap_test_geometry.csv");
     let angles: Vec<f64> = t.col("q_deg").iter().map(|d| d.to_radians()).collect();
-    let rows = sweep(&m, &m.default_pose(), q0, &angles, LengthConvention::Consistent);
+    let consistent = sweep(&m, &m.default_pose(), q0, &angles, LengthConvention::Consistent);
+    let opensim = sweep(&m, &m.default_pose(), q0, &angles, LengthConvention::OpenSim46);
     for name in ["front_ball", "back_ball_px", "drum", "egg", "via"] {
         let mi = m.mtc_index(name).unwrap();
-        let l: Vec<f64> = rows.iter().map(|r| r[mi].0).collect();
-        let r: Vec<f64> = rows.iter().map(|r| r[mi].1).collect();
-        let dl = max_diff(&l, t.col(&format!("{name}_length_m")));
-        let dr = max_diff(&r, t.col(&format!("{name}_moment_arm_m")));
+        let col = |rows: &Vec<Vec<(f64, f64)>>, k: usize| -> Vec<f64> { rows.iter().map(|r| if k == 0 { r[mi].0 } else { r[mi].1 }).collect() };
+        let dl = max_diff(&col(&consistent, 0), t.col(&format!("{name}_length_m")));
+        let dl46 = max_diff(&col(&opensim, 0), t.col(&format!("{name}_length_m")));
+        let dr = max_diff(&col(&consistent, 1), t.col(&format!("{name}_moment_arm_m")));
         let fd = t.col(&format!("{name}_dldq_moment_arm_m"));
-        let dfd = r.iter().zip(fd).filter(|(_, f)| f.is_finite()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-        println!("{name:12}: |ΔL| {:.4} mm, |Δr| vs computeMomentArm {:.4} mm, vs −dL/dq of OpenSim's length {:.5} mm", dl * 1e3, dr * 1e3, dfd * 1e3);
-        assert!(dl <= 0.5e-3, "{name}: |ΔL| {dl}");
-        // Our r is −dL/dq; OpenSim's own length differentiated the same way agrees
-        // to 1e-5 mm except where OpenSim sums 1 mm chords on an ellipsoid.
-        assert!(dfd <= if name == "egg" { 0.02e-3 } else { 1e-8 }, "{name}: vs OpenSim −dL/dq {dfd}");
-        // computeMomentArm uses the force directions of OpenSim's path, whose
-        // single-wrap cylinder tangent points are not exactly tangent: measured
-        // 0.77 mm at 140° for the constrained `drum`.
-        assert!(dr <= if name == "drum" { 1.0e-3 } else { 0.5e-3 }, "{name}: |Δr| {dr}");
+        let dfd46 = col(&opensim, 1).iter().zip(fd).filter(|(_, f)| f.is_finite()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        println!(
+            "{name:12}: |ΔL| {:.4} mm (OpenSim46 mode {:.4} mm), |Δr| vs computeMomentArm {:.4} mm; OpenSim46 r vs −dL/dq of OpenSim's length {:.5} mm",
+            dl * 1e3,
+            dl46 * 1e3,
+            dr * 1e3,
+            dfd46 * 1e3
+        );
+        assert!(dl <= 0.5e-3 && dl46 <= 0.5e-3, "{name}: |ΔL| {dl} / {dl46}");
+        // With OpenSim's own algorithms our −dL/dq is OpenSim's length
+        // differentiated the same way, to 1e-5 mm, except where OpenSim sums
+        // 1 mm chords on an ellipsoid (we integrate the arc).
+        assert!(dfd46 <= if name == "egg" { 0.02e-3 } else { 1e-8 }, "{name}: vs OpenSim −dL/dq {dfd46}");
+        // computeMomentArm is the lever arm of OpenSim's path force directions;
+        // our default (exact-geodesic cylinder) lever arm stays within 0.5 mm of it.
+        assert!(dr <= 0.5e-3, "{name}: |Δr| {dr}");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

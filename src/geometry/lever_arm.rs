@@ -105,3 +105,33 @@ impl LeverArmScratch {
         self.lever_arm_with_step(model, path, q, j, LEVER_ARM_STEP)
     }
 }
+
+/// Lever arm of the current path's force directions about coordinate `c`:
+/// the generalised force per newton of tension when every segment pulls its
+/// end points together (what a multibody sees from point forces along the
+/// path). Equals −∂L/∂q when the path is locally shortest.
+pub fn force_lever_arm(model: &Model, path: &PathState, poses: &LinkPoses, c: usize) -> f64 {
+    let j = model.coordinates[c].joint;
+    let joint = &model.joints[j];
+    let crate::model::JointKind::Revolute { axis, .. } = joint.kind else { return 0.0 };
+    let child = poses.world[joint.child];
+    let a = child.rotation * axis.into_inner();
+    let o = child.translation.vector;
+    let mut r = 0.0;
+    for k in 1..path.points.len() {
+        let (p, q) = (&path.points[k - 1], &path.points[k]);
+        let (pb, qb) = (is_below(model, j, p.body), is_below(model, j, q.body));
+        if pb == qb {
+            continue;
+        }
+        let d = q.world - p.world;
+        let u = d / d.norm();
+        // p is pulled along +u, q along −u; only the side below the joint counts.
+        if pb {
+            r += (p.world - o).cross(&u).dot(&a);
+        } else {
+            r -= (q.world - o).cross(&u).dot(&a);
+        }
+    }
+    r
+}

@@ -9,7 +9,7 @@ pub mod path;
 pub mod wrap;
 
 pub use kinematics::LinkPoses;
-pub use lever_arm::{crossed_coordinates, LeverArmScratch, LEVER_ARM_STEP};
+pub use lever_arm::{crossed_coordinates, force_lever_arm, LeverArmScratch, LEVER_ARM_STEP};
 pub use path::{ActivePoint, LengthConvention, PathState, PointKind};
 
 use crate::model::Model;

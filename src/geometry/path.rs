@@ -15,15 +15,21 @@ use crate::model::{Model, PathDef, WrapShape};
 /// How the path length treats wrap tangent points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LengthConvention {
-    /// Every segment uses the current positions of its points (the physical length).
+    /// Every segment uses the current positions of its points, and wraps lie
+    /// on the shortest path over the surface (OpenSim's side and wrap rules;
+    /// exact helix on cylinders, great circle on spheres, discrete geodesic on
+    /// ellipsoids): the physical length, whose −∂L/∂q equals the lever arm of
+    /// the path's force directions.
     #[default]
     Consistent,
-    /// OpenSim 4.6's `GeometryPath` with several wraps: a wrap point's ground
-    /// position is cached the first time it is computed in a pose and not
-    /// refreshed when later wrap iterations move it, so the length (and the
-    /// convergence test of the wrap iterations) use first-iteration positions.
-    /// Reproduces OpenSim's `getLength` for such paths (e.g. arm26 TRIlong at
-    /// 90° shoulder elevation, 3.75 mm longer than its own path points).
+    /// OpenSim 4.6 reproduced: its cylinder tangent points (slid to a plane,
+    /// iterated to 0.1° only when a path has several wraps), and, for paths
+    /// with several wraps, wrap points' ground positions cached the first time
+    /// they are computed in a pose and not refreshed when later wrap iterations
+    /// move them, so the length (and the convergence test of the wrap
+    /// iterations) use first-iteration positions. Reproduces OpenSim's
+    /// `getLength` (e.g. arm26 TRIlong at 90° shoulder elevation, 3.75 mm
+    /// longer than OpenSim's own path points).
     OpenSim46,
 }
 
@@ -74,7 +80,8 @@ pub struct PathState {
 
 /// Wrap one segment between two active points over wrap object `wo` of path
 /// wrap `wi`, returning tangent points in the wrap object's link frame.
-fn wrap_segment(model: &Model, path: &PathDef, wi: usize, a: &ActivePoint, b: &ActivePoint, poses: &LinkPoses, single: bool, previous: Option<(Vector3<f64>, Vector3<f64>)>) -> WrapOutcome {
+#[allow(clippy::too_many_arguments)]
+fn wrap_segment(model: &Model, path: &PathDef, wi: usize, a: &ActivePoint, b: &ActivePoint, poses: &LinkPoses, single: bool, previous: Option<(Vector3<f64>, Vector3<f64>)>, convention: LengthConvention) -> WrapOutcome {
     let pw = path.wraps[wi];
     let wo = &model.wrap_objects[pw.object];
     let to_body = poses.world[wo.body].inverse();
@@ -83,9 +90,15 @@ fn wrap_segment(model: &Model, path: &PathDef, wi: usize, a: &ActivePoint, b: &A
     let p2 = to_obj.transform_point(&to_body.transform_point(&b.world.into())).coords;
     let prev_obj = previous.map(|(r1, r2)| (to_obj.transform_point(&r1.into()).coords, to_obj.transform_point(&r2.into()).coords));
     let mut out = match wo.shape {
-        WrapShape::Cylinder { radius, length } => cylinder::wrap(p1, p2, radius, length, wo.quadrant, single),
+        WrapShape::Cylinder { radius, length } => match convention {
+            LengthConvention::OpenSim46 => cylinder::wrap(p1, p2, radius, length, wo.quadrant, single),
+            LengthConvention::Consistent => cylinder::wrap_exact(p1, p2, radius, length, wo.quadrant),
+        },
         WrapShape::Sphere { radius } => sphere::wrap(p1, p2, radius, wo.quadrant, prev_obj),
-        WrapShape::Ellipsoid { radii } => ellipsoid::wrap(p1, p2, radii, wo.quadrant, pw.method),
+        WrapShape::Ellipsoid { radii } => match convention {
+            LengthConvention::OpenSim46 => ellipsoid::wrap(p1, p2, radii, wo.quadrant, pw.method),
+            LengthConvention::Consistent => ellipsoid::wrap_exact(p1, p2, radii, wo.quadrant, pw.method),
+        },
     };
     if out.valid && matches!(out.code, WrapCode::Wrapped | WrapCode::Mandatory) {
         out.r1 = wo.pose.transform_point(&out.r1.into()).coords;
@@ -217,7 +230,7 @@ impl PathState {
                     if same {
                         continue;
                     }
-                    let out = wrap_segment(model, path, wi, &a, &b, poses, single, self.previous[wi]);
+                    let out = wrap_segment(model, path, wi, &a, &b, poses, single, self.previous[wi], self.convention);
                     self.result[i] = out.code;
                     if out.code == WrapCode::Mandatory && out.valid {
                         best = Some((out, pt2));

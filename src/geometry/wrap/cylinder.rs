@@ -4,6 +4,13 @@
 //! them. When the path has several wrap objects, the tangent points are
 //! iterated until the straight segments meet the helix within 0.1°, as OpenSim
 //! does; with a single wrap object they are not (OpenSim without a visualiser).
+//!
+//! [`wrap_exact`] keeps OpenSim's choice of side and its wrap/no-wrap rules but
+//! places the tangent points on the exact geodesic: unrolled, the two straight
+//! segments and the helix form one straight line, so the axial positions of
+//! r1 and r2 follow from the projected lengths in closed form. That path is
+//! the locally shortest one, so its lever arm −∂L/∂q equals the lever arm of
+//! its force directions exactly.
 
 use nalgebra::{Rotation3, Unit, Vector3};
 
@@ -21,8 +28,37 @@ fn acos(x: f64) -> f64 {
     x.acos()
 }
 
-/// Wrap segment p1→p2 (cylinder frame) over a cylinder of `radius` and `length`.
+/// Wrap segment p1→p2 (cylinder frame) over a cylinder of `radius` and `length`,
+/// exactly as OpenSim 4.6 does.
 pub fn wrap(p1: Vector3<f64>, p2: Vector3<f64>, radius: f64, length: f64, quadrant: Quadrant, single_wrap: bool) -> WrapOutcome {
+    wrap_impl(p1, p2, radius, length, quadrant, single_wrap, false)
+}
+
+/// Wrap with OpenSim's side and wrap rules, tangent points on the exact geodesic.
+pub fn wrap_exact(p1: Vector3<f64>, p2: Vector3<f64>, radius: f64, length: f64, quadrant: Quadrant) -> WrapOutcome {
+    wrap_impl(p1, p2, radius, length, quadrant, true, true)
+}
+
+/// Exact helical geodesic between p1 and p2 through the tangent directions of
+/// r1, r2 (only their angular positions are used); returns the length and sets
+/// the axial positions of r1, r2.
+fn geodesic(p1: &Vector3<f64>, p2: &Vector3<f64>, radius: f64, far_side: bool, r1: &mut Vector3<f64>, r2: &mut Vector3<f64>) -> f64 {
+    let s1 = ((p1.x - r1.x).powi(2) + (p1.y - r1.y).powi(2)).sqrt();
+    let s2 = ((p2.x - r2.x).powi(2) + (p2.y - r2.y).powi(2)).sqrt();
+    let (u, v) = (Vector3::new(r1.x, r1.y, 0.0), Vector3::new(r2.x, r2.y, 0.0));
+    let mut theta = (u.dot(&v) / (u.norm() * v.norm())).clamp(-1.0, 1.0).acos();
+    if far_side {
+        theta = 2.0 * std::f64::consts::PI - theta;
+    }
+    let arc = radius * theta;
+    let total = s1 + arc + s2;
+    let dz = p2.z - p1.z;
+    r1.z = p1.z + dz * s1 / total;
+    r2.z = p1.z + dz * (s1 + arc) / total;
+    (total * total + dz * dz).sqrt() - ((s1 * s1 + (r1.z - p1.z).powi(2)).sqrt() + (s2 * s2 + (p2.z - r2.z).powi(2)).sqrt())
+}
+
+fn wrap_impl(p1: Vector3<f64>, p2: Vector3<f64>, radius: f64, length: f64, quadrant: Quadrant, single_wrap: bool, exact: bool) -> WrapOutcome {
     let r_sq = radius * radius;
     let constrained = quadrant.sign != 0;
     let (axis, sign) = (quadrant.axis, quadrant.sign);
@@ -191,11 +227,17 @@ pub fn wrap(p1: Vector3<f64>, p2: Vector3<f64>, radius: f64, length: f64, quadra
         }
     }
 
+    // OpenSim's end-of-cylinder test decides whether the path wraps (on its
+    // plane-slid tangent points, in both modes).
     let half = length / 2.0;
     if (r1.z < -half || r1.z > half) && (r2.z < -half || r2.z > half) {
         return WrapOutcome::none(WrapCode::NoWrap);
     }
-    let len = spiral_path(&p1, &p2, long_wrap, single_wrap, radius, &mut r1, &mut r2);
+    let len = if exact {
+        geodesic(&p1, &p2, radius, long_wrap, &mut r1, &mut r2)
+    } else {
+        spiral_path(&p1, &p2, long_wrap, single_wrap, radius, &mut r1, &mut r2)
+    };
     WrapOutcome { code, r1, r2, length: len, valid: true }
 }
 

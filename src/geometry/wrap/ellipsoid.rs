@@ -8,6 +8,15 @@
 //! the section's arc length is integrated (Gauss–Legendre), which differs by
 //! micrometres but is smooth in the pose, so lever arms by finite differences
 //! of the length are clean.
+//!
+//! OpenSim's planar path is not a geodesic, so its length is not stationary
+//! in the tangent points and −∂L/∂q differs from the lever arm of the path's
+//! force directions. [`wrap_exact`] starts from OpenSim's solution (same side,
+//! same wrap/no-wrap decision) and relaxes it to the shortest path over the
+//! surface: a polyline of [`GEODESIC_POINTS`] surface points whose total
+//! length with the two straight segments is minimised by Newton's method on
+//! the tangent planes (a discrete geodesic; its chords underestimate the
+//! surface length by ≈ s³κ²/(24 n²), below 0.01 mm for arm26's wraps).
 
 use nalgebra::{Matrix4, Vector3, Vector4};
 
@@ -296,8 +305,187 @@ impl Section {
     }
 }
 
-/// Wrap segment p1→p2 (ellipsoid frame) over an ellipsoid with semi-axes `dims`.
+/// Number of surface points of the discrete geodesic in [`wrap_exact`].
+pub const GEODESIC_POINTS: usize = 24;
+
+/// Wrap segment p1→p2 (ellipsoid frame) over an ellipsoid with semi-axes `dims`,
+/// as OpenSim 4.6 does (with the section's exact arc length).
 pub fn wrap(p1: Vector3<f64>, p2: Vector3<f64>, dims: Vector3<f64>, quadrant: Quadrant, method: WrapMethod) -> WrapOutcome {
+    wrap_impl(p1, p2, dims, quadrant, method, false)
+}
+
+/// OpenSim's wrap decision and side, relaxed to the shortest path over the surface.
+pub fn wrap_exact(p1: Vector3<f64>, p2: Vector3<f64>, dims: Vector3<f64>, quadrant: Quadrant, method: WrapMethod) -> WrapOutcome {
+    wrap_impl(p1, p2, dims, quadrant, method, true)
+}
+
+/// Relax points x_k on the ellipsoid (semi-axes `a`, centred at the origin)
+/// to the discrete geodesic from p1 to p2: minimise
+/// |p1 − x₀| + |x_{n−1} − p2| + √((n−1)·Σ|x_{k+1} − x_k|²), whose surface term
+/// equals the polyline length when the chords are equal (Cauchy–Schwarz) and
+/// penalises unequal ones, so points cannot bunch up. The end points are kept
+/// tangent to the lines from p1 and p2 — on the polar plane of p1 (xᵀA p1 = 1,
+/// A = diag(1/a²)), where the tangent points from p1 lie — so the straight
+/// segments never cut through the solid (`tangency`). With the tangency
+/// constraint the minimum is robust but not exactly stationary for the free
+/// problem; a second pass without it, started there, converges to the nearby
+/// free minimum (whose length is then stationary in every point). Newton's
+/// method on the constraint manifold with a backtracking line search.
+fn relax_geodesic(p1: &Vector3<f64>, p2: &Vector3<f64>, a: &Vector3<f64>, x: &mut [Vector3<f64>], tangency: bool) {
+    use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Vector2};
+    let n = x.len();
+    let m = (n - 1) as f64;
+    let inv_a2 = Vector3::new(1.0 / (a.x * a.x), 1.0 / (a.y * a.y), 1.0 / (a.z * a.z));
+    let quad = |v: &Vector3<f64>| v.component_mul(v).dot(&inv_a2);
+    let w1 = p1.component_mul(&inv_a2);
+    let w2 = p2.component_mul(&inv_a2);
+    let c1 = p1 / quad(p1);
+    let c2 = p2 / quad(p2);
+    // Onto the surface (radially), or onto the section by the polar plane of an end point.
+    let onto_surface = |v: Vector3<f64>| -> Vector3<f64> { v / quad(&v).sqrt() };
+    let onto_section = |v: Vector3<f64>, w: &Vector3<f64>, c: &Vector3<f64>| -> Vector3<f64> {
+        let y = v - w * ((w.dot(&v) - 1.0) / w.dot(w));
+        let d = y - c;
+        // (c + s d)ᵀA(c + s d) = 1 with cᵀA d = 0 in the plane: s² dᵀA d = 1 − cᵀA c.
+        let s2 = (1.0 - quad(c)) / quad(&d);
+        c + d * s2.max(0.0).sqrt()
+    };
+    // Start on the constraint manifold.
+    if tangency {
+        x[0] = onto_section(x[0], &w1, &c1);
+        x[n - 1] = onto_section(x[n - 1], &w2, &c2);
+    }
+    let ends = |k: usize| tangency && (k == 0 || k == n - 1);
+    let objective = |x: &[Vector3<f64>]| -> f64 {
+        let s: f64 = x.windows(2).map(|w| (w[1] - w[0]).norm_squared()).sum();
+        (x[0] - p1).norm() + (p2 - x[n - 1]).norm() + (m * s).sqrt()
+    };
+    let mut current = objective(x);
+    let dim = 3 * n;
+    let reduced = if tangency { 2 * n - 2 } else { 2 * n };
+    for _ in 0..60 {
+        let s: f64 = x.windows(2).map(|w| (w[1] - w[0]).norm_squared()).sum();
+        let w = (m * s).sqrt();
+        let mut g = DVector::<f64>::zeros(dim);
+        let mut h = DMatrix::<f64>::zeros(dim, dim);
+        let mut gs = DVector::<f64>::zeros(dim);
+        for k in 0..n {
+            let mut v = Vector3::zeros();
+            if k > 0 {
+                v += 2.0 * (x[k] - x[k - 1]);
+            }
+            if k + 1 < n {
+                v += 2.0 * (x[k] - x[k + 1]);
+            }
+            gs.fixed_rows_mut::<3>(3 * k).copy_from(&v);
+        }
+        let c = m / (2.0 * w);
+        g += &gs * c;
+        for k in 0..n {
+            let deg = (k > 0) as usize + (k + 1 < n) as usize;
+            for i in 0..3 {
+                h[(3 * k + i, 3 * k + i)] += c * 2.0 * deg as f64;
+                if k + 1 < n {
+                    h[(3 * k + i, 3 * (k + 1) + i)] -= c * 2.0;
+                    h[(3 * (k + 1) + i, 3 * k + i)] -= c * 2.0;
+                }
+            }
+        }
+        h -= (&gs * gs.transpose()) * (m * m / (4.0 * w * w * w));
+        for (k, p, sign) in [(0usize, p1, 1.0f64), (n - 1, p2, -1.0)] {
+            let d = if sign > 0.0 { x[k] - p } else { p - x[k] };
+            let l = d.norm();
+            let u = d / l;
+            let mut gk = g.fixed_rows_mut::<3>(3 * k);
+            gk += u * sign;
+            let mut blk = h.fixed_view_mut::<3, 3>(3 * k, 3 * k);
+            blk += (Matrix3::identity() - u * u.transpose()) / l;
+        }
+        // Multipliers (surface curvature enters the Hessian) and tangent bases.
+        let mut t = DMatrix::<f64>::zeros(dim, reduced);
+        let mut col = 0;
+        for k in 0..n {
+            let normal = 2.0 * x[k].component_mul(&inv_a2);
+            let gk: Vector3<f64> = g.fixed_rows::<3>(3 * k).into();
+            let lambda = if ends(k) {
+                let wp = if k == 0 { w1 } else { w2 };
+                // ∇L + λ ∇g + μ w = 0 in the least-squares sense.
+                let mm = Matrix2::new(normal.dot(&normal), normal.dot(&wp), normal.dot(&wp), wp.dot(&wp));
+                let rhs = -Vector2::new(gk.dot(&normal), gk.dot(&wp));
+                mm.try_inverse().map(|i| (i * rhs)[0]).unwrap_or(0.0)
+            } else {
+                -gk.dot(&normal) / normal.dot(&normal)
+            };
+            for i in 0..3 {
+                h[(3 * k + i, 3 * k + i)] += 2.0 * lambda * inv_a2[i];
+            }
+            let nu = normal.normalize();
+            if ends(k) {
+                let wp = if k == 0 { w1 } else { w2 };
+                let tt = nu.cross(&wp).normalize();
+                t.view_mut((3 * k, col), (3, 1)).copy_from(&tt);
+                col += 1;
+            } else {
+                let t1 = (if nu.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() }).cross(&nu).normalize();
+                let t2 = nu.cross(&t1);
+                t.view_mut((3 * k, col), (3, 1)).copy_from(&t1);
+                t.view_mut((3 * k, col + 1), (3, 1)).copy_from(&t2);
+                col += 2;
+            }
+        }
+        let gr = t.transpose() * &g;
+        if gr.amax() < 1e-12 {
+            return;
+        }
+        let hr = t.transpose() * &h * &t;
+        let mut mu = 0.0;
+        let delta = loop {
+            let mut hm = hr.clone();
+            for i in 0..reduced {
+                hm[(i, i)] += mu;
+            }
+            match hm.cholesky() {
+                Some(ch) => break ch.solve(&(-&gr)),
+                None => {
+                    mu = if mu == 0.0 { 1e-6 * hr.diagonal().amax() } else { mu * 10.0 };
+                    if mu > 1e12 {
+                        return;
+                    }
+                }
+            }
+        };
+        let step3 = &t * &delta;
+        let mut step = 1.0;
+        let mut accepted = false;
+        for _ in 0..30 {
+            let trial: Vec<Vector3<f64>> = (0..n)
+                .map(|k| {
+                    let v = x[k] + step3.fixed_rows::<3>(3 * k) * step;
+                    if ends(k) && k == 0 {
+                        onto_section(v, &w1, &c1)
+                    } else if ends(k) {
+                        onto_section(v, &w2, &c2)
+                    } else {
+                        onto_surface(v)
+                    }
+                })
+                .collect();
+            let l = objective(&trial);
+            if l < current || (l == current && step == 1.0) {
+                x.copy_from_slice(&trial);
+                current = l;
+                accepted = true;
+                break;
+            }
+            step *= 0.5;
+        }
+        if !accepted {
+            return;
+        }
+    }
+}
+
+fn wrap_impl(p1: Vector3<f64>, p2: Vector3<f64>, dims: Vector3<f64>, quadrant: Quadrant, method: WrapMethod, exact: bool) -> WrapOutcome {
     let factor = 3.0 / (dims.x + dims.y + dims.z);
     let p1 = p1 * factor;
     let p2 = p2 * factor;
@@ -466,6 +654,24 @@ pub fn wrap(p1: Vector3<f64>, p2: Vector3<f64>, dims: Vector3<f64>, quadrant: Qu
                 section = Section::new(&r1, &r2, &m, &a, &vs, vs4, far_side);
             }
         }
+    }
+    if exact {
+        let mut pts: Vec<Vector3<f64>> =
+            (0..GEODESIC_POINTS).map(|k| section.point(section.span * k as f64 / (GEODESIC_POINTS - 1) as f64)).collect();
+        relax_geodesic(&p1, &p2, &a, &mut pts, true);
+        let guarded = pts.clone();
+        let surface = |p: &[Vector3<f64>]| p.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>();
+        relax_geodesic(&p1, &p2, &a, &mut pts, false);
+        // If the free pass slid towards the degenerate shortcut through the
+        // solid (surface part collapsing), keep the tangent-constrained path.
+        if surface(&pts) < 0.5 * surface(&guarded) {
+            pts = guarded;
+        }
+        // The minimised surface term √((n−1)Σℓ²) (= Σℓ for equal chords), so
+        // that the total length is exactly the minimised objective.
+        let s2: f64 = pts.windows(2).map(|w| (w[1] - w[0]).norm_squared()).sum();
+        let length = ((GEODESIC_POINTS - 1) as f64 * s2).sqrt();
+        return WrapOutcome { code: WrapCode::Mandatory, r1: pts[0] / factor, r2: pts[GEODESIC_POINTS - 1] / factor, length: length / factor, valid: true };
     }
     let length = section.arc_length() / factor;
     WrapOutcome { code: WrapCode::Mandatory, r1: r1 / factor, r2: r2 / factor, length, valid: true }
