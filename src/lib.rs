@@ -12,6 +12,8 @@
 pub mod error;
 pub mod geometry;
 pub mod model;
+pub mod muscle;
+pub mod numerics;
 pub mod plant;
 
 pub use error::{Error, Result};

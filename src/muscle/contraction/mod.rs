@@ -1,0 +1,153 @@
+//! Contraction dynamics of one MTC: from (MTC length, lengthening speed,
+//! activation) and the model's state to the state derivative and the forces.
+//!
+//! Every model here has at most one state (a fibre/CE length or a normalised
+//! tendon force); models with a rigid or equilibrium tendon have none.
+
+pub mod thelen2003;
+
+use crate::error::Result;
+use crate::model::HillParameters;
+
+/// What the contraction model is driven by at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MtcInput {
+    /// MTC (path) length (m).
+    pub length: f64,
+    /// MTC lengthening speed (m/s, positive lengthening).
+    pub speed: f64,
+    /// Activation (0..1; models clamp to their own minimum).
+    pub activation: f64,
+}
+
+/// Forces, lengths and powers of one MTC.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MtcOutput {
+    /// Force the MTC exerts on its path (N, ≥ 0 pulls).
+    pub force: f64,
+    /// Contractile-element force (N, along the fibre).
+    pub ce_force: f64,
+    /// Parallel elastic element force (N, along the fibre).
+    pub pee_force: f64,
+    /// Series elastic element (tendon) force (N).
+    pub see_force: f64,
+    /// Damping force (fibre or serial damper, N).
+    pub damping_force: f64,
+    /// Fibre / CE length (m).
+    pub fiber_length: f64,
+    /// Fibre / CE lengthening velocity (m/s).
+    pub fiber_velocity: f64,
+    /// Pennation angle (rad).
+    pub pennation: f64,
+    /// Tendon / SEE length (m).
+    pub tendon_length: f64,
+    /// Mechanical power delivered by the CE (W, positive when shortening under load).
+    pub ce_power: f64,
+    /// Mechanical power delivered by the whole MTC to the skeleton (W).
+    pub mtc_power: f64,
+}
+
+/// How an MTC's state is integrated in time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Integrator {
+    /// No state.
+    None,
+    /// Two-stage L-stable SDIRK (γ = 1 − 1/√2), second order: stiff tendons
+    /// neither blow up nor need tiny steps, and the scalar implicit stages
+    /// are solved by safeguarded Newton iterations.
+    Sdirk2,
+    /// Classical RK4 with the given number of substeps per step (non-stiff models).
+    Rk4 {
+        /// Substeps per simulation step.
+        substeps: usize,
+    },
+}
+
+/// One MTC contraction model.
+pub trait Contraction: Send + Sync + std::fmt::Debug {
+    /// Model name as used in model files and `--muscle-model`.
+    fn name(&self) -> &'static str;
+    /// Shared Hill parameters.
+    fn hill(&self) -> HillParameters;
+    /// Whether the model has a state.
+    fn has_state(&self) -> bool {
+        true
+    }
+    /// Name and unit of the state (for recordings).
+    fn state_name(&self) -> &'static str {
+        "fiber_length_m"
+    }
+    /// A consistent state at `input` (equilibrium of the tendon and fibre
+    /// forces at the given speed), by a bracketed root solve.
+    fn equilibrium(&self, input: &MtcInput) -> Result<f64>;
+    /// State derivative and outputs at `input` with state `x`.
+    fn evaluate(&self, input: &MtcInput, x: f64) -> (f64, MtcOutput);
+    /// Keep the state in the model's valid range.
+    fn clamp(&self, x: f64) -> f64 {
+        x
+    }
+    /// The integrator this model should use.
+    fn integrator(&self) -> Integrator;
+}
+
+/// Advance state `x` over `dt` with inputs interpolated linearly from `a` to `b`.
+pub fn integrate(model: &dyn Contraction, a: &MtcInput, b: &MtcInput, dt: f64, x: &mut f64) -> MtcOutput {
+    let lerp = |s: f64| MtcInput {
+        length: a.length + s * (b.length - a.length),
+        speed: a.speed + s * (b.speed - a.speed),
+        activation: a.activation + s * (b.activation - a.activation),
+    };
+    match model.integrator() {
+        Integrator::None => model.evaluate(b, *x).1,
+        Integrator::Rk4 { substeps } => {
+            let n = substeps.max(1);
+            let h = dt / n as f64;
+            for k in 0..n {
+                let s0 = k as f64 / n as f64;
+                let s1 = (k + 1) as f64 / n as f64;
+                let sm = 0.5 * (s0 + s1);
+                let k1 = model.evaluate(&lerp(s0), *x).0;
+                let k2 = model.evaluate(&lerp(sm), model.clamp(*x + 0.5 * h * k1)).0;
+                let k3 = model.evaluate(&lerp(sm), model.clamp(*x + 0.5 * h * k2)).0;
+                let k4 = model.evaluate(&lerp(s1), model.clamp(*x + h * k3)).0;
+                *x = model.clamp(*x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4));
+            }
+            model.evaluate(b, *x).1
+        }
+        Integrator::Sdirk2 => {
+            const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
+            let x0 = *x;
+            let i1 = lerp(GAMMA);
+            let k1 = implicit_stage(model, &i1, x0, GAMMA * dt);
+            let base = x0 + (1.0 - GAMMA) * dt * k1;
+            let k2 = implicit_stage(model, b, base, GAMMA * dt);
+            *x = model.clamp(base + GAMMA * dt * k2);
+            model.evaluate(b, *x).1
+        }
+    }
+}
+
+/// Solve k = f(base + h k) for the stage slope k (safeguarded Newton on y = base + h k).
+fn implicit_stage(model: &dyn Contraction, input: &MtcInput, base: f64, h: f64) -> f64 {
+    let f = |y: f64| model.evaluate(input, model.clamp(y)).0;
+    // Residual r(y) = y − base − h f(y); increasing in y for stable (stiff) dynamics.
+    let r = |y: f64| y - base - h * f(y);
+    let mut y = model.clamp(base + h * f(base));
+    let scale = model.hill().optimal_fiber_length.max(1e-6);
+    let eps = 1e-7 * scale;
+    for _ in 0..30 {
+        let ry = r(y);
+        if ry.abs() < 1e-13 * scale {
+            break;
+        }
+        let d = (r(y + eps) - r(y - eps)) / (2.0 * eps);
+        let step = if d.is_finite() && d > 1e-12 { -ry / d } else { -ry };
+        let y_new = model.clamp(y + step.clamp(-0.2 * scale, 0.2 * scale));
+        if (y_new - y).abs() < 1e-15 * scale {
+            y = y_new;
+            break;
+        }
+        y = y_new;
+    }
+    (y - base) / h
+}

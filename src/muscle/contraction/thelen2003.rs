@@ -1,0 +1,254 @@
+//! Thelen (2003) MTC as implemented in OpenSim's `Thelen2003Muscle`
+//! (Thelen DG, J Biomech Eng 125:70–77): Gaussian active force–length (eq 3),
+//! exponential passive fibre force (eq 2), exponential–linear tendon (eq 1,
+//! with OpenSim's exact toe constants), the inverted force–velocity relation
+//! (eqs 6–7) with OpenSim's linear extrapolation beyond 0.95·F_len and below
+//! zero, and a fixed-width (constant thickness) pennation model.
+//!
+//! State: fibre length l_CE (m). Equilibrium: OpenSim's `initMuscleState`
+//! definition (the MTC speed shared between fibre and tendon by their
+//! stiffnesses), solved by Brent's method on a bracket instead of Newton.
+
+use super::{Contraction, Integrator, MtcInput, MtcOutput};
+use crate::error::{Error, Result};
+use crate::model::{HillParameters, Thelen2003Curves};
+use crate::numerics::{brent_root, scan_bracket};
+
+/// OpenSim's default threshold for linear extrapolation of the force–velocity curve.
+pub const FV_EXTRAPOLATION_THRESHOLD: f64 = 0.95;
+/// OpenSim's maximum pennation angle, acos(0.1).
+pub const MAX_PENNATION: f64 = 1.470_628_905_633_336_8;
+
+/// The Thelen 2003 model of one MTC.
+#[derive(Debug, Clone)]
+pub struct Thelen2003 {
+    /// Shared Hill parameters.
+    pub hill: HillParameters,
+    /// Curve parameters.
+    pub curves: Thelen2003Curves,
+    /// Minimum activation (OpenSim's activation clamp).
+    pub a_min: f64,
+    height: f64,
+    min_fiber_length: f64,
+    e_toe: f64,
+    k_lin: f64,
+}
+
+const K_TOE: f64 = 3.0;
+const F_TOE: f64 = 0.33;
+
+impl Thelen2003 {
+    /// Build from parameters.
+    pub fn new(hill: HillParameters, curves: Thelen2003Curves, a_min: f64) -> Self {
+        let e0 = curves.fmax_tendon_strain;
+        let t1 = 3f64.exp();
+        let e_toe = 99.0 * e0 * t1 / (166.0 * t1 - 67.0);
+        let k_lin = 0.67 / (e0 - e_toe);
+        let height = hill.optimal_fiber_length * hill.pennation_angle_at_optimal.sin();
+        let min_fiber_length = (height / MAX_PENNATION.sin()).max(0.01 * hill.optimal_fiber_length);
+        Thelen2003 { hill, curves, a_min, height, min_fiber_length, e_toe, k_lin }
+    }
+
+    /// Normalised tendon force f_SE(l̃_T) (Thelen eq 1, OpenSim constants).
+    pub fn fse(&self, tln: f64) -> f64 {
+        let x = tln - 1.0;
+        if x > self.e_toe {
+            self.k_lin * (x - self.e_toe) + F_TOE
+        } else if x > 0.0 {
+            F_TOE / (K_TOE.exp() - 1.0) * ((K_TOE * x / self.e_toe).exp() - 1.0)
+        } else {
+            0.0
+        }
+    }
+
+    fn dfse(&self, tln: f64) -> f64 {
+        let x = tln - 1.0;
+        if x > self.e_toe {
+            self.k_lin
+        } else if x > 0.0 {
+            F_TOE / (K_TOE.exp() - 1.0) * (K_TOE / self.e_toe) * (K_TOE * x / self.e_toe).exp()
+        } else {
+            0.0
+        }
+    }
+
+    /// Active force–length multiplier (Thelen eq 3).
+    pub fn fal(&self, lcen: f64) -> f64 {
+        (-(lcen - 1.0).powi(2) / self.curves.kshape_active).exp()
+    }
+
+    fn dfal(&self, lcen: f64) -> f64 {
+        -2.0 * (lcen - 1.0) / self.curves.kshape_active * self.fal(lcen)
+    }
+
+    /// Passive force–length multiplier (Thelen eq 2).
+    pub fn fpe(&self, lcen: f64) -> f64 {
+        let (e0, k) = (self.curves.fmax_muscle_strain, self.curves.kshape_passive);
+        if lcen > 1.0 { ((k * (lcen - 1.0) / e0).exp() - 1.0) / (k.exp() - 1.0) } else { 0.0 }
+    }
+
+    fn dfpe(&self, lcen: f64) -> f64 {
+        let (e0, k) = (self.curves.fmax_muscle_strain, self.curves.kshape_passive);
+        if lcen > 1.0 { k / e0 * (k * (lcen - 1.0) / e0).exp() / (k.exp() - 1.0) } else { 0.0 }
+    }
+
+    /// Normalised fibre velocity from a·f_L·f_V (Thelen eqs 6–7, OpenSim's `calcdlceN`).
+    pub fn dlcen(&self, a: f64, fal: f64, afalfv: f64) -> f64 {
+        let (af, flen) = (self.curves.af, self.curves.flen);
+        let afl = a * fal;
+        let fm = afalfv;
+        let asy_c = 0.0;
+        let asy_e = afl * flen;
+        let thresh = FV_EXTRAPOLATION_THRESHOLD;
+        let b_of = |fm: f64| -> (f64, f64) {
+            if fm <= afl {
+                (afl + fm / af, 1.0 / af)
+            } else {
+                ((2.0 + 2.0 / af) * (afl * flen - fm) / (flen - 1.0), (2.0 + 2.0 / af) * -1.0 / (flen - 1.0))
+            }
+        };
+        let g = 0.25 + 0.75 * a;
+        if fm > asy_c && fm < asy_e * thresh {
+            let (b, _) = b_of(fm);
+            g * (fm - afl) / b
+        } else {
+            let fm0 = if fm <= asy_c { asy_c } else { thresh * asy_e };
+            let (b, db) = b_of(fm0);
+            let d0 = g * (fm0 - afl) / b;
+            let slope = g / b - g * (fm0 - afl) / (b * b) * db;
+            d0 + slope * (fm - fm0)
+        }
+    }
+
+    /// a·f_L·f_V that gives normalised fibre velocity `vn` (inverse of [`Self::dlcen`]).
+    fn afalfv_for(&self, a: f64, fal: f64, vn: f64) -> f64 {
+        let f = |fm: f64| self.dlcen(a, fal, fm) - vn;
+        let afl = a * fal;
+        let (mut lo, mut hi) = (-afl, afl * self.curves.flen);
+        for _ in 0..60 {
+            if f(lo) <= 0.0 {
+                break;
+            }
+            lo = lo * 2.0 - 1.0;
+        }
+        for _ in 0..60 {
+            if f(hi) >= 0.0 {
+                break;
+            }
+            hi = hi * 2.0 + 1.0;
+        }
+        brent_root(&f, lo, hi, 1e-14, "thelen2003 force-velocity inverse").unwrap_or(afl)
+    }
+
+    fn pennation(&self, lce: f64) -> f64 {
+        let s = self.height / lce;
+        if s < 1.0 { s.asin() } else { std::f64::consts::FRAC_PI_2 }
+    }
+
+    fn activation(&self, a: f64) -> f64 {
+        a.clamp(self.a_min, 1.0)
+    }
+
+    /// OpenSim's equilibrium residual F_M cosφ − F_T at fibre length `lce`, with
+    /// the MTC speed shared between fibre and tendon by their stiffnesses.
+    fn equilibrium_residual(&self, input: &MtcInput, lce: f64) -> f64 {
+        let h = &self.hill;
+        let (lopt, lts, fiso) = (h.optimal_fiber_length, h.tendon_slack_length, h.max_isometric_force);
+        let vmax = h.max_contraction_velocity * lopt;
+        let a = self.activation(input.activation);
+        let phi = self.pennation(lce);
+        let (sinphi, cosphi) = phi.sin_cos();
+        let tl = input.length - lce * cosphi;
+        let (lcen, tln) = (lce / lopt, tl / lts);
+        let (fse, fal, fpe) = (self.fse(tln), self.fal(lcen), self.fpe(lcen));
+        // Fixed point of the velocity sharing (fv enters the fibre stiffness).
+        let mut fv = 1.0;
+        for _ in 0..8 {
+            let dfm = ((a * fv) * self.dfal(lcen) + self.dfpe(lcen)) * fiso / lopt;
+            let fm = (a * fal * fv + fpe) * fiso;
+            let dcos = self.height * self.height / (lce.powi(3) * (1.0 - (self.height / lce).powi(2)).sqrt());
+            let dfmat_dlce = dfm * cosphi + fm * dcos;
+            let dfmat = dfmat_dlce * cosphi;
+            let dft = self.dfse(tln) * fiso / lts;
+            let ke = if dfmat + dft != 0.0 { dfmat * dft / (dfmat + dft) } else { 0.0 };
+            let dlce_at = if dfmat != 0.0 { ke * input.speed / dfmat } else { input.speed };
+            let dlce = cosphi * dlce_at;
+            let afalfv = self.afalfv_for(a, fal, dlce / vmax);
+            fv = afalfv / (a * fal);
+        }
+        let _ = sinphi;
+        (a * fal * fv + fpe) * fiso * cosphi - fse * fiso
+    }
+}
+
+impl Contraction for Thelen2003 {
+    fn name(&self) -> &'static str {
+        "thelen2003"
+    }
+
+    fn hill(&self) -> HillParameters {
+        self.hill
+    }
+
+    fn equilibrium(&self, input: &MtcInput) -> Result<f64> {
+        let h = &self.hill;
+        let lo = self.min_fiber_length;
+        // Longest fibre: the tendon at slack length (no tendon force), along the MTC.
+        let hi = ((input.length - h.tendon_slack_length).max(0.0).powi(2) + self.height.powi(2)).sqrt().max(lo * 1.0001) * 1.0001;
+        let f = |lce: f64| self.equilibrium_residual(input, lce);
+        let context = format!("thelen2003 equilibrium (L = {:.6} m, v = {:.4} m/s, a = {:.3})", input.length, input.speed, input.activation);
+        let (a, b) = if f(lo).signum() != f(hi).signum() {
+            (lo, hi)
+        } else {
+            scan_bracket(&f, lo, hi.max(2.0 * h.optimal_fiber_length), 400)
+                .ok_or_else(|| Error::Numerical { context: context.clone(), message: "no fibre length balances the tendon force".into() })?
+        };
+        brent_root(&f, a, b, 1e-13 * h.optimal_fiber_length, &context)
+    }
+
+    fn evaluate(&self, input: &MtcInput, x: f64) -> (f64, MtcOutput) {
+        let h = &self.hill;
+        let (lopt, lts, fiso) = (h.optimal_fiber_length, h.tendon_slack_length, h.max_isometric_force);
+        let a = self.activation(input.activation);
+        let lce = x.max(self.min_fiber_length);
+        let phi = self.pennation(lce);
+        let (sinphi, cosphi) = phi.sin_cos();
+        let tl = input.length - lce * cosphi;
+        let (lcen, tln) = (lce / lopt, tl / lts);
+        let (fse, fal, fpe) = (self.fse(tln), self.fal(lcen), self.fpe(lcen));
+        let afalfv = fse / cosphi - fpe;
+        let mut dlce = self.dlcen(a, fal, afalfv) * h.max_contraction_velocity * lopt;
+        if lce <= self.min_fiber_length && dlce < 0.0 {
+            dlce = 0.0;
+        }
+        let active = afalfv * fiso;
+        let passive = fpe * fiso;
+        let force = fse * fiso;
+        // Tendon velocity from the fixed-width pennation model.
+        let dphi = -(dlce / lce) * phi.tan();
+        let dtl = input.speed - (dlce * cosphi - lce * sinphi * dphi);
+        let out = MtcOutput {
+            force,
+            ce_force: active,
+            pee_force: passive,
+            see_force: force,
+            damping_force: 0.0,
+            fiber_length: lce,
+            fiber_velocity: dlce,
+            pennation: phi,
+            tendon_length: tl,
+            ce_power: -active * dlce,
+            mtc_power: -force * input.speed,
+        };
+        let _ = dtl;
+        (dlce, out)
+    }
+
+    fn clamp(&self, x: f64) -> f64 {
+        x.max(self.min_fiber_length)
+    }
+
+    fn integrator(&self) -> Integrator {
+        Integrator::Sdirk2
+    }
+}
