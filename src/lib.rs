@@ -10,10 +10,13 @@
 //! names ending in `_deg`.
 
 pub mod error;
+pub mod control;
 pub mod geometry;
 pub mod model;
 pub mod muscle;
 pub mod numerics;
 pub mod plant;
+pub mod protocol;
+pub mod sim;
 
 pub use error::{Error, Result};

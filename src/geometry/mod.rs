@@ -6,11 +6,13 @@
 pub mod kinematics;
 pub mod lever_arm;
 pub mod path;
+pub mod table;
 pub mod wrap;
 
 pub use kinematics::LinkPoses;
 pub use lever_arm::{crossed_coordinates, force_lever_arm, LeverArmScratch, LEVER_ARM_STEP};
 pub use path::{ActivePoint, LengthConvention, PathState, PointKind};
+pub use table::JointTable;
 
 use crate::model::Model;
 
@@ -37,6 +39,8 @@ pub struct GeometryState {
     pub mtcs: Vec<MtcKinematics>,
     /// Coordinates each MTC crosses.
     pub crossed: Vec<Vec<usize>>,
+    /// Tabulated geometry, used instead of the exact paths when set (one free coordinate).
+    pub table: Option<JointTable>,
     scratch: Vec<LeverArmScratch>,
 }
 
@@ -49,13 +53,33 @@ impl GeometryState {
             paths: model.mtcs.iter().map(|m| PathState::new(&m.path)).collect(),
             mtcs: model.mtcs.iter().map(|_| MtcKinematics { lever_arms: vec![0.0; nc], ..Default::default() }).collect(),
             crossed: model.mtcs.iter().map(|m| crossed_coordinates(model, &m.path)).collect(),
+            table: None,
             scratch: model.mtcs.iter().map(|m| LeverArmScratch::new(model, &m.path)).collect(),
+        }
+    }
+
+    /// Compute the exact current paths at `q` (for drawing; [`Self::update`]
+    /// skips them when a table is in use).
+    pub fn update_paths(&mut self, model: &Model, q: &[f64]) {
+        self.poses.update(model, q);
+        for (k, m) in model.mtcs.iter().enumerate() {
+            self.paths[k].compute(model, &m.path, q, &self.poses);
         }
     }
 
     /// Evaluate all paths at coordinates `q` with speeds `qdot`. Lever arms
     /// are computed for crossed coordinates with `need[j]` true (all when `need` is empty).
     pub fn update(&mut self, model: &Model, q: &[f64], qdot: &[f64], need: &[bool]) {
+        if let Some(t) = &self.table {
+            let c = t.coordinate;
+            for k in 0..model.mtcs.len() {
+                let out = &mut self.mtcs[k];
+                out.length = t.length(k, q[c]);
+                out.lever_arms[c] = t.lever_arm(k, q[c]);
+                out.speed = -out.lever_arms[c] * qdot[c];
+            }
+            return;
+        }
         self.poses.update(model, q);
         for (k, m) in model.mtcs.iter().enumerate() {
             self.paths[k].compute(model, &m.path, q, &self.poses);

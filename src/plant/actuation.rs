@@ -31,3 +31,16 @@ impl Plant {
         }
     }
 }
+
+impl Plant {
+    /// Apply tension `t` along a line of action: +t·dir at `point` on link
+    /// `distal`, −t·dir at the same point on link `proximal` (ground frame).
+    pub fn apply_line_tension(&mut self, distal: usize, proximal: usize, point: &nalgebra::Vector3<f64>, dir: &nalgebra::Vector3<f64>, t: f64) {
+        if t == 0.0 {
+            return;
+        }
+        let f = dir * t;
+        self.apply_point_force(distal, point, &f);
+        self.apply_point_force(proximal, point, &(-f));
+    }
+}

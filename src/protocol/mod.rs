@@ -1,0 +1,6 @@
+//! Protocol stage: what the machine and the subject do in a trial — the
+//! dynamometer, trial and protocol files, built-in sessions, synthetic EMG.
+
+pub mod dynamometer;
+
+pub use dynamometer::{Dynamometer, DynamometerSettings, MachineStep, Mode};
