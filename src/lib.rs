@@ -17,6 +17,7 @@ pub mod muscle;
 pub mod numerics;
 pub mod plant;
 pub mod protocol;
+pub mod session;
 pub mod sim;
 
 pub use error::{Error, Result};

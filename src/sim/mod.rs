@@ -49,12 +49,14 @@ pub struct SimOptions {
     pub muscle_model: Option<String>,
     /// MTCs that exert no force.
     pub exclude: Vec<String>,
+    /// Elbow speed at the start of the trial (rad/s); muscles start in equilibrium at it.
+    pub initial_speed: f64,
 }
 
 impl Default for SimOptions {
     /// 0.5 ms steps, 1 substep, shoulder locked at 0, gravity, every step recorded.
     fn default() -> Self {
-        SimOptions { dt: 0.5e-3, substeps: 1, shoulder: Some(0.0), gravity: true, record_every: 1, muscle_model: None, exclude: Vec::new() }
+        SimOptions { dt: 0.5e-3, substeps: 1, shoulder: Some(0.0), gravity: true, record_every: 1, muscle_model: None, exclude: Vec::new(), initial_speed: 0.0 }
     }
 }
 
@@ -161,7 +163,9 @@ impl<'m> Simulation<'m> {
                 "choose angles inside the model's range",
             ));
         }
-        let plant = Plant::new(model, &popts, &q, &vec![0.0; nc])?;
+        let mut qdot0 = vec![0.0; nc];
+        qdot0[elbow] = opts.initial_speed;
+        let plant = Plant::new(model, &popts, &q, &qdot0)?;
         let units = muscle::build(model, opts.muscle_model.as_deref())?;
         let mut excluded = vec![false; model.mtcs.len()];
         for name in &opts.exclude {
@@ -229,10 +233,13 @@ impl<'m> Simulation<'m> {
                 0.0
             };
             let (_, out) = unit.contraction.evaluate(&input, x);
-            self.mtc[k] = MtcState { excitation: self.u[k], activation: a, x, out, applied_force: out.force };
+            let applied = if self.excluded[k] { 0.0 } else { out.force };
+            self.mtc[k] = MtcState { excitation: self.u[k], activation: a, x, out, applied_force: applied };
             self.act[k] = a;
             self.force[k] = out.force;
         }
+        self.mtc_torque = (0..self.mtc.len()).map(|k| self.mtc[k].applied_force * self.geometry.mtcs[k].lever_arms[self.elbow]).sum();
+        self.last_gravity = self.gravity_torque();
         Ok(())
     }
 

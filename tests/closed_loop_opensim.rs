@@ -1,0 +1,65 @@
+//! Net MTC torque of the closed loop against OpenSim 4.6 (fixtures from
+//! `tools/opensim/closed_loop_fixtures.py`): arm26's six Thelen 2003 MTCs
+//! (brachioradialis excluded), shoulder at 0, OpenSim's activation dynamics.
+
+mod common;
+use common::root;
+
+use brachium::control::Constant;
+use brachium::model::Model;
+use brachium::protocol::{DynamometerSettings, Mode};
+use brachium::session;
+use brachium::sim::SimOptions;
+
+fn opts() -> SimOptions {
+    SimOptions { muscle_model: Some("thelen2003".into()), exclude: vec!["BRD".into()], ..Default::default() }
+}
+
+#[test]
+fn isometric_torque_within_two_percent_of_opensim() {
+    let m = Model::load(root("models/arm26")).unwrap();
+    let text = std::fs::read_to_string(root("tests/fixtures/opensim/isometric_torque.csv")).unwrap();
+    let mut worst: f64 = 0.0;
+    for line in text.lines().filter(|l| !l.starts_with('#')).skip(1) {
+        let c: Vec<&str> = line.split(',').collect();
+        let (group, deg, reference): (&str, f64, f64) = (c[0], c[1].parse().unwrap(), c[2].parse().unwrap());
+        let values = session::levels(&m, &format!("{group}=1"), 0.0).unwrap();
+        let rows = session::isometric(&m, &[deg.to_radians()], &values, false, 0.05, &opts(), DynamometerSettings::default()).unwrap();
+        let rel = (rows[0].mtc_torque - reference).abs() / reference.abs();
+        println!("{group:9} {deg:5.0}°: {:9.4} N m vs OpenSim {reference:9.4} ({:.3} %)", rows[0].mtc_torque, 100.0 * rel);
+        worst = worst.max(rel);
+        assert!(rel <= 0.02, "{group} at {deg}°: {rel}");
+    }
+    println!("isometric: worst {:.3} %", 100.0 * worst);
+}
+
+#[test]
+fn isokinetic_torque_traces_within_three_percent_rms_of_opensim() {
+    let m = Model::load(root("models/arm26")).unwrap();
+    let text = std::fs::read_to_string(root("tests/fixtures/opensim/isokinetic_torque.csv")).unwrap();
+    let rows: Vec<Vec<String>> = text.lines().filter(|l| !l.starts_with('#')).skip(1).map(|l| l.split(',').map(String::from).collect()).collect();
+    for v in [60.0, 120.0, 180.0] {
+        for (dir, group, from, to) in [("flexion", "flexors", 10.0, 130.0), ("extension", "extensors", 130.0, 10.0)] {
+            let reference: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r[0].parse::<f64>().unwrap() == v && r[1] == dir)
+                .map(|r| (r[3].parse().unwrap(), r[5].parse().unwrap()))
+                .collect();
+            let duration: f64 = (to - from as f64).abs() / v;
+            let mut o = opts();
+            o.initial_speed = (to - from as f64).signum() * v.to_radians();
+            let mut ctl = Constant { values: session::levels(&m, &format!("{group}=1"), 0.0).unwrap(), as_activation: false };
+            let mode = Mode::Isokinetic { from_deg: from, to_deg: to, velocity_dps: v, ramp_s: 0.0, preactivate_s: 0.0, free_when_slower: false };
+            let res = session::trial(&m, "isokinetic", mode, DynamometerSettings::default(), duration, &o, &mut ctl).unwrap();
+            let (mut se, mut sr) = (0.0, 0.0);
+            for (t, tr) in &reference {
+                let k = res.time.iter().position(|x| (x - t).abs() < 1e-9).unwrap_or_else(|| panic!("no sample at {t}"));
+                se += (res.mtc_torque[k] - tr).powi(2);
+                sr += tr * tr;
+            }
+            let rms = (se / sr).sqrt();
+            println!("isokinetic {v:3.0}°/s {dir:9}: RMS difference {:.3} % of OpenSim's RMS torque ({} samples)", 100.0 * rms, reference.len());
+            assert!(rms <= 0.03, "{v} {dir}: {rms}");
+        }
+    }
+}
