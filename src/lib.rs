@@ -9,6 +9,7 @@
 //! Units are SI inside (m, N, s, rad); degrees appear only at the edges, in
 //! names ending in `_deg`.
 
+pub mod emg;
 pub mod error;
 pub mod control;
 pub mod geometry;
@@ -17,6 +18,7 @@ pub mod muscle;
 pub mod numerics;
 pub mod plant;
 pub mod protocol;
+pub mod record;
 pub mod session;
 pub mod sim;
 

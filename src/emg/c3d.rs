@@ -1,0 +1,96 @@
+//! Analog (EMG) channels from C3D files, read with `c3dio`.
+//!
+//! c3dio 0.8 refuses files with zero-length parameter arrays (dimensions
+//! such as [32, 0], written by Vicon Nexus for empty EVENT, ANALYSIS and
+//! FORCE_PLATFORM entries, e.g. pyomeca's `markers_analogs.c3d`). Such
+//! parameters carry no data, so before parsing, an in-memory copy of the
+//! parameter section is rebuilt without them; the file itself is untouched.
+
+use std::path::Path;
+
+use super::Channel;
+use crate::error::{Error, Result};
+
+/// Remove zero-length parameters from the parameter section of C3D `bytes`
+/// (returns how many were removed).
+pub fn drop_empty_parameters(bytes: &mut [u8]) -> Result<usize> {
+    let bad = |m: &str| Error::parse("<c3d>", m.to_string());
+    if bytes.len() < 512 || bytes[0] == 0 {
+        return Err(bad("not a C3D file (no parameter block)"));
+    }
+    let start = (bytes[0] as usize - 1) * 512;
+    if start + 4 > bytes.len() {
+        return Err(bad("parameter section beyond the end of the file"));
+    }
+    let nblocks = bytes[start + 2] as usize;
+    let end = (start + nblocks * 512).min(bytes.len());
+    let mut p = start + 4;
+    let mut records: Vec<(bool, Vec<u8>, Vec<u8>)> = Vec::new();
+    while p + 4 < end {
+        let nlen = bytes[p] as i8;
+        if nlen == 0 {
+            break;
+        }
+        let gid = bytes[p + 1] as i8;
+        let n = nlen.unsigned_abs() as usize;
+        let off_at = p + 2 + n;
+        if off_at + 2 > end {
+            return Err(bad("truncated parameter record"));
+        }
+        let off = i16::from_le_bytes([bytes[off_at], bytes[off_at + 1]]);
+        let q = off_at + 2;
+        let (keep, rec_end) = if gid > 0 {
+            let t = (bytes[q] as i8).unsigned_abs() as usize;
+            let nd = bytes[q + 1] as usize;
+            let dims = &bytes[q + 2..q + 2 + nd];
+            let count: usize = dims.iter().map(|d| *d as usize).product();
+            let data_end = q + 2 + nd + t * count;
+            let dl = *bytes.get(data_end).ok_or_else(|| bad("truncated parameter data"))? as usize;
+            (!(nd > 0 && dims.contains(&0)), data_end + 1 + dl)
+        } else {
+            let dl = bytes[q] as usize;
+            (true, q + 1 + dl)
+        };
+        if rec_end > end {
+            return Err(bad("parameter record beyond the parameter section"));
+        }
+        records.push((keep, bytes[p..off_at].to_vec(), bytes[q..rec_end].to_vec()));
+        if off <= 0 {
+            break;
+        }
+        p = off_at + off as usize;
+    }
+    let kept: Vec<&(bool, Vec<u8>, Vec<u8>)> = records.iter().filter(|r| r.0).collect();
+    let removed = records.len() - kept.len();
+    if removed == 0 {
+        return Ok(0);
+    }
+    let mut out = bytes[start..start + 4].to_vec();
+    for (i, (_, head, body)) in kept.iter().enumerate() {
+        out.extend_from_slice(head);
+        let off: i16 = if i + 1 == kept.len() { 0 } else { (2 + body.len()) as i16 };
+        out.extend_from_slice(&off.to_le_bytes());
+        out.extend_from_slice(body);
+    }
+    out.resize(end - start, 0);
+    bytes[start..end].copy_from_slice(&out);
+    Ok(removed)
+}
+
+/// Read the analog channels of a C3D file.
+pub fn read(path: &Path) -> Result<Vec<Channel>> {
+    let label = path.display().to_string();
+    let mut bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    drop_empty_parameters(&mut bytes).map_err(|e| Error::parse(&label, e))?;
+    let c3d = c3dio::C3d::from_bytes(&bytes).map_err(|e| Error::parse(&label, format!("{e:?}")))?;
+    let a = &c3d.analog;
+    let rate = a.rate as f64;
+    let rows = a.analog.rows();
+    let channels: Vec<Channel> = a
+        .labels
+        .iter()
+        .enumerate()
+        .map(|(c, name)| Channel { name: name.trim().to_string(), rate, samples: (0..rows).map(|r| a.analog[(r, c)]).collect() })
+        .collect();
+    Ok(channels)
+}

@@ -1,0 +1,153 @@
+//! EMG processing chains: an ordered list of steps, configurable in files,
+//! with the chains of the source papers as presets.
+
+use serde::{Deserialize, Serialize};
+
+use super::filter::{hof_average, Butterworth};
+use super::Channel;
+use crate::error::{Error, Result};
+
+/// How envelopes are normalised.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "to", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Normalisation {
+    /// Divide by the channel's maximum in this recording (seed 003).
+    TrialMax,
+    /// Divide by the processed envelope of a maximal voluntary contraction (same units as the envelope).
+    Mvc {
+        /// The MVC envelope value.
+        value: f64,
+    },
+}
+
+/// One processing step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "step", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Step {
+    /// Zero-lag (forward–backward) Butterworth filter.
+    Filter {
+        /// The filter.
+        filter: Butterworth,
+    },
+    /// Full-wave rectification.
+    Rectify,
+    /// Normalisation.
+    Normalise {
+        /// How.
+        normalisation: Normalisation,
+    },
+    /// Hof & van den Berg's third-order averaging filter (τ = 25 ms in the paper).
+    HofAverage {
+        /// Time constant (s).
+        tau_s: f64,
+    },
+    /// Bound to [0, 1] (an excitation is neither negative nor above maximal;
+    /// removes the small undershoot of zero-lag low-pass filters; CEINMS clamps too).
+    ClampUnit,
+}
+
+/// A processing chain.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Chain {
+    /// Name (for reports).
+    pub name: String,
+    /// Steps in order.
+    pub steps: Vec<Step>,
+}
+
+impl Chain {
+    /// Seed 003 (Buchanan et al. 2004 as used there): 4th-order 6 Hz
+    /// high-pass, rectify, 4th-order 6 Hz low-pass, normalise, bound to [0, 1].
+    /// The seed normalises the rectified signal before the low-pass; both are
+    /// linear, so normalising the envelope instead only changes the scale, and
+    /// lets the envelope reach 1 at the reference effort, as the seed intends
+    /// ("the final activation is within zero and one").
+    pub fn seed003(normalisation: Normalisation) -> Chain {
+        Chain {
+            name: "seed003".into(),
+            steps: vec![
+                Step::Filter { filter: Butterworth::Highpass { order: 4, cutoff_hz: 6.0 } },
+                Step::Rectify,
+                Step::Filter { filter: Butterworth::Lowpass { order: 4, cutoff_hz: 6.0 } },
+                Step::Normalise { normalisation },
+                Step::ClampUnit,
+            ],
+        }
+    }
+
+    /// CEINMS: 4th-order 30 Hz high-pass, rectify, 6 Hz low-pass, normalise.
+    pub fn ceinms(normalisation: Normalisation) -> Chain {
+        Chain {
+            name: "ceinms".into(),
+            steps: vec![
+                Step::Filter { filter: Butterworth::Highpass { order: 4, cutoff_hz: 30.0 } },
+                Step::Rectify,
+                Step::Filter { filter: Butterworth::Lowpass { order: 4, cutoff_hz: 6.0 } },
+                Step::Normalise { normalisation },
+                Step::ClampUnit,
+            ],
+        }
+    }
+
+    /// Hof & van den Berg 1981 (seed 002): 30–600 Hz band-pass, rectify,
+    /// third-order averaging filter with τ = 25 ms, normalise.
+    pub fn hof1981(normalisation: Normalisation) -> Chain {
+        Chain {
+            name: "hof1981".into(),
+            steps: vec![
+                Step::Filter { filter: Butterworth::Bandpass { order: 2, low_hz: 30.0, high_hz: 600.0 } },
+                Step::Rectify,
+                Step::HofAverage { tau_s: 0.025 },
+                Step::Normalise { normalisation },
+                Step::ClampUnit,
+            ],
+        }
+    }
+
+    /// A preset by name (`seed003`, `ceinms`, `hof1981`).
+    pub fn preset(name: &str, normalisation: Normalisation) -> Result<Chain> {
+        match name {
+            "seed003" => Ok(Chain::seed003(normalisation)),
+            "ceinms" => Ok(Chain::ceinms(normalisation)),
+            "hof1981" => Ok(Chain::hof1981(normalisation)),
+            other => Err(Error::invalid("<emg chain>", "chain", format!("unknown chain `{other}`"), "use seed003, ceinms or hof1981, or give the steps")),
+        }
+    }
+
+    /// Replace every normalisation step's method.
+    pub fn with_normalisation(mut self, n: Normalisation) -> Chain {
+        for s in &mut self.steps {
+            if let Step::Normalise { normalisation } = s {
+                *normalisation = n.clone();
+            }
+        }
+        self
+    }
+
+    /// Process one channel.
+    pub fn apply(&self, ch: &Channel) -> Result<Channel> {
+        ch.validate("<emg>")?;
+        let what = format!("EMG channel `{}` ({} chain)", ch.name, self.name);
+        let mut x = ch.samples.clone();
+        for s in &self.steps {
+            match s {
+                Step::Filter { filter } => x = filter.filtfilt(&x, ch.rate, &what)?,
+                Step::Rectify => x.iter_mut().for_each(|v| *v = v.abs()),
+                Step::HofAverage { tau_s } => x = hof_average(&x, ch.rate, *tau_s),
+                Step::ClampUnit => x.iter_mut().for_each(|v| *v = v.clamp(0.0, 1.0)),
+                Step::Normalise { normalisation } => {
+                    let scale = match normalisation {
+                        Normalisation::TrialMax => x.iter().fold(0.0f64, |m, v| m.max(v.abs())),
+                        Normalisation::Mvc { value } => *value,
+                    };
+                    if !(scale.is_finite() && scale > 0.0) {
+                        return Err(Error::invalid(&what, "normalisation", format!("scale {scale} (a flat or empty channel?)"), "check the channel or give an MVC value"));
+                    }
+                    x.iter_mut().for_each(|v| *v /= scale);
+                }
+            }
+        }
+        Ok(Channel { name: ch.name.clone(), rate: ch.rate, samples: x })
+    }
+}

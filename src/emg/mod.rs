@@ -1,0 +1,133 @@
+//! EMG: reading (CSV, C3D), processing chains (filters, rectification,
+//! normalisation, resampling) and synthetic EMG for demos and tests.
+
+pub mod c3d;
+pub mod chain;
+pub mod filter;
+pub mod synthetic;
+
+pub use chain::{Chain, Normalisation, Step};
+
+use crate::error::{Error, Result};
+
+/// One EMG channel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Channel {
+    /// Channel name.
+    pub name: String,
+    /// Sample rate (Hz).
+    pub rate: f64,
+    /// Samples (V, or normalised units after processing).
+    pub samples: Vec<f64>,
+}
+
+impl Channel {
+    /// Duration (s).
+    pub fn duration(&self) -> f64 {
+        self.samples.len() as f64 / self.rate
+    }
+
+    /// Check the channel: positive rate, enough samples, no NaN or infinity
+    /// (reported with the first bad sample's time).
+    pub fn validate(&self, source: &str) -> Result<()> {
+        if !(self.rate.is_finite() && self.rate > 0.0) {
+            return Err(Error::invalid(source, format!("channel `{}` rate", self.name), format!("{} Hz", self.rate), "give the sample rate in Hz"));
+        }
+        if self.samples.is_empty() {
+            return Err(Error::invalid(source, format!("channel `{}`", self.name), "no samples", "check the file"));
+        }
+        if let Some(i) = self.samples.iter().position(|v| !v.is_finite()) {
+            return Err(Error::invalid(
+                source,
+                format!("channel `{}`", self.name),
+                format!("sample {i} (t = {:.4} s) is {}", i as f64 / self.rate, self.samples[i]),
+                "fill or cut the gap before processing (brachium does not interpolate over missing EMG)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Value at time `t` (s) by linear interpolation (clamped at the ends).
+    pub fn at(&self, t: f64) -> f64 {
+        let s = (t * self.rate).max(0.0);
+        let i = s.floor() as usize;
+        if i + 1 >= self.samples.len() {
+            return *self.samples.last().unwrap_or(&0.0);
+        }
+        let f = s - i as f64;
+        self.samples[i] * (1.0 - f) + self.samples[i + 1] * f
+    }
+
+    /// Resample to `rate` (Hz) by linear interpolation.
+    pub fn resampled(&self, rate: f64) -> Channel {
+        let n = (self.duration() * rate).floor() as usize;
+        Channel { name: self.name.clone(), rate, samples: (0..n).map(|k| self.at(k as f64 / rate)).collect() }
+    }
+}
+
+/// Check that all channels share one sample rate and length.
+pub fn check_same_rate(channels: &[Channel], source: &str) -> Result<()> {
+    if let Some(first) = channels.first() {
+        for c in channels {
+            if (c.rate - first.rate).abs() > 1e-9 * first.rate {
+                return Err(Error::invalid(
+                    source,
+                    format!("channel `{}` rate", c.name),
+                    format!("{} Hz differs from channel `{}` at {} Hz", c.rate, first.name, first.rate),
+                    "resample the channels to one rate before combining them",
+                ));
+            }
+            if c.samples.len() != first.samples.len() {
+                return Err(Error::invalid(
+                    source,
+                    format!("channel `{}`", c.name),
+                    format!("{} samples, channel `{}` has {}", c.samples.len(), first.name, first.samples.len()),
+                    "give every channel the same number of samples",
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Read EMG channels from a CSV file with a time column (s) and one column
+/// per channel; the sample rate comes from the time column, which must be
+/// evenly spaced (gaps are reported, not filled).
+pub fn read_csv(path: &std::path::Path, time_column: &str) -> Result<Vec<Channel>> {
+    let label = path.display().to_string();
+    let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).from_path(path).map_err(|e| Error::parse(&label, e))?;
+    let headers: Vec<String> = rdr.headers().map_err(|e| Error::parse(&label, e))?.iter().map(|s| s.trim().to_string()).collect();
+    let ti = headers.iter().position(|h| h == time_column).ok_or_else(|| {
+        Error::invalid(&label, time_column, "no such column", format!("columns are: {}", headers.join(", ")))
+    })?;
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); headers.len()];
+    for (row, rec) in rdr.records().enumerate() {
+        let rec = rec.map_err(|e| Error::parse(&label, e))?;
+        for (c, v) in rec.iter().enumerate().take(headers.len()) {
+            let v = v.trim();
+            let x = if v.is_empty() { f64::NAN } else { v.parse::<f64>().map_err(|_| Error::parse(&label, format!("row {}: column `{}`: `{v}` is not a number", row + 2, headers[c])))? };
+            cols[c].push(x);
+        }
+    }
+    let t = &cols[ti];
+    if t.len() < 2 {
+        return Err(Error::invalid(&label, time_column, "fewer than two samples", "give at least two rows"));
+    }
+    let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+    for k in 1..t.len() {
+        if ((t[k] - t[k - 1]) - dt).abs() > 1e-3 * dt.abs().max(1e-12) {
+            return Err(Error::invalid(
+                &label,
+                time_column,
+                format!("uneven sampling at row {} (t = {} s, step {} s, expected {dt} s): a gap or a rate change", k + 2, t[k], t[k] - t[k - 1]),
+                "resample to a constant rate or split the file",
+            ));
+        }
+    }
+    let channels: Vec<Channel> =
+        headers.iter().enumerate().filter(|(i, _)| *i != ti).map(|(i, h)| Channel { name: h.clone(), rate: 1.0 / dt, samples: cols[i].clone() }).collect();
+    for c in &channels {
+        c.validate(&label)?;
+    }
+    Ok(channels)
+}

@@ -1,0 +1,53 @@
+//! CSV output of a trial: one row per recorded step.
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::sim::TrialResult;
+
+/// Column names, in file order.
+pub fn header(res: &TrialResult) -> Vec<String> {
+    let mut h: Vec<String> = ["time_s", "elbow_deg", "elbow_velocity_dps", "torque_nm", "mtc_torque_nm"].iter().map(|s| s.to_string()).collect();
+    for n in &res.mtc_names {
+        h.push(format!("{n}_excitation"));
+        h.push(format!("{n}_activation"));
+        h.push(format!("{n}_force_n"));
+        h.push(format!("{n}_length_m"));
+        h.push(format!("{n}_fiber_length_m"));
+    }
+    for (n, _) in &res.measured {
+        h.push(n.clone());
+    }
+    h
+}
+
+/// Write `res` to CSV at `path` (refusing to replace a file brachium did not write).
+pub fn write(res: &TrialResult, path: &Path, force: bool) -> Result<()> {
+    crate::model::write::check_overwrite_data(path, force)?;
+    let mut w = csv::Writer::from_path(path).map_err(|e| Error::parse(path.display().to_string(), e))?;
+    let err = |e: csv::Error| Error::parse(path.display().to_string(), e);
+    w.write_record(header(res)).map_err(err)?;
+    let m = res.mtc_names.len();
+    let mut rec: Vec<String> = Vec::new();
+    for r in 0..res.len() {
+        rec.clear();
+        rec.push(format!("{:.6}", res.time[r]));
+        rec.push(format!("{:.6}", res.elbow[r].to_degrees()));
+        rec.push(format!("{:.6}", res.elbow_velocity[r].to_degrees()));
+        rec.push(format!("{:.6}", res.torque[r]));
+        rec.push(format!("{:.6}", res.mtc_torque[r]));
+        for k in 0..m {
+            let i = r * m + k;
+            rec.push(format!("{:.6}", res.excitation[i]));
+            rec.push(format!("{:.6}", res.activation[i]));
+            rec.push(format!("{:.6}", res.force[i]));
+            rec.push(format!("{:.9}", res.length[i]));
+            rec.push(format!("{:.9}", res.fiber_length[i]));
+        }
+        for (_, v) in &res.measured {
+            rec.push(v.get(r).map(|x| format!("{x:.6}")).unwrap_or_default());
+        }
+        w.write_record(&rec).map_err(err)?;
+    }
+    w.flush().map_err(|e| Error::io(path, e))
+}
