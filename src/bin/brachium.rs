@@ -5,9 +5,76 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use brachium::control::Constant;
 use brachium::geometry::LengthConvention;
 use brachium::model::{self, Model};
+use brachium::protocol::files::ProtocolFile;
+use brachium::protocol::{DynamometerSettings, Mode};
+use brachium::record;
+use brachium::session;
+use brachium::sim::{SimOptions, TrialResult};
 use brachium::{Error, Result};
+
+fn progress(n: usize, quiet: bool) -> indicatif::ProgressBar {
+    if quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new(n as u64);
+    pb.set_style(indicatif::ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} {msg}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
+    pb
+}
+
+fn print_csv(header: &[String], rows: impl Iterator<Item = Vec<String>>) -> Result<()> {
+    let mut w = csv::Writer::from_writer(std::io::stdout());
+    w.write_record(header).map_err(|e| Error::parse("<stdout>", e))?;
+    for r in rows {
+        w.write_record(&r).map_err(|e| Error::parse("<stdout>", e))?;
+    }
+    w.flush().map_err(|e| Error::io("<stdout>", e))
+}
+
+/// Write results: CSVs and an optional recording; print the peak-torque table.
+fn write_results(model: &Model, results: &[TrialResult], efforts: &[Option<f64>], csv_dir: Option<&std::path::Path>, csv_file: Option<&std::path::Path>, rrd: Option<&std::path::Path>, dt: f64, shoulder: f64, quiet: bool, force: bool) -> Result<()> {
+    if let Some(dir) = csv_dir {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        for r in results {
+            record::csv::write(r, &dir.join(format!("{}.csv", r.name)), force)?;
+        }
+    }
+    if let Some(f) = csv_file {
+        if let Some(r) = results.first() {
+            record::csv::write(r, f, force)?;
+        }
+    }
+    if let Some(path) = rrd {
+        #[cfg(feature = "rerun")]
+        {
+            let pb = progress(results.len(), quiet);
+            pb.set_message("recording");
+            let mut rec = record::rerun::Recorder::create(path, force, 100.0)?;
+            for r in results {
+                rec.log_trial(model, r, dt, shoulder)?;
+                pb.inc(1);
+            }
+            rec.finish()?;
+            pb.finish_and_clear();
+        }
+        #[cfg(not(feature = "rerun"))]
+        {
+            let _ = (path, dt, shoulder, quiet);
+            return Err(Error::invalid("<cli --rrd>", "rerun", "this build has no rerun support", "build with the default `rerun` feature"));
+        }
+    }
+    let _ = model;
+    println!("{:<34} {:>7} {:>12} {:>9} {:>12} {:>9}", "trial", "effort", "peak flex", "at", "peak ext", "at");
+    println!("{:<34} {:>7} {:>12} {:>9} {:>12} {:>9}", "", "", "(N m)", "(deg)", "(N m)", "(deg)");
+    for (r, e) in results.iter().zip(efforts) {
+        let p = session::peaks(r);
+        let eff = e.map(|x| format!("{:.0} %", 100.0 * x)).unwrap_or_else(|| "—".into());
+        println!("{:<34} {:>7} {:>12.2} {:>9.1} {:>12.2} {:>9.1}", r.name, eff, p.flexion.0, p.flexion.1, p.extension.0, p.extension.1);
+    }
+    Ok(())
+}
 
 #[derive(Parser)]
 #[command(name = "brachium", version, about = "Muscle-driven elbow simulator: Hill-type MTCs on a rapier arm")]
@@ -16,8 +83,125 @@ struct Cli {
     command: Command,
 }
 
+/// Options shared by the isometric and isokinetic shortcuts.
+#[derive(clap::Args, Clone)]
+struct Common {
+    /// Model directory.
+    #[arg(long, default_value = "models/arm26")]
+    model: PathBuf,
+    /// Shoulder elevation, locked (degrees).
+    #[arg(long, default_value_t = 0.0)]
+    shoulder_deg: f64,
+    /// Contraction model for every MTC (e.g. thelen2003).
+    #[arg(long)]
+    muscle_model: Option<String>,
+    /// MTCs that exert no force, comma separated.
+    #[arg(long, value_delimiter = ',')]
+    exclude: Vec<String>,
+    /// Levels GROUP=VALUE,… (GROUP: MTC name, flexors, extensors, all); others 0.
+    #[arg(long, default_value = "flexors=1")]
+    activation: String,
+    /// Treat the levels as excitations through the activation dynamics.
+    #[arg(long)]
+    excitation: bool,
+    /// Step (s).
+    #[arg(long, default_value_t = 0.5e-3)]
+    dt: f64,
+}
+
+impl Common {
+    fn sim(&self) -> SimOptions {
+        SimOptions { dt: self.dt, shoulder: Some(self.shoulder_deg.to_radians()), muscle_model: self.muscle_model.clone(), exclude: self.exclude.clone(), ..Default::default() }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
+    /// Run the built-in Biodex session (seed 003) on a model: writes an .rrd recording,
+    /// a CSV per trial and prints the peak torques.
+    Session {
+        /// Model directory.
+        #[arg(long, default_value = "models/arm26")]
+        model: PathBuf,
+        /// Output directory for the CSVs.
+        #[arg(long, default_value = "session")]
+        out: PathBuf,
+        /// rerun recording to write.
+        #[arg(long, default_value = "session.rrd")]
+        rrd: PathBuf,
+        /// Seed of the synthetic EMG.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Contraction model for every MTC.
+        #[arg(long)]
+        muscle_model: Option<String>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Overwrite outputs that brachium did not write.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Simulate the trials of a protocol file.
+    Simulate {
+        /// Protocol file (brachium-protocol/1).
+        protocol: PathBuf,
+        /// A measured trial (brachium-trial/1) to simulate instead of the protocol's trials.
+        #[arg(long)]
+        trial: Option<PathBuf>,
+        /// Model directory (default: the protocol's).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// rerun recording to write.
+        #[arg(long)]
+        rrd: Option<PathBuf>,
+        /// CSV to write (one trial) or directory (several).
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Overwrite outputs that brachium did not write.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Steady isometric torque at a set of angles (CSV to stdout).
+    Isometric {
+        #[command(flatten)]
+        common: Common,
+        /// Angles FROM:TO:STEP or a single value (degrees).
+        #[arg(long, default_value = "10:130:10")]
+        angles_deg: String,
+        /// Hold per angle (s).
+        #[arg(long, default_value_t = 0.5)]
+        hold_s: f64,
+    },
+    /// An isokinetic trial (CSV to stdout, one row per output step).
+    Isokinetic {
+        #[command(flatten)]
+        common: Common,
+        /// Set speed (degrees/s).
+        #[arg(long, default_value_t = 120.0)]
+        velocity_dps: f64,
+        /// Start angle (degrees).
+        #[arg(long, default_value_t = 10.0)]
+        from_deg: f64,
+        /// End angle (degrees).
+        #[arg(long, default_value_t = 130.0)]
+        to_deg: f64,
+        /// Isometric hold at the start (s).
+        #[arg(long, default_value_t = 0.3)]
+        preactivate_s: f64,
+        /// Machine acceleration/deceleration time (s).
+        #[arg(long, default_value_t = 0.0)]
+        ramp_s: f64,
+        /// Drive the lever along the speed profile even when the subject is slower.
+        #[arg(long)]
+        driven: bool,
+        /// Rows per second written.
+        #[arg(long, default_value_t = 200.0)]
+        output_hz: f64,
+    },
     /// Import an OpenSim 4 model into brachium model files (URDF + model.toml + OBJ meshes).
     ImportOsim {
         /// The .osim file.
@@ -75,6 +259,84 @@ fn parse_range_deg(s: &str, what: &str) -> Result<Vec<f64>> {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Command::Session { model, out, rrd, seed, muscle_model, quiet, force } => {
+            let m = Model::load(&model)?;
+            let mut p = session::builtin_session(&m, seed);
+            p.sim.muscle_model = muscle_model;
+            let pb = progress(p.trials.len(), quiet);
+            let mut cache = session::TableCache::default();
+            let mut results = Vec::new();
+            for t in &p.trials {
+                pb.set_message(t.name.clone());
+                results.push(session::run_trial(&m, &p, t, std::path::Path::new("."), &mut cache)?);
+                pb.inc(1);
+            }
+            pb.finish_and_clear();
+            let efforts: Vec<Option<f64>> = p.trials.iter().map(|t| t.effort).collect();
+            write_results(&m, &results, &efforts, Some(&out), None, Some(&rrd), p.sim.dt_s, p.dynamometer.shoulder_deg.to_radians(), quiet, force)?;
+            eprintln!("wrote {} and {} CSV files in {}", rrd.display(), results.len(), out.display());
+            Ok(())
+        }
+        Command::Simulate { protocol, trial, model, rrd, csv, quiet, force } => {
+            let p = ProtocolFile::load(&protocol)?;
+            let dir = protocol.parent().unwrap_or(std::path::Path::new(".")).to_path_buf();
+            let model_dir = model.or_else(|| p.model.as_ref().map(|m| dir.join(m))).ok_or_else(|| {
+                Error::invalid(protocol.display().to_string(), "model", "no model given", "set model = \"DIR\" in the protocol or pass --model")
+            })?;
+            let m = Model::load(&model_dir)?;
+            let mut cache = session::TableCache::default();
+            let (results, efforts): (Vec<TrialResult>, Vec<Option<f64>>) = match trial {
+                Some(tf) => {
+                    let t = brachium::protocol::trial::Trial::load(&tf, &m)?;
+                    let shoulder = t.file.dynamometer.shoulder_deg.to_radians();
+                    let mut opts = session::sim_options(&p.sim, shoulder);
+                    opts.table = Some(cache.get(&m, shoulder)?);
+                    (vec![session::run_measured_trial(&m, &t, &opts, None)?], vec![t.file.effort])
+                }
+                None => {
+                    let pb = progress(p.trials.len(), quiet);
+                    let mut v = Vec::new();
+                    for t in &p.trials {
+                        pb.set_message(t.name.clone());
+                        v.push(session::run_trial(&m, &p, t, &dir, &mut cache)?);
+                        pb.inc(1);
+                    }
+                    pb.finish_and_clear();
+                    (v, p.trials.iter().map(|t| t.effort).collect())
+                }
+            };
+            let (csv_dir, csv_file) = match &csv {
+                Some(c) if results.len() > 1 || c.is_dir() => (Some(c.as_path()), None),
+                Some(c) => (None, Some(c.as_path())),
+                None => (None, None),
+            };
+            write_results(&m, &results, &efforts, csv_dir, csv_file, rrd.as_deref(), p.sim.dt_s, p.dynamometer.shoulder_deg.to_radians(), quiet, force)
+        }
+        Command::Isometric { common, angles_deg, hold_s } => {
+            let m = Model::load(&common.model)?;
+            let angles = parse_range_deg(&angles_deg, "--angles-deg")?;
+            let values = session::levels(&m, &common.activation, 0.0)?;
+            let rad: Vec<f64> = angles.iter().map(|a| a.to_radians()).collect();
+            let rows = session::isometric(&m, &rad, &values, !common.excitation, hold_s, &common.sim(), DynamometerSettings { shoulder_deg: common.shoulder_deg, ..Default::default() })?;
+            let mut header = vec!["elbow_deg".to_string(), "mtc_torque_nm".to_string()];
+            header.extend(m.mtcs.iter().map(|x| format!("{}_force_n", x.name)));
+            print_csv(&header, rows.iter().map(|r| {
+                let mut v = vec![format!("{:.4}", r.elbow.to_degrees()), format!("{:.6}", r.mtc_torque)];
+                v.extend(r.forces.iter().map(|f| format!("{f:.6}")));
+                v
+            }))
+        }
+        Command::Isokinetic { common, velocity_dps, from_deg, to_deg, preactivate_s, ramp_s, driven, output_hz } => {
+            let m = Model::load(&common.model)?;
+            let mode = Mode::Isokinetic { from_deg, to_deg, velocity_dps, ramp_s, preactivate_s, free_when_slower: !driven };
+            brachium::protocol::files::check_mode(&mode, "<cli>", "isokinetic")?;
+            let mut opts = common.sim();
+            opts.record_every = ((1.0 / output_hz) / opts.dt).round().max(1.0) as usize;
+            let mut ctl = Constant { values: session::levels(&m, &common.activation, 0.0)?, as_activation: !common.excitation };
+            let dur = preactivate_s + (to_deg - from_deg).abs() / velocity_dps + ramp_s + 0.3;
+            let res = session::trial(&m, "isokinetic", mode, DynamometerSettings { shoulder_deg: common.shoulder_deg, ..Default::default() }, dur, &opts, &mut ctl)?;
+            record::csv::write_to(&res, std::io::stdout().lock(), "<stdout>")
+        }
         Command::ImportOsim { file, out, mesh_dir, geometry_dir, add, force } => {
             let mut dirs = vec![];
             if let Some(p) = file.parent() {

@@ -2,6 +2,8 @@
 //! activations, EMG playback, feedback controllers. The simulation loop calls
 //! the controller at the start of every step.
 
+pub mod emg;
+
 /// What a controller sees at the start of a step.
 #[derive(Debug, Clone, Copy)]
 pub struct Observation<'a> {

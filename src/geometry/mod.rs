@@ -40,7 +40,7 @@ pub struct GeometryState {
     /// Coordinates each MTC crosses.
     pub crossed: Vec<Vec<usize>>,
     /// Tabulated geometry, used instead of the exact paths when set (one free coordinate).
-    pub table: Option<JointTable>,
+    pub table: Option<std::sync::Arc<JointTable>>,
     scratch: Vec<LeverArmScratch>,
 }
 

@@ -2,5 +2,7 @@
 //! dynamometer, trial and protocol files, built-in sessions, synthetic EMG.
 
 pub mod dynamometer;
+pub mod files;
+pub mod trial;
 
 pub use dynamometer::{Dynamometer, DynamometerSettings, MachineStep, Mode};

@@ -24,8 +24,14 @@ pub fn header(res: &TrialResult) -> Vec<String> {
 /// Write `res` to CSV at `path` (refusing to replace a file brachium did not write).
 pub fn write(res: &TrialResult, path: &Path, force: bool) -> Result<()> {
     crate::model::write::check_overwrite_data(path, force)?;
-    let mut w = csv::Writer::from_path(path).map_err(|e| Error::parse(path.display().to_string(), e))?;
-    let err = |e: csv::Error| Error::parse(path.display().to_string(), e);
+    let f = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
+    write_to(res, std::io::BufWriter::new(f), &path.display().to_string())
+}
+
+/// Write `res` as CSV to any writer (`label` names it in errors).
+pub fn write_to<W: std::io::Write>(res: &TrialResult, out: W, label: &str) -> Result<()> {
+    let mut w = csv::Writer::from_writer(out);
+    let err = |e: csv::Error| Error::parse(label, e);
     w.write_record(header(res)).map_err(err)?;
     let m = res.mtc_names.len();
     let mut rec: Vec<String> = Vec::new();
@@ -49,5 +55,5 @@ pub fn write(res: &TrialResult, path: &Path, force: bool) -> Result<()> {
         }
         w.write_record(&rec).map_err(err)?;
     }
-    w.flush().map_err(|e| Error::io(path, e))
+    w.flush().map_err(|e| Error::io(label, e))
 }

@@ -15,11 +15,16 @@ use crate::geometry::GeometryState;
 use crate::model::Model;
 use crate::sim::TrialResult;
 
-/// A recording being written to a file.
+/// A recording being written to a file. Trials follow each other on one
+/// `sim_time` timeline (with a gap between them), so the arm replays the
+/// session; the bone meshes are logged once.
 pub struct Recorder {
     rec: RecordingStream,
-    trials: Vec<String>,
     log_hz: f64,
+    /// Steps (of the first trial's step size) already used on the timeline.
+    offset_steps: u64,
+    meshes_logged: bool,
+    trials: Vec<(String, f64)>,
 }
 
 fn rr(e: impl std::fmt::Display) -> Error {
@@ -32,9 +37,8 @@ fn activation_color(a: f64) -> rerun::Color {
     rerun::Color::from_rgb((40.0 + 215.0 * a) as u8, (90.0 * (1.0 - a) + 40.0) as u8, (230.0 * (1.0 - a) + 25.0) as u8)
 }
 
-fn path_name(trial: &str) -> String {
-    trial.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' || c == '-' { c } else { '_' }).collect()
-}
+/// Pause between trials on the timeline (s).
+pub const TRIAL_GAP_S: f64 = 0.5;
 
 impl Recorder {
     /// Create `path` (refusing to replace a file that is not a rerun recording).
@@ -42,53 +46,63 @@ impl Recorder {
         crate::model::write::check_overwrite_data(path, force)?;
         let rec = RecordingStreamBuilder::new("brachium").save(path).map_err(rr)?;
         rec.set_log_time_enabled(false);
-        Ok(Recorder { rec, trials: Vec::new(), log_hz })
+        Ok(Recorder { rec, log_hz, offset_steps: 0, meshes_logged: false, trials: Vec::new() })
     }
 
-    /// Log one trial under `trials/<name>`.
-    pub fn log_trial(&mut self, model: &Model, res: &TrialResult, dt: f64, shoulder: f64) -> Result<()> {
-        let name = path_name(&res.name);
-        let root = format!("trials/{name}");
+    fn log_static(&mut self, model: &Model) -> Result<()> {
         let rec = &self.rec;
-        // Static: bone meshes under each link frame.
-        for (l, link) in model.links.iter().enumerate() {
+        rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Y_UP()).map_err(rr)?;
+        for link in &model.links {
             for v in &link.visuals {
                 let stem = v.mesh.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
-                if let Ok(asset) = rerun::Asset3D::from_file_path(&v.mesh) {
-                    rec.log_static(format!("{root}/world/{}/{stem}", model.links[l].name), &asset).map_err(rr)?;
-                }
+                let asset = rerun::Asset3D::from_file_path(&v.mesh).map_err(|e| Error::io(&v.mesh, e))?;
+                rec.log_static(format!("world/{}/{stem}", link.name), &asset).map_err(rr)?;
             }
         }
-        rec.log_static(format!("{root}/world"), &rerun::ViewCoordinates::RIGHT_HAND_Y_UP()).map_err(rr)?;
-        // Decimation.
+        self.meshes_logged = true;
+        Ok(())
+    }
+
+    /// Append one trial to the recording (`dt`: its step size, `shoulder`: its locked shoulder angle).
+    pub fn log_trial(&mut self, model: &Model, res: &TrialResult, dt: f64, shoulder: f64) -> Result<()> {
+        if !self.meshes_logged {
+            self.log_static(model)?;
+        }
+        let rec = &self.rec;
         let every = {
-            let row_dt = if res.len() > 1 { res.time[1] - res.time[0] } else { dt };
+            let row_dt = if res.len() > 1 { (res.step[1] - res.step[0]) as f64 * dt } else { dt };
             ((1.0 / self.log_hz) / row_dt).round().max(1.0) as usize
         };
         let rows: Vec<usize> = (0..res.len()).step_by(every).collect();
-        let times: Vec<f64> = rows.iter().map(|&r| res.step[r] as f64 * dt).collect();
+        let offset = self.offset_steps;
+        // Timeline from integer step counts.
+        let times: Vec<f64> = rows.iter().map(|&r| (offset + res.step[r]) as f64 * dt).collect();
+        let start = offset as f64 * dt;
+        rec.set_duration_secs("sim_time", start);
+        rec.log("session/trial", &rerun::TextLog::new(format!("trial {}: {}", self.trials.len() + 1, res.name))).map_err(rr)?;
         let tc = || rerun::TimeColumn::new_duration_secs("sim_time", times.iter().copied());
         let send = |entity: String, values: Vec<f64>| -> Result<()> {
             rec.send_columns(entity, [tc()], rerun::Scalars::new(values).columns_of_unit_batches().map_err(rr)?).map_err(rr)
         };
         let pick = |v: &[f64], f: &dyn Fn(f64) -> f64| -> Vec<f64> { rows.iter().map(|&r| f(v[r])).collect() };
-        send(format!("{root}/plots/angle_deg"), pick(&res.elbow, &|x| x.to_degrees()))?;
-        send(format!("{root}/plots/velocity_dps"), pick(&res.elbow_velocity, &|x| x.to_degrees()))?;
-        send(format!("{root}/plots/torque_nm/simulated"), pick(&res.torque, &|x| x))?;
-        send(format!("{root}/plots/torque_nm/mtc"), pick(&res.mtc_torque, &|x| x))?;
+        send("plots/angle_deg".into(), pick(&res.elbow, &|x| x.to_degrees()))?;
+        send("plots/velocity_dps".into(), pick(&res.elbow_velocity, &|x| x.to_degrees()))?;
+        send("plots/torque_nm/simulated".into(), pick(&res.torque, &|x| x))?;
+        send("plots/torque_nm/mtc".into(), pick(&res.mtc_torque, &|x| x))?;
         for (n, v) in &res.measured {
+            let vals: Vec<f64> = rows.iter().map(|&r| v.get(r).copied().unwrap_or(f64::NAN)).collect();
             if n.contains("torque") {
-                send(format!("{root}/plots/torque_nm/measured"), rows.iter().map(|&r| v.get(r).copied().unwrap_or(f64::NAN)).collect())?;
+                send("plots/torque_nm/measured".into(), vals)?;
             } else {
-                send(format!("{root}/plots/measured/{}", path_name(n)), rows.iter().map(|&r| v.get(r).copied().unwrap_or(f64::NAN)).collect())?;
+                send(format!("plots/measured/{n}"), vals)?;
             }
         }
         let m = res.mtc_names.len();
         for (k, mname) in res.mtc_names.iter().enumerate() {
-            let col = |series: &[f64], f: &dyn Fn(f64) -> f64| -> Vec<f64> { rows.iter().map(|&r| f(series[r * m + k])).collect() };
-            send(format!("{root}/plots/activation/{mname}"), col(&res.activation, &|x| x))?;
-            send(format!("{root}/plots/force_n/{mname}"), col(&res.force, &|x| x))?;
-            send(format!("{root}/plots/fiber_length_m/{mname}"), col(&res.fiber_length, &|x| x))?;
+            let col = |series: &[f64]| -> Vec<f64> { rows.iter().map(|&r| series[r * m + k]).collect() };
+            send(format!("plots/activation/{mname}"), col(&res.activation))?;
+            send(format!("plots/force_n/{mname}"), col(&res.force))?;
+            send(format!("plots/fiber_length_m/{mname}"), col(&res.fiber_length))?;
         }
         // Poses and paths, frame by frame at the log rate.
         let mut geo = GeometryState::new(model);
@@ -106,49 +120,88 @@ impl Recorder {
                 let t = x.translation.vector;
                 let c = x.rotation.coords;
                 let tr = rerun::Transform3D::from_translation_rotation([t.x as f32, t.y as f32, t.z as f32], rerun::Quaternion::from_xyzw([c.x as f32, c.y as f32, c.z as f32, c.w as f32]));
-                rec.log(format!("{root}/world/{}", link.name), &tr).map_err(rr)?;
+                rec.log(format!("world/{}", link.name), &tr).map_err(rr)?;
             }
             for (k, mname) in res.mtc_names.iter().enumerate() {
                 let pts: Vec<[f32; 3]> = geo.paths[k].points.iter().map(|p| [p.world.x as f32, p.world.y as f32, p.world.z as f32]).collect();
                 let a = res.activation[r * m + k];
-                rec.log(
-                    format!("{root}/world/mtc/{mname}"),
-                    &rerun::LineStrips3D::new([pts]).with_colors([activation_color(a)]).with_radii([0.003f32]),
-                )
-                .map_err(rr)?;
+                rec.log(format!("world/mtc/{mname}"), &rerun::LineStrips3D::new([pts]).with_colors([activation_color(a)]).with_radii([0.003f32])).map_err(rr)?;
             }
         }
-        self.trials.push(name);
+        let last = res.step.last().copied().unwrap_or(0);
+        self.trials.push((res.name.clone(), start));
+        self.offset_steps = offset + last + (TRIAL_GAP_S / dt).round() as u64;
         Ok(())
     }
 
-    /// Send the layout (one tab per trial: 3-D view, angle/speed, torque, per-MTC series) and close the file.
+    /// Send the layout (3-D arm, angle and speed, torque, activation, force,
+    /// fibre length, trial log) and close the file.
     pub fn finish(self) -> Result<()> {
-        use rerun::blueprint::{Blueprint, Horizontal, Spatial3DView, Tabs, TimeSeriesView, Vertical};
-        let tabs: Vec<rerun::blueprint::ContainerLike> = self
-            .trials
-            .iter()
-            .map(|t| {
-                let root = format!("trials/{t}");
-                Horizontal::new([
-                    Spatial3DView::new("arm").with_origin(format!("{root}/world")).into(),
-                    Vertical::new([
-                        TimeSeriesView::new("angle & speed").with_contents([format!("{root}/plots/angle_deg"), format!("{root}/plots/velocity_dps")]).into(),
-                        TimeSeriesView::new("torque (N m)").with_origin(format!("{root}/plots/torque_nm")).into(),
-                        TimeSeriesView::new("activation").with_origin(format!("{root}/plots/activation")).into(),
-                        TimeSeriesView::new("force (N)").with_origin(format!("{root}/plots/force_n")).into(),
-                        TimeSeriesView::new("fibre length (m)").with_origin(format!("{root}/plots/fiber_length_m")).into(),
-                    ])
-                    .into(),
-                ])
-                .with_name(t.clone())
-                .into()
-            })
-            .collect();
-        if !tabs.is_empty() {
-            Blueprint::new(Tabs::new(tabs)).send(&self.rec, Default::default()).map_err(rr)?;
-        }
+        use rerun::blueprint::{Blueprint, Horizontal, Spatial3DView, TextLogView, TimeSeriesView, Vertical};
+        let layout = Horizontal::new([
+            Vertical::new([Spatial3DView::new("arm").with_origin("world").into(), TextLogView::new("trials").with_origin("session").into()])
+                .with_row_shares([4.0, 1.0])
+                .into(),
+            Vertical::new([
+                TimeSeriesView::new("angle (deg) & speed (deg/s)").with_contents(["plots/angle_deg", "plots/velocity_dps"]).into(),
+                TimeSeriesView::new("torque (N m)").with_origin("plots/torque_nm").into(),
+                TimeSeriesView::new("activation").with_origin("plots/activation").into(),
+                TimeSeriesView::new("MTC force (N)").with_origin("plots/force_n").into(),
+                TimeSeriesView::new("fibre length (m)").with_origin("plots/fiber_length_m").into(),
+            ])
+            .into(),
+        ]);
+        Blueprint::new(layout).send(&self.rec, Default::default()).map_err(rr)?;
         self.rec.flush_blocking().map_err(rr)?;
         Ok(())
     }
+
+    /// Trials logged so far, with their start time on the timeline (s).
+    pub fn trials(&self) -> &[(String, f64)] {
+        &self.trials
+    }
+}
+
+/// What a recording holds, read back with rerun's own decoder.
+#[derive(Debug, Default)]
+pub struct Contents {
+    /// Rows per entity path (recording store only).
+    pub rows: std::collections::BTreeMap<String, usize>,
+    /// Scalar series: entity → (sim_time s, value).
+    pub scalars: std::collections::BTreeMap<String, Vec<(f64, f64)>>,
+    /// Whether a blueprint was stored.
+    pub has_blueprint: bool,
+}
+
+/// Decode an `.rrd` file (rerun 0.36 `DecoderApp`) and collect entities and scalars.
+pub fn read_back(path: &Path) -> Result<Contents> {
+    use rerun::external::re_log_encoding::DecoderApp;
+    use rerun::log::{Chunk, LogMsg};
+    let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let decoder = DecoderApp::decode_eager(std::io::BufReader::new(f)).map_err(rr)?;
+    let mut out = Contents::default();
+    let scalar_id = rerun::Scalars::descriptor_scalars().component;
+    for msg in decoder {
+        let msg = msg.map_err(rr)?;
+        let LogMsg::ArrowMsg(store, arrow) = msg else { continue };
+        if store.kind() == rerun::StoreKind::Blueprint {
+            out.has_blueprint = true;
+            continue;
+        }
+        let chunk = Chunk::from_arrow_msg(&arrow).map_err(rr)?;
+        let entity = chunk.entity_path().to_string().trim_start_matches('/').to_string();
+        *out.rows.entry(entity.clone()).or_default() += chunk.num_rows();
+        let times: Vec<f64> = match chunk.timelines().get(&"sim_time".into()) {
+            Some(tc) => tc.times_raw().iter().map(|ns| *ns as f64 * 1e-9).collect(),
+            None => continue,
+        };
+        let values: Vec<f64> = chunk.iter_slices::<f64>(scalar_id).flat_map(|s| s.iter().copied().collect::<Vec<_>>()).collect();
+        if values.len() == times.len() && !values.is_empty() {
+            out.scalars.entry(entity).or_default().extend(times.into_iter().zip(values));
+        }
+    }
+    for v in out.scalars.values_mut() {
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    Ok(out)
 }

@@ -51,12 +51,14 @@ pub struct SimOptions {
     pub exclude: Vec<String>,
     /// Elbow speed at the start of the trial (rad/s); muscles start in equilibrium at it.
     pub initial_speed: f64,
+    /// A prebuilt geometry table to use (must match the locked coordinates).
+    pub table: Option<std::sync::Arc<crate::geometry::JointTable>>,
 }
 
 impl Default for SimOptions {
     /// 0.5 ms steps, 1 substep, shoulder locked at 0, gravity, every step recorded.
     fn default() -> Self {
-        SimOptions { dt: 0.5e-3, substeps: 1, shoulder: Some(0.0), gravity: true, record_every: 1, muscle_model: None, exclude: Vec::new(), initial_speed: 0.0 }
+        SimOptions { dt: 0.5e-3, substeps: 1, shoulder: Some(0.0), gravity: true, record_every: 1, muscle_model: None, exclude: Vec::new(), initial_speed: 0.0, table: None }
     }
 }
 
@@ -180,9 +182,15 @@ impl<'m> Simulation<'m> {
         let mut geometry = GeometryState::new(model);
         if (0..nc).filter(|c| plant.is_free(*c)).count() == 1 {
             // One free coordinate: tabulated geometry (exact at 0.5° nodes).
-            match crate::geometry::JointTable::build(model, plant.q(), elbow, range, TABLE_STEP) {
-                Ok(t) => geometry.table = Some(t),
-                Err(_) => {} // paths the table cannot represent use the exact geometry
+            let matches = |t: &crate::geometry::JointTable| t.coordinate == elbow && t.base.iter().zip(plant.q()).enumerate().all(|(c, (a, b))| c == elbow || a == b);
+            match opts.table.as_ref().filter(|t| matches(t)) {
+                Some(t) => geometry.table = Some(t.clone()),
+                None => {
+                    // Paths the table cannot represent use the exact geometry.
+                    if let Ok(t) = crate::geometry::JointTable::build(model, plant.q(), elbow, range, TABLE_STEP) {
+                        geometry.table = Some(std::sync::Arc::new(t));
+                    }
+                }
             }
         }
         let mut sim = Simulation {

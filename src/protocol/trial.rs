@@ -1,0 +1,306 @@
+//! Trial files (`brachium-trial/1`): what a lab exports from a dynamometer
+//! session — a CSV of time, angle, velocity and torque (and optionally EMG),
+//! with a TOML sidecar naming the columns, units, sample rates, the EMG
+//! channels and the MTCs each drives, the protocol, side and subject. EMG may
+//! also come from a separate CSV or a C3D file.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::dynamometer::{DynamometerSettings, Mode};
+use crate::emg::{self, Chain, Channel, Normalisation};
+use crate::error::{read_to_string, Error, Result};
+use crate::model::Model;
+
+/// Version tag of trial files.
+pub const TRIAL_FORMAT: &str = "brachium-trial/1";
+
+/// Column names of the measured data.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Columns {
+    /// Time column.
+    pub time: String,
+    /// Elbow angle column (flexion positive, 0 = extended).
+    pub angle: String,
+    /// Elbow angular velocity column.
+    #[serde(default)]
+    pub velocity: Option<String>,
+    /// Dynamometer torque column (flexion positive).
+    #[serde(default)]
+    pub torque: Option<String>,
+}
+
+/// Units of the measured data.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Units {
+    /// `deg` or `rad`.
+    #[serde(default = "deg")]
+    pub angle: String,
+    /// `deg/s` or `rad/s`.
+    #[serde(default = "dps")]
+    pub velocity: String,
+    /// `N m`.
+    #[serde(default = "nm")]
+    pub torque: String,
+}
+
+fn deg() -> String {
+    "deg".into()
+}
+fn dps() -> String {
+    "deg/s".into()
+}
+fn nm() -> String {
+    "N m".into()
+}
+
+impl Default for Units {
+    fn default() -> Self {
+        Units { angle: deg(), velocity: dps(), torque: nm() }
+    }
+}
+
+/// How recorded EMG envelopes are normalised.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "to", rename_all = "snake_case", deny_unknown_fields)]
+pub enum NormSpec {
+    /// Each channel's maximum in this trial.
+    TrialMax,
+    /// The processed envelope of each channel's MVC, in the envelope's units.
+    Mvc {
+        /// Channel → MVC envelope value.
+        values: BTreeMap<String, f64>,
+    },
+}
+
+/// The EMG section of a trial file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EmgSection {
+    /// File with the EMG (`.csv` or `.c3d`), relative to the sidecar; default: the data CSV.
+    #[serde(default)]
+    pub file: Option<PathBuf>,
+    /// Time column of an EMG CSV (default: the data's time column).
+    #[serde(default)]
+    pub time_column: Option<String>,
+    /// Declared EMG sample rate (Hz), checked against the file.
+    pub sample_rate_hz: f64,
+    /// Processing chain preset (`seed003`, `ceinms`, `hof1981`).
+    #[serde(default = "seed003")]
+    pub chain: String,
+    /// Normalisation.
+    #[serde(default = "trial_max")]
+    pub normalisation: NormSpec,
+    /// Excitation of MTCs no channel drives.
+    #[serde(default)]
+    pub default_excitation: f64,
+    /// Channel name → MTCs it drives (one biceps electrode may drive both heads).
+    pub channels: BTreeMap<String, Vec<String>>,
+}
+
+fn seed003() -> String {
+    "seed003".into()
+}
+fn trial_max() -> NormSpec {
+    NormSpec::TrialMax
+}
+
+/// A trial sidecar.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrialFile {
+    /// Always [`TRIAL_FORMAT`].
+    pub format: String,
+    /// Trial name.
+    pub name: String,
+    /// Subject identifier.
+    #[serde(default)]
+    pub subject: Option<String>,
+    /// `right` or `left`.
+    #[serde(default = "right")]
+    pub side: String,
+    /// Measured data CSV, relative to the sidecar.
+    pub data: PathBuf,
+    /// Declared sample rate of the data CSV (Hz), checked against its time column.
+    pub sample_rate_hz: f64,
+    /// Column names.
+    pub columns: Columns,
+    /// Units.
+    #[serde(default)]
+    pub units: Units,
+    /// Dynamometer mode of the trial.
+    pub protocol: Mode,
+    /// Machine settings.
+    #[serde(default)]
+    pub dynamometer: DynamometerSettings,
+    /// Effort label (fraction of MVC) for reports.
+    #[serde(default)]
+    pub effort: Option<f64>,
+    /// EMG.
+    pub emg: EmgSection,
+}
+
+fn right() -> String {
+    "right".into()
+}
+
+/// A loaded trial: measured kinematics and torque in SI, and per-MTC excitation envelopes.
+#[derive(Debug, Clone)]
+pub struct Trial {
+    /// The sidecar.
+    pub file: TrialFile,
+    /// Where it was read from.
+    pub path: PathBuf,
+    /// Time (s), from 0.
+    pub time: Vec<f64>,
+    /// Elbow angle (rad).
+    pub angle: Vec<f64>,
+    /// Elbow speed (rad/s), if recorded.
+    pub velocity: Option<Vec<f64>>,
+    /// Dynamometer torque (N m, flexion positive), if recorded.
+    pub torque: Option<Vec<f64>>,
+    /// Processed envelope driving each MTC (None: default excitation).
+    pub excitation: Vec<Option<Channel>>,
+    /// Default excitation.
+    pub default_excitation: f64,
+}
+
+impl Trial {
+    /// Load a trial sidecar and its data for `model`.
+    pub fn load(path: &Path, model: &Model) -> Result<Trial> {
+        let label = path.display().to_string();
+        let file: TrialFile = toml::from_str(&read_to_string(path)?).map_err(|e| Error::parse(&label, e))?;
+        if file.format != TRIAL_FORMAT {
+            return Err(Error::invalid(&label, "format", format!("unknown format `{}`", file.format), format!("set format = \"{TRIAL_FORMAT}\"")));
+        }
+        if file.side != "right" {
+            return Err(Error::invalid(&label, "side", format!("`{}`", file.side), "the arm26 model is a right arm: mirror left-arm data (flexion stays positive) and set side = \"right\""));
+        }
+        super::files::check_mode(&file.protocol, &label, "protocol")?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let data_path = dir.join(&file.data);
+        let cols = emg::read_csv(&data_path, &file.columns.time)?;
+        let dlabel = data_path.display().to_string();
+        let get = |name: &str, field: &str| -> Result<&Channel> {
+            cols.iter().find(|c| c.name == name).ok_or_else(|| {
+                Error::invalid(&label, field, format!("column `{name}` is not in {dlabel}"), format!("columns are: {}", cols.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")))
+            })
+        };
+        let rate = cols.first().map(|c| c.rate).unwrap_or(0.0);
+        if (rate - file.sample_rate_hz).abs() > 1e-6 * file.sample_rate_hz {
+            return Err(Error::invalid(
+                &label,
+                "sample_rate_hz",
+                format!("{} Hz declared, but the time column of {dlabel} steps at {rate:.6} Hz", file.sample_rate_hz),
+                "correct sample_rate_hz or the time column",
+            ));
+        }
+        let to_rad = |unit: &str, field: &str| -> Result<f64> {
+            match unit {
+                "deg" | "deg/s" => Ok(std::f64::consts::PI / 180.0),
+                "rad" | "rad/s" => Ok(1.0),
+                other => Err(Error::invalid(&label, field, format!("unknown unit `{other}`"), "use deg, rad, deg/s or rad/s")),
+            }
+        };
+        let a_scale = to_rad(&file.units.angle, "units.angle")?;
+        let angle: Vec<f64> = get(&file.columns.angle, "columns.angle")?.samples.iter().map(|v| v * a_scale).collect();
+        let range = model.coordinates[model.elbow_coordinate()].range;
+        if let Some((i, a)) = angle.iter().enumerate().find(|(_, a)| **a < range[0] - 0.2 || **a > range[1] + 0.2) {
+            return Err(Error::invalid(
+                &label,
+                "columns.angle",
+                format!("row {} has an elbow angle of {:.1}°, far outside the model's {:.0}°–{:.0}°", i + 2, a.to_degrees(), range[0].to_degrees(), range[1].to_degrees()),
+                "check the angle units and the zero (0° = full extension, flexion positive)",
+            ));
+        }
+        let velocity = match &file.columns.velocity {
+            Some(c) => {
+                let s = to_rad(&file.units.velocity, "units.velocity")?;
+                Some(get(c, "columns.velocity")?.samples.iter().map(|v| v * s).collect())
+            }
+            None => None,
+        };
+        let torque = match &file.columns.torque {
+            Some(c) => {
+                if !matches!(file.units.torque.as_str(), "N m" | "Nm" | "N·m" | "N.m") {
+                    return Err(Error::invalid(&label, "units.torque", format!("unknown unit `{}`", file.units.torque), "give torque in N m"));
+                }
+                Some(get(c, "columns.torque")?.samples.clone())
+            }
+            None => None,
+        };
+        let n = angle.len();
+        let time: Vec<f64> = (0..n).map(|k| k as f64 / rate).collect();
+
+        // EMG.
+        let e = &file.emg;
+        let emg_channels: Vec<Channel> = match &e.file {
+            None => cols.clone(),
+            Some(f) => {
+                let p = dir.join(f);
+                if p.extension().and_then(|x| x.to_str()).map(|x| x.eq_ignore_ascii_case("c3d")).unwrap_or(false) {
+                    emg::c3d::read(&p)?
+                } else {
+                    emg::read_csv(&p, e.time_column.as_deref().unwrap_or(&file.columns.time))?
+                }
+            }
+        };
+        let mut excitation: Vec<Option<Channel>> = vec![None; model.mtcs.len()];
+        for (ch, mtcs) in &e.channels {
+            let raw = emg_channels.iter().find(|c| &c.name == ch).ok_or_else(|| {
+                Error::invalid(
+                    &label,
+                    format!("emg.channels.{ch}"),
+                    "no EMG channel of that name",
+                    format!("channels are: {}", emg_channels.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")),
+                )
+            })?;
+            if (raw.rate - e.sample_rate_hz).abs() > 1e-6 * e.sample_rate_hz {
+                return Err(Error::invalid(
+                    &label,
+                    "emg.sample_rate_hz",
+                    format!("{} Hz declared, channel `{ch}` is sampled at {} Hz", e.sample_rate_hz, raw.rate),
+                    "correct emg.sample_rate_hz",
+                ));
+            }
+            raw.validate(&format!("{label} (emg channel `{ch}`)"))?;
+            let norm = match &e.normalisation {
+                NormSpec::TrialMax => Normalisation::TrialMax,
+                NormSpec::Mvc { values } => Normalisation::Mvc {
+                    value: *values.get(ch).ok_or_else(|| Error::invalid(&label, format!("emg.normalisation.values.{ch}"), "no MVC value for this channel", "add one"))?,
+                },
+            };
+            let env = Chain::preset(&e.chain, norm)?.apply(raw)?;
+            for m in mtcs {
+                let k = model.mtc_index(m).ok_or_else(|| {
+                    Error::invalid(&label, format!("emg.channels.{ch}"), format!("no MTC `{m}` in the model"), format!("MTCs are: {}", model.mtcs.iter().map(|x| x.name.as_str()).collect::<Vec<_>>().join(", ")))
+                })?;
+                excitation[k] = Some(env.clone());
+            }
+        }
+        if !(0.0..=1.0).contains(&e.default_excitation) {
+            return Err(Error::invalid(&label, "emg.default_excitation", format!("{}", e.default_excitation), "give a value in [0, 1]"));
+        }
+        let default_excitation = e.default_excitation;
+        Ok(Trial { path: path.to_path_buf(), file, time, angle, velocity, torque, excitation, default_excitation })
+    }
+
+    /// Duration of the measured data (s).
+    pub fn duration(&self) -> f64 {
+        self.time.last().copied().unwrap_or(0.0)
+    }
+
+    /// Measured value of a series at time `t` (linear interpolation).
+    pub fn sample(series: &[f64], rate: f64, t: f64) -> f64 {
+        Channel { name: String::new(), rate, samples: series.to_vec() }.at(t)
+    }
+
+    /// Sample rate of the measured data (Hz).
+    pub fn rate(&self) -> f64 {
+        self.file.sample_rate_hz
+    }
+}
