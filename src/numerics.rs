@@ -54,3 +54,165 @@ pub fn scan_bracket(f: &dyn Fn(f64) -> f64, lo: f64, hi: f64, n: usize) -> Optio
     }
     None
 }
+
+/// Root of `f` on a sign-changing bracket [lo, hi] by the Illinois variant of
+/// regula falsi, without allocation: for the inner solves that run once per
+/// MTC per integration stage, where argmin's executor set-up would dominate.
+/// Returns the best point after `max_iter` iterations even if `tol` is not met.
+pub fn illinois_root(f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64, tol: f64, max_iter: usize) -> f64 {
+    let (mut flo, mut fhi) = (f(lo), f(hi));
+    if flo == 0.0 {
+        return lo;
+    }
+    if fhi == 0.0 {
+        return hi;
+    }
+    if !(flo.is_finite() && fhi.is_finite()) || flo.signum() == fhi.signum() {
+        return if flo.abs() < fhi.abs() { lo } else { hi };
+    }
+    let mut side = 0i8;
+    let mut x = 0.5 * (lo + hi);
+    for _ in 0..max_iter {
+        x = (lo * fhi - hi * flo) / (fhi - flo);
+        if !x.is_finite() || x <= lo.min(hi) || x >= lo.max(hi) {
+            x = 0.5 * (lo + hi);
+        }
+        let fx = f(x);
+        if fx == 0.0 || (hi - lo).abs() < tol {
+            return x;
+        }
+        if fx.signum() == fhi.signum() {
+            hi = x;
+            fhi = fx;
+            if side == -1 {
+                flo *= 0.5;
+            }
+            side = -1;
+        } else {
+            lo = x;
+            flo = fx;
+            if side == 1 {
+                fhi *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    x
+}
+
+/// A cubic interpolating spline with the end conditions of Forsythe, Malcolm &
+/// Moler (1977, *Computer Methods for Mathematical Computations*, §4.4: third
+/// derivatives at the ends matched to divided differences of the end points),
+/// the spline CEINMS (`Curve.cpp`) and OpenSim (`SimmSpline`) use. Outside the
+/// knots the end values are held, as CEINMS does.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FmmSpline {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    d: Vec<f64>,
+}
+
+impl FmmSpline {
+    /// Build from knots (`x` strictly increasing, at least 2 points).
+    pub fn new(x: &[f64], y: &[f64]) -> std::result::Result<Self, String> {
+        let n = x.len();
+        if n < 2 || y.len() != n {
+            return Err(format!("a spline needs at least 2 knots and as many y as x values (got {} x, {} y)", x.len(), y.len()));
+        }
+        if let Some(i) = (1..n).find(|&i| !(x[i] > x[i - 1])) {
+            return Err(format!("knot abscissae must increase strictly (x[{}] = {} after x[{}] = {})", i, x[i], i - 1, x[i - 1]));
+        }
+        if x.iter().chain(y).any(|v| !v.is_finite()) {
+            return Err("knots must be finite numbers".into());
+        }
+        let (mut b, mut c, mut d) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        if n == 2 {
+            b[0] = (y[1] - y[0]) / (x[1] - x[0]);
+            b[1] = b[0];
+            return Ok(Self { x: x.to_vec(), y: y.to_vec(), b, c, d });
+        }
+        let m = n - 1;
+        // Tridiagonal system for σ_i (= c_i / 3 at the end): diagonal b, off-diagonal d, right-hand side c.
+        d[0] = x[1] - x[0];
+        c[1] = (y[1] - y[0]) / d[0];
+        for i in 1..m {
+            d[i] = x[i + 1] - x[i];
+            b[i] = 2.0 * (d[i - 1] + d[i]);
+            c[i + 1] = (y[i + 1] - y[i]) / d[i];
+            c[i] = c[i + 1] - c[i];
+        }
+        b[0] = -d[0];
+        b[m] = -d[m - 1];
+        c[0] = 0.0;
+        c[m] = 0.0;
+        if n > 3 {
+            let c0 = c[2] / (x[3] - x[1]) - c[1] / (x[2] - x[0]);
+            let cm = c[m - 1] / (x[m] - x[n - 3]) - c[n - 3] / (x[m - 1] - x[n - 4]);
+            c[0] = c0 * d[0] * d[0] / (x[3] - x[0]);
+            c[m] = -cm * d[m - 1] * d[m - 1] / (x[m] - x[n - 4]);
+        }
+        for i in 1..n {
+            let t = d[i - 1] / b[i - 1];
+            b[i] -= t * d[i - 1];
+            c[i] -= t * c[i - 1];
+        }
+        c[m] /= b[m];
+        for i in (0..m).rev() {
+            c[i] = (c[i] - d[i] * c[i + 1]) / b[i];
+        }
+        b[m] = (y[m] - y[m - 1]) / d[m - 1] + d[m - 1] * (c[m - 1] + 2.0 * c[m]);
+        for i in 0..m {
+            b[i] = (y[i + 1] - y[i]) / d[i] - d[i] * (c[i + 1] + 2.0 * c[i]);
+            d[i] = (c[i + 1] - c[i]) / d[i];
+            c[i] *= 3.0;
+        }
+        c[m] *= 3.0;
+        d[m] = d[m - 1];
+        Ok(Self { x: x.to_vec(), y: y.to_vec(), b, c, d })
+    }
+
+    fn segment(&self, x: f64) -> usize {
+        // Index k with x_k ≤ x < x_{k+1}, last segment for x = x_n.
+        let n = self.x.len();
+        match self.x.partition_point(|&v| v <= x) {
+            0 => 0,
+            k if k >= n => n - 2,
+            k => k - 1,
+        }
+    }
+
+    /// Value at `x` (end values held outside the knots).
+    pub fn value(&self, x: f64) -> f64 {
+        let n = self.x.len();
+        if x.is_nan() {
+            return f64::NAN;
+        }
+        if x <= self.x[0] {
+            return self.y[0];
+        }
+        if x >= self.x[n - 1] {
+            return self.y[n - 1];
+        }
+        let k = self.segment(x);
+        let dx = x - self.x[k];
+        self.y[k] + dx * (self.b[k] + dx * (self.c[k] + dx * self.d[k]))
+    }
+
+    /// First derivative at `x` (zero outside the knots, where the value is held).
+    pub fn derivative(&self, x: f64) -> f64 {
+        let n = self.x.len();
+        if !(x > self.x[0] && x < self.x[n - 1]) {
+            return 0.0;
+        }
+        let k = self.segment(x);
+        let dx = x - self.x[k];
+        self.b[k] + dx * (2.0 * self.c[k] + 3.0 * dx * self.d[k])
+    }
+
+    /// The knots.
+    pub fn knots(&self) -> (&[f64], &[f64]) {
+        (&self.x, &self.y)
+    }
+}

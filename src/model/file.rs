@@ -5,7 +5,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::params::{FirstOrderActivation, HillParameters, Millard2012Params, Thelen2003Curves};
+use super::params::{
+    ContractionParams, DeGroote2016Params, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params, Millard2012Params,
+    Siebert2008Params, Thelen2003Curves, VanSoest1993Params,
+};
 
 /// Version tag written into every model file.
 pub const MODEL_FORMAT: &str = "brachium-model/1";
@@ -147,6 +150,24 @@ pub struct MtcFile {
     /// Millard 2012 parameters kept from an OpenSim import.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub millard2012: Option<Millard2012Params>,
+    /// DeGroote–Fregly 2016 parameters (`degroote2016`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub degroote2016: Option<DeGroote2016Params>,
+    /// Lloyd & Besier 2003 / CEINMS parameters (`lloyd2003`, `lloyd2003_integrated`, `lloyd2003_stiff`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lloyd2003: Option<Lloyd2003Params>,
+    /// Günther 2007 / Haeufle 2014 parameters (`haeufle2014`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub haeufle2014: Option<Haeufle2014Params>,
+    /// van Soest & Bobbert 1993 parameters (`vansoest1993`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vansoest1993: Option<VanSoest1993Params>,
+    /// Hof & van den Berg 1981 parameters (`hof1981`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hof1981: Option<Hof1981Params>,
+    /// Siebert et al. 2008 parameters (`siebert2008`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub siebert2008: Option<Siebert2008Params>,
     /// Excitation→activation dynamics.
     #[serde(default)]
     pub activation: FirstOrderActivation,
@@ -201,6 +222,18 @@ pub struct PathWrapFile {
 }
 
 impl MtcFile {
+    /// The model-specific parameter blocks of this MTC.
+    pub fn contraction_params(&self) -> ContractionParams {
+        ContractionParams {
+            degroote2016: self.degroote2016,
+            lloyd2003: self.lloyd2003.clone(),
+            haeufle2014: self.haeufle2014,
+            vansoest1993: self.vansoest1993,
+            hof1981: self.hof1981,
+            siebert2008: self.siebert2008,
+        }
+    }
+
     /// The shared Hill parameters of this MTC.
     pub fn hill(&self) -> HillParameters {
         HillParameters {

@@ -20,7 +20,10 @@ use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion
 
 use crate::error::{read_to_string, Error, Result};
 pub use file::{ModelFile, MODEL_FORMAT};
-pub use params::{FirstOrderActivation, HillParameters, Millard2012Params, Thelen2003Curves};
+pub use params::{
+    Arrangement, ContractionParams, CurveTable, DeGroote2016Params, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params,
+    Millard2012Params, PassiveModel, Siebert2008Params, Thelen2003Curves, VanSoest1993Params,
+};
 
 /// Name of the model file inside a model directory.
 pub const MODEL_FILE_NAME: &str = "model.toml";
@@ -272,6 +275,8 @@ pub struct Mtc {
     pub thelen2003: Thelen2003Curves,
     /// Millard 2012 parameters, if imported.
     pub millard2012: Option<Millard2012Params>,
+    /// Parameter blocks of the other contraction models, where the file gives them.
+    pub contraction_params: ContractionParams,
     /// First-order activation parameters.
     pub activation: FirstOrderActivation,
     /// Geometric path.
@@ -545,6 +550,7 @@ impl Model {
                 hill,
                 thelen2003: m.thelen2003.unwrap_or_default(),
                 millard2012: m.millard2012,
+                contraction_params: m.contraction_params(),
                 activation: m.activation,
                 path: PathDef { points, wraps },
             });

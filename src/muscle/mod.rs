@@ -8,10 +8,24 @@ pub use activation::ActivationDynamics;
 pub use contraction::{Contraction, Integrator, MtcInput, MtcOutput};
 
 use crate::error::{Error, Result};
+use crate::model::params::{Arrangement, PassiveModel, Siebert2008Params, VanSoest1993Params};
 use crate::model::{Model, Mtc};
 
-/// Names of the contraction models brachium implements.
-pub const CONTRACTION_MODELS: &[&str] = &["thelen2003"];
+/// Names of the contraction models brachium implements, as model files and
+/// `--muscle-model` spell them.
+pub const CONTRACTION_MODELS: &[&str] = &[
+    "thelen2003",
+    "degroote2016",
+    "lloyd2003",
+    "lloyd2003_integrated",
+    "lloyd2003_stiff",
+    "haeufle2014",
+    "vansoest1993",
+    "siebert2008",
+    "siebert2008_cese",
+    "siebert2008_linear",
+    "hof1981",
+];
 
 /// The runtime muscle of one MTC: its contraction model and activation dynamics.
 #[derive(Debug)]
@@ -22,17 +36,71 @@ pub struct MtcUnit {
     pub activation: ActivationDynamics,
 }
 
+/// Hatze's minimum active state q₀ (Hatze 1977; Haeufle 2014 standard set), used
+/// by the models whose activation is Hatze's q.
+pub const HATZE_Q0: f64 = 0.005;
+
 /// Build the contraction model `name` for MTC `mtc`.
 pub fn build_contraction(mtc: &Mtc, name: &str, file: &str) -> Result<Box<dyn Contraction>> {
-    match name {
-        "thelen2003" => Ok(Box::new(contraction::thelen2003::Thelen2003::new(mtc.hill, mtc.thelen2003, mtc.activation.a_min))),
-        other => Err(Error::invalid(
-            file,
-            format!("mtcs[{}].contraction", mtc.name),
-            format!("unknown contraction model `{other}`"),
-            format!("use one of: {}", CONTRACTION_MODELS.join(", ")),
+    let p = &mtc.contraction_params;
+    let hill = mtc.hill;
+    let a_min = mtc.activation.a_min;
+    Ok(match name {
+        "thelen2003" => Box::new(contraction::thelen2003::Thelen2003::new(hill, mtc.thelen2003, a_min)),
+        "degroote2016" => Box::new(contraction::degroote2016::DeGroote2016::new(hill, p.degroote2016.unwrap_or_default(), a_min)),
+        "lloyd2003" | "lloyd2003_integrated" | "lloyd2003_stiff" => {
+            use contraction::lloyd2003::{Lloyd2003, TendonVariant};
+            let variant = match name {
+                "lloyd2003" => TendonVariant::Equilibrium,
+                "lloyd2003_integrated" => TendonVariant::Integrated,
+                _ => TendonVariant::Stiff,
+            };
+            Box::new(Lloyd2003::new(hill, p.lloyd2003.clone().unwrap_or_default(), variant, file, &mtc.name)?)
+        }
+        "haeufle2014" => Box::new(contraction::haeufle2014::Haeufle2014::new(hill, p.haeufle2014.unwrap_or_default(), HATZE_Q0)),
+        "vansoest1993" => Box::new(contraction::vansoest1993::VanSoest1993::new(
+            hill,
+            p.vansoest1993.unwrap_or_else(|| VanSoest1993Params::from_hill(&hill, &mtc.thelen2003)),
+            HATZE_Q0,
         )),
-    }
+        "siebert2008" | "siebert2008_cese" | "siebert2008_linear" => {
+            let (arr, passive) = match name {
+                "siebert2008" => (Arrangement::CePe, PassiveModel::Nonlinear),
+                "siebert2008_cese" => (Arrangement::CeSe, PassiveModel::Nonlinear),
+                _ => (Arrangement::CePe, PassiveModel::Linearised),
+            };
+            let params = match p.siebert2008 {
+                Some(mut s) => {
+                    if name != "siebert2008" {
+                        s.arrangement = arr;
+                        s.passive = passive;
+                    }
+                    s
+                }
+                None => Siebert2008Params::from_hill(&hill, &mtc.thelen2003, arr, passive),
+            };
+            Box::new(contraction::siebert2008::Siebert2008::new(hill, params, (0.0, 0.0), a_min))
+        }
+        "hof1981" => {
+            let params = p.hof1981.ok_or_else(|| {
+                Error::invalid(
+                    file,
+                    format!("mtcs[{}].hof1981", mtc.name),
+                    "hof1981 is a joint-level (torque–angle) model and has no mapping from Hill parameters",
+                    "add a [mtcs.hof1981] block (max_active_state, phi1, …; see models/muscles/hof1981_fig11.toml) or choose another model",
+                )
+            })?;
+            Box::new(contraction::hof1981::Hof1981::new(hill, params))
+        }
+        other => {
+            return Err(Error::invalid(
+                file,
+                format!("mtcs[{}].contraction", mtc.name),
+                format!("unknown contraction model `{other}`"),
+                format!("use one of: {}", CONTRACTION_MODELS.join(", ")),
+            ))
+        }
+    })
 }
 
 /// Build every MTC's muscle; `override_model` replaces each MTC's contraction model.

@@ -4,7 +4,13 @@
 //! Every model here has at most one state (a fibre/CE length or a normalised
 //! tendon force); models with a rigid or equilibrium tendon have none.
 
+pub mod degroote2016;
+pub mod haeufle2014;
+pub mod hof1981;
+pub mod lloyd2003;
+pub mod siebert2008;
 pub mod thelen2003;
+pub mod vansoest1993;
 
 use crate::error::Result;
 use crate::model::HillParameters;
@@ -56,6 +62,9 @@ pub enum Integrator {
     /// neither blow up nor need tiny steps, and the scalar implicit stages
     /// are solved by safeguarded Newton iterations.
     Sdirk2,
+    /// Backward (implicit) Euler: the fibre length solves the force equilibrium
+    /// with the velocity (l − l_prev)/Δt — CEINMS's equilibrium elastic tendon.
+    BackwardEuler,
     /// Classical RK4 with the given number of substeps per step (non-stiff models).
     Rk4 {
         /// Substeps per simulation step.
@@ -82,6 +91,10 @@ pub trait Contraction: Send + Sync + std::fmt::Debug {
     fn equilibrium(&self, input: &MtcInput) -> Result<f64>;
     /// State derivative and outputs at `input` with state `x`.
     fn evaluate(&self, input: &MtcInput, x: f64) -> (f64, MtcOutput);
+    /// Typical magnitude of the state, for solver tolerances.
+    fn state_scale(&self) -> f64 {
+        self.hill().optimal_fiber_length.max(1e-6)
+    }
     /// Keep the state in the model's valid range.
     fn clamp(&self, x: f64) -> f64 {
         x
@@ -114,6 +127,11 @@ pub fn integrate(model: &dyn Contraction, a: &MtcInput, b: &MtcInput, dt: f64, x
             }
             model.evaluate(b, *x).1
         }
+        Integrator::BackwardEuler => {
+            let k = implicit_stage(model, b, *x, dt);
+            *x = model.clamp(*x + dt * k);
+            model.evaluate(b, *x).1
+        }
         Integrator::Sdirk2 => {
             const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
             let x0 = *x;
@@ -133,7 +151,7 @@ fn implicit_stage(model: &dyn Contraction, input: &MtcInput, base: f64, h: f64) 
     // Residual r(y) = y − base − h f(y); increasing in y for stable (stiff) dynamics.
     let r = |y: f64| y - base - h * f(y);
     let mut y = model.clamp(base + h * f(base));
-    let scale = model.hill().optimal_fiber_length.max(1e-6);
+    let scale = model.state_scale();
     let eps = 1e-7 * scale;
     for _ in 0..30 {
         let ry = r(y);

@@ -10,7 +10,7 @@
 //! stiffnesses), solved by Brent's method on a bracket instead of Newton.
 
 use super::{Contraction, Integrator, MtcInput, MtcOutput};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::model::{HillParameters, Thelen2003Curves};
 use crate::numerics::{brent_root, scan_bracket};
 
@@ -200,8 +200,14 @@ impl Contraction for Thelen2003 {
         let (a, b) = if f(lo).signum() != f(hi).signum() {
             (lo, hi)
         } else {
-            scan_bracket(&f, lo, hi.max(2.0 * h.optimal_fiber_length), 400)
-                .ok_or_else(|| Error::Numerical { context: context.clone(), message: "no fibre length balances the tendon force".into() })?
+            match scan_bracket(&f, lo, hi.max(2.0 * h.optimal_fiber_length), 400) {
+                Some(bracket) => bracket,
+                // No balance: a slack MTC (the fibre pulls harder than the slack tendon
+                // at every length) keeps the longest fibre with a slack tendon; an
+                // overstretched one the longest fibre searched.
+                None if f(hi) > 0.0 => return Ok(hi),
+                None => return Ok(hi.max(2.0 * h.optimal_fiber_length)),
+            }
         };
         brent_root(&f, a, b, 1e-13 * h.optimal_fiber_length, &context)
     }

@@ -6,6 +6,20 @@
 
 use serde::{Deserialize, Serialize};
 
+pub mod degroote2016;
+pub mod haeufle2014;
+pub mod hof1981;
+pub mod lloyd2003;
+pub mod siebert2008;
+pub mod vansoest1993;
+
+pub use degroote2016::DeGroote2016Params;
+pub use haeufle2014::Haeufle2014Params;
+pub use hof1981::Hof1981Params;
+pub use lloyd2003::{CurveTable, Lloyd2003Params};
+pub use siebert2008::{Arrangement, PassiveModel, Siebert2008Params};
+pub use vansoest1993::VanSoest1993Params;
+
 /// The parameters every Hill-type MTC model shares (OpenSim `Muscle` names).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -101,4 +115,23 @@ impl Default for FirstOrderActivation {
     fn default() -> Self {
         Self { tau_act: 0.010, tau_deact: 0.040, a_min: 0.01 }
     }
+}
+
+/// The model-specific parameter blocks an MTC may carry. A contraction model
+/// whose block is absent derives its parameters from the Hill and Thelen
+/// parameters (each model's `from_hill` documents how).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ContractionParams {
+    /// `degroote2016`.
+    pub degroote2016: Option<DeGroote2016Params>,
+    /// `lloyd2003*`.
+    pub lloyd2003: Option<Lloyd2003Params>,
+    /// `haeufle2014`.
+    pub haeufle2014: Option<Haeufle2014Params>,
+    /// `vansoest1993`.
+    pub vansoest1993: Option<VanSoest1993Params>,
+    /// `hof1981` (required: a joint-level model has no Hill-parameter mapping).
+    pub hof1981: Option<Hof1981Params>,
+    /// `siebert2008*`.
+    pub siebert2008: Option<Siebert2008Params>,
 }
