@@ -9,6 +9,7 @@
 //! Units are SI inside (m, N, s, rad); degrees appear only at the edges, in
 //! names ending in `_deg`.
 
+pub mod analysis;
 pub mod emg;
 pub mod error;
 pub mod control;

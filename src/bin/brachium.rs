@@ -222,6 +222,24 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Isolated-muscle ergometer: run an ergometer protocol on a muscle file (CSV out).
+    Ergometer {
+        /// Muscle file (brachium-muscle/1), e.g. models/muscles/haeufle2014_mus01.toml.
+        #[arg(long)]
+        muscle: PathBuf,
+        /// Ergometer protocol (brachium-ergometer/1), e.g. models/ergometer/mus01_isometric.toml.
+        #[arg(long)]
+        protocol: PathBuf,
+        /// Contraction model instead of the muscle file's.
+        #[arg(long)]
+        muscle_model: Option<String>,
+        /// CSV to write (default: stdout).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Overwrite an output that brachium did not write.
+        #[arg(long)]
+        force: bool,
+    },
     /// Print MTC lengths and elbow lever arms as CSV.
     Geometry {
         /// Model directory.
@@ -363,6 +381,26 @@ fn run(cli: Cli) -> Result<()> {
                 eprintln!("wrote {}", w.display());
             }
             eprintln!("model `{}`: {} links, {} coordinates, {} MTCs", m.name, m.links.len(), m.coordinates.len(), m.mtcs.len());
+            Ok(())
+        }
+        Command::Ergometer { muscle, protocol, muscle_model, out, force } => {
+            let m = model::muscle_file::MuscleFile::load(&muscle)?;
+            let p = brachium::protocol::ergometer::ErgometerProtocol::load(&protocol)?;
+            let name = muscle_model.as_deref().unwrap_or(&m.contraction);
+            let label = if muscle_model.is_some() { "<cli --muscle-model>".to_string() } else { muscle.display().to_string() };
+            let c = brachium::muscle::build_contraction_from(&brachium::muscle::MuscleSpec::of_isolated(&m), name, &label)?;
+            let dynamics = brachium::muscle::ActivationDynamics::FirstOrder(brachium::muscle::activation::FirstOrder { params: m.activation });
+            let res = brachium::sim::ergometer::run(c.as_ref(), &dynamics, &p)?;
+            match out {
+                Some(path) => {
+                    model::write::check_overwrite_data(&path, force)?;
+                    let f = std::fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
+                    record::csv::write_ergometer(&res, std::io::BufWriter::new(f), &path.display().to_string())?;
+                    let peak = res.force().iter().cloned().fold(f64::MIN, f64::max);
+                    eprintln!("{} on {} ({}): {} rows, peak force {peak:.3} N → {}", p.name, m.name, name, res.time.len(), path.display());
+                }
+                None => record::csv::write_ergometer(&res, std::io::stdout().lock(), "<stdout>")?,
+            }
             Ok(())
         }
         Command::Geometry { model, shoulder_deg, elbow_deg, opensim46_lengths } => {

@@ -7,6 +7,7 @@
 
 pub mod addition;
 pub mod file;
+pub mod muscle_file;
 pub mod osim;
 pub mod params;
 pub mod urdf;
@@ -485,28 +486,8 @@ impl Model {
             }
             let field = |f: &str| format!("mtcs[{}].{f}", m.name);
             let hill = m.hill();
-            for (name, v, lo) in [
-                ("max_isometric_force", hill.max_isometric_force, 0.0),
-                ("optimal_fiber_length", hill.optimal_fiber_length, 0.0),
-                ("tendon_slack_length", hill.tendon_slack_length, 0.0),
-                ("max_contraction_velocity", hill.max_contraction_velocity, 0.0),
-            ] {
-                if !(v.is_finite() && v > lo) {
-                    return Err(Error::invalid(file_label, field(name), format!("{v} is not a positive finite number"), "give a positive value in SI units"));
-                }
-            }
-            if !(0.0..std::f64::consts::FRAC_PI_2).contains(&hill.pennation_angle_at_optimal) {
-                return Err(Error::invalid(
-                    file_label,
-                    field("pennation_angle_at_optimal"),
-                    format!("{} rad is outside [0, π/2)", hill.pennation_angle_at_optimal),
-                    "give the pennation angle in radians",
-                ));
-            }
-            let a = m.activation;
-            if !(a.tau_act > 0.0 && a.tau_deact > 0.0 && (0.0..1.0).contains(&a.a_min)) {
-                return Err(Error::invalid(file_label, field("activation"), "time constants must be positive and a_min in [0, 1)", "e.g. tau_act = 0.01, tau_deact = 0.04, a_min = 0.01"));
-            }
+            hill.validate(file_label, &format!("mtcs[{}]", m.name))?;
+            m.activation.validate(file_label, &field("activation"))?;
             if m.path.len() < 2 {
                 return Err(Error::invalid(file_label, field("path"), "a path needs at least two points", "give an origin and an insertion"));
             }

@@ -3,13 +3,15 @@
 
 pub mod activation;
 pub mod contraction;
+pub mod feldman;
 
 pub use activation::ActivationDynamics;
-pub use contraction::{Contraction, Integrator, MtcInput, MtcOutput};
+pub use contraction::{integrate, Contraction, Integrator, MtcInput, MtcOutput};
 
 use crate::error::{Error, Result};
 use crate::model::params::{Arrangement, PassiveModel, Siebert2008Params, VanSoest1993Params};
-use crate::model::{Model, Mtc};
+use crate::model::muscle_file::IsolatedMuscle;
+use crate::model::{ContractionParams, HillParameters, Model, Mtc, Thelen2003Curves};
 
 /// Names of the contraction models brachium implements, as model files and
 /// `--muscle-model` spell them.
@@ -40,11 +42,43 @@ pub struct MtcUnit {
 /// by the models whose activation is Hatze's q.
 pub const HATZE_Q0: f64 = 0.005;
 
+/// What a contraction model is built from: an MTC of a model or an isolated muscle.
+#[derive(Debug, Clone, Copy)]
+pub struct MuscleSpec<'a> {
+    /// MTC name (for errors).
+    pub name: &'a str,
+    /// Shared Hill parameters.
+    pub hill: HillParameters,
+    /// Thelen curves (the source of the Hill-parameter mappings of other models).
+    pub thelen2003: Thelen2003Curves,
+    /// Model-specific parameter blocks.
+    pub params: &'a ContractionParams,
+    /// Minimum activation.
+    pub a_min: f64,
+}
+
+impl<'a> MuscleSpec<'a> {
+    /// The spec of a model's MTC.
+    pub fn of_mtc(mtc: &'a Mtc) -> Self {
+        Self { name: &mtc.name, hill: mtc.hill, thelen2003: mtc.thelen2003, params: &mtc.contraction_params, a_min: mtc.activation.a_min }
+    }
+
+    /// The spec of an isolated muscle.
+    pub fn of_isolated(m: &'a IsolatedMuscle) -> Self {
+        Self { name: &m.name, hill: m.hill, thelen2003: m.thelen2003, params: &m.contraction_params, a_min: m.activation.a_min }
+    }
+}
+
 /// Build the contraction model `name` for MTC `mtc`.
 pub fn build_contraction(mtc: &Mtc, name: &str, file: &str) -> Result<Box<dyn Contraction>> {
-    let p = &mtc.contraction_params;
+    build_contraction_from(&MuscleSpec::of_mtc(mtc), name, file)
+}
+
+/// Build the contraction model `name` from its parts.
+pub fn build_contraction_from(mtc: &MuscleSpec<'_>, name: &str, file: &str) -> Result<Box<dyn Contraction>> {
+    let p = mtc.params;
     let hill = mtc.hill;
-    let a_min = mtc.activation.a_min;
+    let a_min = mtc.a_min;
     Ok(match name {
         "thelen2003" => Box::new(contraction::thelen2003::Thelen2003::new(hill, mtc.thelen2003, a_min)),
         "degroote2016" => Box::new(contraction::degroote2016::DeGroote2016::new(hill, p.degroote2016.unwrap_or_default(), a_min)),
@@ -55,7 +89,7 @@ pub fn build_contraction(mtc: &Mtc, name: &str, file: &str) -> Result<Box<dyn Co
                 "lloyd2003_integrated" => TendonVariant::Integrated,
                 _ => TendonVariant::Stiff,
             };
-            Box::new(Lloyd2003::new(hill, p.lloyd2003.clone().unwrap_or_default(), variant, file, &mtc.name)?)
+            Box::new(Lloyd2003::new(hill, p.lloyd2003.clone().unwrap_or_default(), variant, file, mtc.name)?)
         }
         "haeufle2014" => Box::new(contraction::haeufle2014::Haeufle2014::new(hill, p.haeufle2014.unwrap_or_default(), HATZE_Q0)),
         "vansoest1993" => Box::new(contraction::vansoest1993::VanSoest1993::new(
@@ -90,6 +124,12 @@ pub fn build_contraction(mtc: &Mtc, name: &str, file: &str) -> Result<Box<dyn Co
                     "add a [mtcs.hof1981] block (max_active_state, phi1, …; see models/muscles/hof1981_fig11.toml) or choose another model",
                 )
             })?;
+            let field = |f: &str| format!("mtcs[{}].hof1981.{f}", mtc.name);
+            for (f, v) in [("max_active_state", params.max_active_state), ("b", params.b), ("n", params.n), ("beta", params.beta), ("k", params.k), ("m_m", params.m_m), ("moment_arm", params.moment_arm), ("phi1_minus_phi2", params.phi1_minus_phi2)] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(Error::invalid(file, field(f), format!("{v} is not a positive finite number"), "Hof's gain max_active_state is subject-specific (N m at full activation): set it; the other constants are in Fig 11"));
+                }
+            }
             Box::new(contraction::hof1981::Hof1981::new(hill, params))
         }
         other => {

@@ -2,6 +2,7 @@
 //! dynamometer, trial and protocol files, built-in sessions, synthetic EMG.
 
 pub mod dynamometer;
+pub mod ergometer;
 pub mod files;
 pub mod trial;
 

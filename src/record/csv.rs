@@ -57,3 +57,53 @@ pub fn write_to<W: std::io::Write>(res: &TrialResult, out: W, label: &str) -> Re
     }
     w.flush().map_err(|e| Error::io(label, e))
 }
+
+/// Column names of an ergometer run's CSV.
+pub const ERGOMETER_HEADER: &[&str] = &[
+    "time_s",
+    "length_m",
+    "speed_mps",
+    "stimulus",
+    "activation",
+    "state",
+    "force_n",
+    "ce_force_n",
+    "pee_force_n",
+    "see_force_n",
+    "damping_force_n",
+    "fiber_length_m",
+    "fiber_velocity_mps",
+    "tendon_length_m",
+    "ce_power_w",
+    "mtc_power_w",
+];
+
+/// Write an ergometer run as CSV to any writer (`label` names it in errors).
+pub fn write_ergometer<W: std::io::Write>(run: &crate::sim::ergometer::ErgometerRun, out: W, label: &str) -> Result<()> {
+    let mut w = csv::Writer::from_writer(out);
+    let err = |e: csv::Error| Error::parse(label, e);
+    w.write_record(ERGOMETER_HEADER).map_err(err)?;
+    for i in 0..run.time.len() {
+        let o = &run.output[i];
+        let row = [
+            run.time[i],
+            run.length[i],
+            run.speed[i],
+            run.stimulus[i],
+            run.activation[i],
+            run.state[i],
+            o.force,
+            o.ce_force,
+            o.pee_force,
+            o.see_force,
+            o.damping_force,
+            o.fiber_length,
+            o.fiber_velocity,
+            o.tendon_length,
+            o.ce_power,
+            o.mtc_power,
+        ];
+        w.write_record(row.iter().map(|v| format!("{v:.9e}"))).map_err(err)?;
+    }
+    w.flush().map_err(|e| Error::io(label, e))
+}

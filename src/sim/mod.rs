@@ -17,6 +17,7 @@
 //! first order in the rigid body's step; the muscle's own integration is
 //! second order. Nothing in [`Simulation::step`] allocates.
 
+pub mod ergometer;
 pub mod result;
 
 pub use result::TrialResult;

@@ -6,6 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Error, Result};
+
 pub mod degroote2016;
 pub mod haeufle2014;
 pub mod hof1981;
@@ -34,6 +36,31 @@ pub struct HillParameters {
     pub pennation_angle_at_optimal: f64,
     /// Maximum contraction velocity v_max (optimal fibre lengths per second).
     pub max_contraction_velocity: f64,
+}
+
+impl HillParameters {
+    /// Check that every value is usable; `prefix` names the block in errors (e.g. `mtcs[BRA]`).
+    pub fn validate(&self, file: &str, prefix: &str) -> Result<()> {
+        for (name, v) in [
+            ("max_isometric_force", self.max_isometric_force),
+            ("optimal_fiber_length", self.optimal_fiber_length),
+            ("tendon_slack_length", self.tendon_slack_length),
+            ("max_contraction_velocity", self.max_contraction_velocity),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::invalid(file, format!("{prefix}.{name}"), format!("{v} is not a positive finite number"), "give a positive value in SI units"));
+            }
+        }
+        if !(0.0..std::f64::consts::FRAC_PI_2).contains(&self.pennation_angle_at_optimal) {
+            return Err(Error::invalid(
+                file,
+                format!("{prefix}.pennation_angle_at_optimal"),
+                format!("{} rad is outside [0, π/2)", self.pennation_angle_at_optimal),
+                "give the pennation angle in radians",
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// Thelen (2003) curve parameters, OpenSim `Thelen2003Muscle` property names
@@ -108,6 +135,16 @@ pub struct FirstOrderActivation {
     pub tau_deact: f64,
     /// Minimum activation a_min.
     pub a_min: f64,
+}
+
+impl FirstOrderActivation {
+    /// Check the time constants and minimum activation; `field` names the block in errors.
+    pub fn validate(&self, file: &str, field: &str) -> Result<()> {
+        if !(self.tau_act > 0.0 && self.tau_deact > 0.0 && (0.0..1.0).contains(&self.a_min)) {
+            return Err(Error::invalid(file, field, "time constants must be positive and a_min in [0, 1)", "e.g. tau_act = 0.01, tau_deact = 0.04, a_min = 0.01"));
+        }
+        Ok(())
+    }
 }
 
 impl Default for FirstOrderActivation {

@@ -53,7 +53,9 @@ impl SiebertElements {
         } else if l <= p.l3 {
             p.fc / (p.l3 - p.l4) * (l - p.l4)
         } else if l <= 0.0 {
-            (p.fc - 1.0) / p.l3 * (l - p.l3) + 1.0
+            // Seed 004 prints "(f_c − 1)/l₃ (l_CE − l₃) + 1", which is 1 at l₃ and
+            // 2 − f_c at 0; the continuous limb through (l₃, f_c) and (0, 1) is this.
+            (p.fc - 1.0) / p.l3 * l + 1.0
         } else if l <= p.l2 {
             1.0
         } else if l <= p.l1 {

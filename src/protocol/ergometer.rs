@@ -1,0 +1,296 @@
+//! The isolated-muscle ergometer protocol (`brachium-ergometer/1`, TOML): what
+//! the ergometer does to one MTC — its length over time, or a load it holds
+//! after a release — and the stimulus it gets, as in the source papers'
+//! experiments (isometric tetani, ramps, isovelocity stretches and
+//! shortenings, quick releases, isotonic contractions).
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{read_to_string, Error, Result};
+
+/// Version tag of ergometer protocol files.
+pub const ERGOMETER_FORMAT: &str = "brachium-ergometer/1";
+
+/// MTC length program.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum LengthProgram {
+    /// Constant length.
+    Isometric {
+        /// MTC length (m).
+        length_m: f64,
+    },
+    /// Linear ramp from `from_m` to `to_m` between `start_s` and `start_s + duration_s`, held before and after.
+    Ramp {
+        /// Length before the ramp (m).
+        from_m: f64,
+        /// Length after the ramp (m).
+        to_m: f64,
+        /// Ramp start (s).
+        start_s: f64,
+        /// Ramp duration (s).
+        duration_s: f64,
+    },
+    /// Piecewise-linear length table (held beyond its ends).
+    Table {
+        /// Times (s), increasing.
+        time_s: Vec<f64>,
+        /// Lengths (m).
+        length_m: Vec<f64>,
+    },
+    /// Held at `length_m` until `release_s`, then released against a constant
+    /// load carried by a lever of equivalent mass `mass_kg` (Hill's afterloaded
+    /// lever): isotonic from the release on.
+    QuickRelease {
+        /// Length until the release (m).
+        length_m: f64,
+        /// Release time (s).
+        release_s: f64,
+        /// Load after the release (N, pulling the MTC longer).
+        load_n: f64,
+        /// Equivalent mass of lever and load (kg).
+        #[serde(default = "lever_mass")]
+        mass_kg: f64,
+        /// Shortest length the stop allows (m); the lever rests on it.
+        #[serde(default)]
+        stop_m: f64,
+    },
+}
+
+fn lever_mass() -> f64 {
+    0.01
+}
+
+/// Stimulus program: the activation (or excitation) over time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Stimulus {
+    /// Constant level.
+    Constant {
+        /// Level (0..1).
+        level: f64,
+    },
+    /// `level` from `on_s` to `off_s`, 0 elsewhere.
+    Step {
+        /// Onset (s).
+        on_s: f64,
+        /// Offset (s).
+        off_s: f64,
+        /// Level (0..1).
+        level: f64,
+    },
+    /// Linear rise from 0 at `on_s` to `level` at `on_s + rise_s`, held until `off_s`
+    /// (seed 004 eq 2: t_max = 0.1 s).
+    Ramp {
+        /// Onset (s).
+        #[serde(default)]
+        on_s: f64,
+        /// Rise time (s).
+        rise_s: f64,
+        /// Offset (s); absent means never.
+        #[serde(default = "forever")]
+        off_s: f64,
+        /// Level (0..1).
+        level: f64,
+    },
+    /// Piecewise-linear table.
+    Table {
+        /// Times (s), increasing.
+        time_s: Vec<f64>,
+        /// Levels (0..1).
+        level: Vec<f64>,
+    },
+}
+
+fn forever() -> f64 {
+    f64::INFINITY
+}
+
+/// Whether the stimulus is the activation itself or an excitation passed
+/// through the muscle's activation dynamics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum StimulusMeaning {
+    /// The stimulus is the activation.
+    #[default]
+    Activation,
+    /// The stimulus is the excitation.
+    Excitation,
+}
+
+/// An ergometer protocol file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ErgometerProtocol {
+    /// Always [`ERGOMETER_FORMAT`].
+    pub format: String,
+    /// Protocol name.
+    pub name: String,
+    /// Duration (s).
+    pub duration_s: f64,
+    /// Time step (s).
+    #[serde(default = "step")]
+    pub dt_s: f64,
+    /// Record every n-th step.
+    #[serde(default = "one")]
+    pub record_every: usize,
+    /// What the stimulus means.
+    #[serde(default)]
+    pub stimulus_is: StimulusMeaning,
+    /// Length program.
+    pub length: LengthProgram,
+    /// Stimulus program.
+    pub stimulus: Stimulus,
+}
+
+fn step() -> f64 {
+    1e-4
+}
+fn one() -> usize {
+    1
+}
+
+fn check_table(label: &str, field: &str, t: &[f64], v: &[f64]) -> Result<()> {
+    if t.is_empty() || t.len() != v.len() {
+        return Err(Error::invalid(label, field, format!("{} times and {} values", t.len(), v.len()), "give one value per time, at least one"));
+    }
+    if let Some(i) = (1..t.len()).find(|&i| !(t[i] > t[i - 1])) {
+        return Err(Error::invalid(label, field, format!("time_s[{i}] = {} does not follow {}", t[i], t[i - 1]), "give strictly increasing times"));
+    }
+    if t.iter().chain(v).any(|x| !x.is_finite()) {
+        return Err(Error::invalid(label, field, "a value is NaN or infinite", "give finite numbers"));
+    }
+    Ok(())
+}
+
+fn interp(t: &[f64], v: &[f64], x: f64) -> f64 {
+    if x <= t[0] {
+        return v[0];
+    }
+    if x >= t[t.len() - 1] {
+        return v[v.len() - 1];
+    }
+    let k = t.partition_point(|&s| s <= x) - 1;
+    let w = (x - t[k]) / (t[k + 1] - t[k]);
+    v[k] + w * (v[k + 1] - v[k])
+}
+
+impl ErgometerProtocol {
+    /// Read and check a protocol file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let label = path.display().to_string();
+        let p: ErgometerProtocol = toml::from_str(&read_to_string(path)?).map_err(|e| Error::parse(&label, e))?;
+        p.check(&label)?;
+        Ok(p)
+    }
+
+    /// Check the values (`label` names the file in errors).
+    pub fn check(&self, label: &str) -> Result<()> {
+        if self.format != ERGOMETER_FORMAT {
+            return Err(Error::invalid(label, "format", format!("unknown format `{}`", self.format), format!("set `format = \"{ERGOMETER_FORMAT}\"`")));
+        }
+        if !(self.duration_s.is_finite() && self.duration_s > 0.0) {
+            return Err(Error::invalid(label, "duration_s", format!("{} is not a positive duration", self.duration_s), "give the duration in seconds"));
+        }
+        if !(self.dt_s.is_finite() && self.dt_s > 0.0 && self.dt_s <= 0.01) {
+            return Err(Error::invalid(label, "dt_s", format!("{} s is not a usable step", self.dt_s), "use a step in (0, 0.01] s; 1e-4 s is the default"));
+        }
+        if self.record_every == 0 {
+            return Err(Error::invalid(label, "record_every", "0", "record every n ≥ 1 steps"));
+        }
+        let positive = |field: &str, v: f64| {
+            if v.is_finite() && v > 0.0 { Ok(()) } else { Err(Error::invalid(label, field, format!("{v} is not a positive finite number"), "give a positive value in SI units")) }
+        };
+        match &self.length {
+            LengthProgram::Isometric { length_m } => positive("length.length_m", *length_m)?,
+            LengthProgram::Ramp { from_m, to_m, start_s, duration_s } => {
+                positive("length.from_m", *from_m)?;
+                positive("length.to_m", *to_m)?;
+                positive("length.duration_s", *duration_s)?;
+                if !(start_s.is_finite() && *start_s >= 0.0) {
+                    return Err(Error::invalid(label, "length.start_s", format!("{start_s}"), "give a start time ≥ 0 s"));
+                }
+            }
+            LengthProgram::Table { time_s, length_m } => {
+                check_table(label, "length", time_s, length_m)?;
+                if length_m.iter().any(|l| *l <= 0.0) {
+                    return Err(Error::invalid(label, "length.length_m", "a length is not positive", "give MTC lengths in metres"));
+                }
+            }
+            LengthProgram::QuickRelease { length_m, release_s, load_n, mass_kg, stop_m } => {
+                positive("length.length_m", *length_m)?;
+                positive("length.mass_kg", *mass_kg)?;
+                if !(release_s.is_finite() && *release_s >= 0.0) || !load_n.is_finite() || !(stop_m.is_finite() && *stop_m >= 0.0) {
+                    return Err(Error::invalid(label, "length", "release_s, load_n or stop_m is not a usable number", "give release_s ≥ 0, a finite load_n and stop_m ≥ 0"));
+                }
+            }
+        }
+        let level = |field: &str, v: f64| {
+            if (0.0..=1.0).contains(&v) { Ok(()) } else { Err(Error::invalid(label, field, format!("{v} is outside [0, 1]"), "give stimulus levels between 0 and 1")) }
+        };
+        match &self.stimulus {
+            Stimulus::Constant { level: l } => level("stimulus.level", *l)?,
+            Stimulus::Step { on_s, off_s, level: l } => {
+                level("stimulus.level", *l)?;
+                if !(off_s > on_s) {
+                    return Err(Error::invalid(label, "stimulus.off_s", format!("{off_s} is not after on_s = {on_s}"), "give off_s > on_s"));
+                }
+            }
+            Stimulus::Ramp { rise_s, level: l, .. } => {
+                level("stimulus.level", *l)?;
+                positive("stimulus.rise_s", *rise_s)?;
+            }
+            Stimulus::Table { time_s, level: l } => {
+                check_table(label, "stimulus", time_s, l)?;
+                for v in l {
+                    level("stimulus.level", *v)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Stimulus level at time `t`.
+    pub fn stimulus_at(&self, t: f64) -> f64 {
+        match &self.stimulus {
+            Stimulus::Constant { level } => *level,
+            Stimulus::Step { on_s, off_s, level } => {
+                if t >= *on_s && t < *off_s { *level } else { 0.0 }
+            }
+            Stimulus::Ramp { on_s, rise_s, off_s, level } => {
+                if t < *on_s || t >= *off_s {
+                    0.0
+                } else {
+                    level * ((t - on_s) / rise_s).min(1.0)
+                }
+            }
+            Stimulus::Table { time_s, level } => interp(time_s, level, t),
+        }
+    }
+
+    /// Prescribed MTC length and lengthening speed at time `t`, or `None` once
+    /// the MTC is load-controlled (after a quick release).
+    pub fn length_at(&self, t: f64) -> Option<(f64, f64)> {
+        match &self.length {
+            LengthProgram::Isometric { length_m } => Some((*length_m, 0.0)),
+            LengthProgram::Ramp { from_m, to_m, start_s, duration_s } => {
+                let s = ((t - start_s) / duration_s).clamp(0.0, 1.0);
+                let v = if t > *start_s && t < start_s + duration_s { (to_m - from_m) / duration_s } else { 0.0 };
+                Some((from_m + s * (to_m - from_m), v))
+            }
+            LengthProgram::Table { time_s, length_m } => {
+                let l = interp(time_s, length_m, t);
+                let v = if t <= time_s[0] || t >= time_s[time_s.len() - 1] {
+                    0.0
+                } else {
+                    let k = time_s.partition_point(|&s| s <= t) - 1;
+                    (length_m[k + 1] - length_m[k]) / (time_s[k + 1] - time_s[k])
+                };
+                Some((l, v))
+            }
+            LengthProgram::QuickRelease { length_m, release_s, .. } => (t < *release_s).then_some((*length_m, 0.0)),
+        }
+    }
+}
