@@ -31,7 +31,16 @@ fn shipped_model_is_what_the_importer_writes() {
     let mut imported = model::osim::import(&src, &[root("models/arm26/source"), root("models/arm26/source/Geometry")]).unwrap();
     let notes = model::addition::apply(&mut imported.model, &root("models/arm26/source/brachioradialis.toml")).unwrap();
     let dir = tmp("regen");
-    model::write::write_imported(&imported, &src, &dir, &root("assets/arm26"), &notes, true).unwrap();
+    // Meshes go to the scratch directory (never into the repository while other tests read it)
+    // and must equal the shipped ones byte for byte.
+    model::write::write_imported(&imported, &src, &dir, &dir.join("meshes"), &notes, true).unwrap();
+    for entry in std::fs::read_dir(root("assets/arm26")).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().is_some_and(|e| e == "obj") {
+            let fresh = std::fs::read(dir.join("meshes").join(p.file_name().unwrap())).unwrap();
+            assert!(fresh == std::fs::read(&p).unwrap(), "{} is stale: regenerate it with `brachium import-osim`", p.display());
+        }
+    }
     let fresh = Model::load(&dir).unwrap();
     let shipped = Model::load(root("models/arm26")).unwrap();
     assert_eq!(fresh.file, shipped.file, "models/arm26/model.toml is stale: regenerate it with `brachium import-osim` (see README)");

@@ -388,9 +388,8 @@ fn run(cli: Cli) -> Result<()> {
             let p = brachium::protocol::ergometer::ErgometerProtocol::load(&protocol)?;
             let name = muscle_model.as_deref().unwrap_or(&m.contraction);
             let label = if muscle_model.is_some() { "<cli --muscle-model>".to_string() } else { muscle.display().to_string() };
-            let c = brachium::muscle::build_contraction_from(&brachium::muscle::MuscleSpec::of_isolated(&m), name, &label)?;
-            let dynamics = brachium::muscle::ActivationDynamics::FirstOrder(brachium::muscle::activation::FirstOrder { params: m.activation });
-            let res = brachium::sim::ergometer::run(c.as_ref(), &dynamics, &p)?;
+            let unit = brachium::muscle::build_isolated(&m, Some(name), p.dt_s, &label)?;
+            let res = brachium::sim::ergometer::run_unit(unit.view(), &p)?;
             match out {
                 Some(path) => {
                     model::write::check_overwrite_data(&path, force)?;

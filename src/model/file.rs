@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::params::{
-    ContractionParams, DeGroote2016Params, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params, Millard2012Params,
+    ActivationModel, ContractionParams, DeGroote2016Params, EffectsConfig, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params, Millard2012Params,
     Siebert2008Params, Thelen2003Curves, VanSoest1993Params,
 };
 
@@ -32,6 +32,9 @@ pub struct ModelFile {
     /// Contraction model used by every MTC that does not name its own
     /// (`thelen2003`, `degroote2016`, …).
     pub default_contraction: String,
+    /// Physiological effects switched on for every MTC that has no `effects` of its own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub effects: Option<EffectsConfig>,
     /// Per-coordinate settings the URDF cannot express.
     #[serde(default)]
     pub coordinates: Vec<CoordinateFile>,
@@ -168,9 +171,15 @@ pub struct MtcFile {
     /// Siebert et al. 2008 parameters (`siebert2008`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub siebert2008: Option<Siebert2008Params>,
-    /// Excitation→activation dynamics.
+    /// Excitation→activation dynamics: OpenSim's first-order constants (a_min is used by every model).
     #[serde(default)]
     pub activation: FirstOrderActivation,
+    /// Excitation→activation model, when not OpenSim's first-order one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub activation_dynamics: Option<ActivationModel>,
+    /// Physiological effects switched on for this MTC (replaces the model-wide `[effects]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub effects: Option<EffectsConfig>,
     /// Provenance of this MTC's definition.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub source: Option<String>,

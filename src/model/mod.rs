@@ -22,7 +22,8 @@ use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion
 use crate::error::{read_to_string, Error, Result};
 pub use file::{ModelFile, MODEL_FORMAT};
 pub use params::{
-    Arrangement, ContractionParams, CurveTable, DeGroote2016Params, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params,
+    ActivationModel, ActivationSpec, BuchananParams, CalciumRelation, DelayParams, EffectsConfig, FatigueParams, HatzeCalciumParams, HatzeGammaParams, HistoryParams,
+    HofActiveStateParams, LengthDependentActivationParams, PotentiationParams, EFFECT_NAMES, Arrangement, ContractionParams, CurveTable, DeGroote2016Params, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params,
     Millard2012Params, PassiveModel, Siebert2008Params, Thelen2003Curves, VanSoest1993Params,
 };
 
@@ -278,6 +279,10 @@ pub struct Mtc {
     pub millard2012: Option<Millard2012Params>,
     /// Parameter blocks of the other contraction models, where the file gives them.
     pub contraction_params: ContractionParams,
+    /// Excitation → activation model.
+    pub activation_model: ActivationModel,
+    /// Effects switched on.
+    pub effects: EffectsConfig,
     /// First-order activation parameters.
     pub activation: FirstOrderActivation,
     /// Geometric path.
@@ -532,6 +537,8 @@ impl Model {
                 thelen2003: m.thelen2003.unwrap_or_default(),
                 millard2012: m.millard2012,
                 contraction_params: m.contraction_params(),
+                activation_model: m.activation_dynamics.unwrap_or_default(),
+                effects: m.effects.or(file.effects).unwrap_or_default(),
                 activation: m.activation,
                 path: PathDef { points, wraps },
             });

@@ -8,7 +8,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::params::{
-    ContractionParams, DeGroote2016Params, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params, Siebert2008Params,
+    ActivationModel, ContractionParams, EffectsConfig, DeGroote2016Params, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params, Siebert2008Params,
     Thelen2003Curves, VanSoest1993Params,
 };
 use crate::error::{read_to_string, Error, Result};
@@ -64,6 +64,12 @@ pub struct MuscleFile {
     /// Excitation → activation dynamics used when the ergometer is driven by excitation.
     #[serde(default)]
     pub activation: FirstOrderActivation,
+    /// Excitation → activation model, when not the first-order one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub activation_dynamics: Option<ActivationModel>,
+    /// Physiological effects switched on.
+    #[serde(default)]
+    pub effects: EffectsConfig,
 }
 
 /// A checked isolated MTC.
@@ -79,8 +85,12 @@ pub struct IsolatedMuscle {
     pub thelen2003: Thelen2003Curves,
     /// Model parameter blocks.
     pub contraction_params: ContractionParams,
-    /// Activation dynamics.
+    /// First-order activation constants.
     pub activation: FirstOrderActivation,
+    /// Excitation → activation model.
+    pub activation_model: ActivationModel,
+    /// Effects switched on.
+    pub effects: EffectsConfig,
     /// Provenance lines.
     pub source: Vec<String>,
 }
@@ -122,6 +132,8 @@ impl MuscleFile {
                 siebert2008: self.siebert2008,
             },
             activation: self.activation,
+            activation_model: self.activation_dynamics.unwrap_or_default(),
+            effects: self.effects,
             source: self.source,
         })
     }

@@ -3,15 +3,18 @@
 
 pub mod activation;
 pub mod contraction;
+pub mod effects;
+pub mod unit;
 pub mod feldman;
 
 pub use activation::ActivationDynamics;
+pub use unit::{MtcUnit, UnitState};
 pub use contraction::{integrate, Contraction, Integrator, MtcInput, MtcOutput};
 
 use crate::error::{Error, Result};
 use crate::model::params::{Arrangement, PassiveModel, Siebert2008Params, VanSoest1993Params};
 use crate::model::muscle_file::IsolatedMuscle;
-use crate::model::{ContractionParams, HillParameters, Model, Mtc, Thelen2003Curves};
+use crate::model::{ActivationModel, ContractionParams, EffectsConfig, FirstOrderActivation, HillParameters, Model, Mtc, Thelen2003Curves};
 
 /// Names of the contraction models brachium implements, as model files and
 /// `--muscle-model` spell them.
@@ -28,15 +31,6 @@ pub const CONTRACTION_MODELS: &[&str] = &[
     "siebert2008_linear",
     "hof1981",
 ];
-
-/// The runtime muscle of one MTC: its contraction model and activation dynamics.
-#[derive(Debug)]
-pub struct MtcUnit {
-    /// Contraction dynamics.
-    pub contraction: Box<dyn Contraction>,
-    /// Activation dynamics.
-    pub activation: ActivationDynamics,
-}
 
 /// Hatze's minimum active state q₀ (Hatze 1977; Haeufle 2014 standard set), used
 /// by the models whose activation is Hatze's q.
@@ -143,18 +137,91 @@ pub fn build_contraction_from(mtc: &MuscleSpec<'_>, name: &str, file: &str) -> R
     })
 }
 
-/// Build every MTC's muscle; `override_model` replaces each MTC's contraction model.
-pub fn build(model: &Model, override_model: Option<&str>) -> Result<Vec<MtcUnit>> {
+/// Build the activation dynamics `model` for step `dt` (`file`, `field` name it in errors).
+pub fn build_activation(model: &ActivationModel, first_order: &FirstOrderActivation, dt: f64, file: &str, field: &str) -> Result<ActivationDynamics> {
+    Ok(match model {
+        ActivationModel::Direct => ActivationDynamics::Direct,
+        ActivationModel::FirstOrder => ActivationDynamics::FirstOrder(activation::FirstOrder { params: *first_order }),
+        ActivationModel::Buchanan(p) => ActivationDynamics::Buchanan(activation::BuchananFilter::new(p, dt, file, field)?),
+        ActivationModel::HatzeCalcium(p) => {
+            for (n, v) in [("h1", p.h1), ("h2", p.h2), ("h3", p.h3), ("h4", p.h4), ("h5", p.h5)] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(Error::invalid(file, format!("{field}.{n}"), format!("{v} is not positive"), "Hatze's rate constants are positive (seed 000 Table 2)"));
+                }
+            }
+            ActivationDynamics::HatzeCalcium(*p)
+        }
+        ActivationModel::HatzeGamma(p) => {
+            if !(p.m > 0.0 && p.k > 1.0 && p.nu > 0.0 && p.c * p.eta > 0.0) {
+                return Err(Error::invalid(file, field, "m, c·η and ν must be positive and k > 1", "use the standard set: m 11.3, c 1.37e-4, η 5.27e4, k 2.9, q0 0.005, ν 3"));
+            }
+            ActivationDynamics::HatzeGamma(*p)
+        }
+        ActivationModel::Hof(p) => {
+            if !(p.tau2 >= 0.0 && p.tau3 > 0.0) {
+                return Err(Error::invalid(file, field, "τ₂ must be ≥ 0 and τ₃ > 0", "seed 002 Fig 11: tau2 = 0.030, tau3 = 0.060"));
+            }
+            ActivationDynamics::Hof(*p)
+        }
+    })
+}
+
+/// Check an MTC's effect parameters (`file`, `field` name them in errors).
+pub fn check_effects(e: &EffectsConfig, file: &str, field: &str) -> Result<()> {
+    let bad = |n: &str, msg: String, fix: &str| Err(Error::invalid(file, format!("{field}.{n}"), msg, fix));
+    if let Some(h) = &e.history {
+        if !(h.k_shortening.is_finite() && h.k_stretch.is_finite()) || h.tau_s.is_some_and(|t| !(t > 0.0)) {
+            return bad("history", "K must be finite and τ positive".into(), "e.g. k_shortening = -3.0, k_stretch = -3.0 (1/m)");
+        }
+    }
+    if let Some(d) = &e.delay {
+        if !(d.delay_s.is_finite() && (0.0..=0.5).contains(&d.delay_s)) {
+            return bad("delay.delay_s", format!("{} s", d.delay_s), "give a delay between 0 and 0.5 s");
+        }
+    }
+    if let Some(f) = &e.fatigue {
+        if !(f.f >= 0.0 && f.r >= 0.0 && f.rest_multiplier >= 0.0) {
+            return bad("fatigue", "rates must be ≥ 0".into(), "elbow: f = 0.00912, r = 0.00094 (1/s)");
+        }
+    }
+    if let Some(p) = &e.potentiation {
+        if !(p.gain >= 0.0 && p.tau_on_s > 0.0 && p.tau_off_s > 0.0) {
+            return bad("potentiation", "gain must be ≥ 0 and time constants > 0".into(), "e.g. gain = 0.716, tau_on_s = 2, tau_off_s = 120");
+        }
+    }
+    if let Some(l) = &e.length_dependent_activation {
+        if !(l.c_eta > 0.0 && l.k > 1.0 && l.nu > 0.0) {
+            return bad("length_dependent_activation", "c_eta, ν must be positive and k > 1".into(), "use the defaults (c_eta 7.2199, k 2.9, ν 3, q0 0.005)");
+        }
+    }
+    Ok(())
+}
+
+/// Build every MTC's muscle for step `dt`; `override_model` replaces each MTC's contraction model.
+pub fn build(model: &Model, override_model: Option<&str>, dt: f64) -> Result<Vec<MtcUnit>> {
     model
         .mtcs
         .iter()
         .map(|m| {
             let name = override_model.unwrap_or(&m.contraction);
             let file = if override_model.is_some() { "<cli --muscle-model>" } else { "model.toml" };
+            check_effects(&m.effects, "model.toml", &format!("mtcs[{}].effects", m.name))?;
             Ok(MtcUnit {
                 contraction: build_contraction(m, name, file)?,
-                activation: ActivationDynamics::FirstOrder(activation::FirstOrder { params: m.activation }),
+                activation: build_activation(&m.activation_model, &m.activation, dt, "model.toml", &format!("mtcs[{}].activation_dynamics", m.name))?,
+                effects: effects::Effects { config: m.effects },
             })
         })
         .collect()
+}
+
+/// Build an isolated muscle's pipeline for step `dt`, optionally with another contraction model.
+pub fn build_isolated(m: &IsolatedMuscle, override_model: Option<&str>, dt: f64, file: &str) -> Result<MtcUnit> {
+    let name = override_model.unwrap_or(&m.contraction);
+    check_effects(&m.effects, file, "effects")?;
+    Ok(MtcUnit {
+        contraction: build_contraction_from(&MuscleSpec::of_isolated(m), name, file)?,
+        activation: build_activation(&m.activation_model, &m.activation, dt, file, "activation_dynamics")?,
+        effects: effects::Effects { config: m.effects },
+    })
 }

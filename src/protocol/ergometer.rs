@@ -102,6 +102,30 @@ pub enum Stimulus {
         /// Levels (0..1).
         level: Vec<f64>,
     },
+    /// Neural pulse train (seed 000 eq A3): half-sine pulses of `pulse_s`
+    /// (1 ms) at `rate_hz` from `on_s`, the last one starting before `off_s`.
+    /// A single pulse (a twitch) is `rate_hz` with `off_s` just after `on_s`.
+    PulseTrain {
+        /// Stimulation rate (Hz).
+        rate_hz: f64,
+        /// First pulse (s).
+        on_s: f64,
+        /// No pulse starts at or after this time (s).
+        off_s: f64,
+        /// Pulse width: half a sine period (s); seed 000: 1 ms.
+        #[serde(default = "pulse_width")]
+        pulse_s: f64,
+        /// Pulse amplitude.
+        #[serde(default = "unit_amplitude")]
+        amplitude: f64,
+    },
+}
+
+fn pulse_width() -> f64 {
+    1e-3
+}
+fn unit_amplitude() -> f64 {
+    1.0
 }
 
 fn forever() -> f64 {
@@ -248,6 +272,20 @@ impl ErgometerProtocol {
                     level("stimulus.level", *v)?;
                 }
             }
+            Stimulus::PulseTrain { rate_hz, on_s, off_s, pulse_s, amplitude } => {
+                positive("stimulus.rate_hz", *rate_hz)?;
+                positive("stimulus.pulse_s", *pulse_s)?;
+                level("stimulus.amplitude", *amplitude)?;
+                if !(off_s > on_s) {
+                    return Err(Error::invalid(label, "stimulus.off_s", format!("{off_s} is not after on_s = {on_s}"), "give off_s > on_s"));
+                }
+                if *pulse_s >= 1.0 / rate_hz {
+                    return Err(Error::invalid(label, "stimulus.pulse_s", format!("{pulse_s} s pulses overlap at {rate_hz} Hz"), "use pulses shorter than the period"));
+                }
+                if self.dt_s > pulse_s / 10.0 {
+                    return Err(Error::invalid(label, "dt_s", format!("{} s does not resolve {} s pulses", self.dt_s, pulse_s), format!("use dt_s ≤ {:.1e} s (a tenth of the pulse)", pulse_s / 10.0)));
+                }
+            }
         }
         Ok(())
     }
@@ -267,6 +305,19 @@ impl ErgometerProtocol {
                 }
             }
             Stimulus::Table { time_s, level } => interp(time_s, level, t),
+            Stimulus::PulseTrain { rate_hz, on_s, off_s, pulse_s, amplitude } => {
+                if t < *on_s || t >= off_s + pulse_s {
+                    return 0.0;
+                }
+                let period = 1.0 / rate_hz;
+                let k = ((t - on_s) / period).floor();
+                let t0 = on_s + k * period;
+                if t0 >= *off_s {
+                    return 0.0;
+                }
+                let s = t - t0;
+                if s < *pulse_s { amplitude * (std::f64::consts::PI * s / pulse_s).sin() } else { 0.0 }
+            }
         }
     }
 

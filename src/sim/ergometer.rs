@@ -1,11 +1,14 @@
-//! The isolated-muscle ergometer loop: one MTC, its length prescribed by an
-//! [`ErgometerProtocol`] (or, after a quick release, set by a lever carrying a
-//! constant load), its stimulus given as activation or excitation. Each step:
-//! stimulus → activation → length (prescribed, or the lever's semi-implicit
-//! Euler step against the MTC force) → contraction (the model's own
-//! integrator) → record.
+//! The isolated-muscle ergometer loop: one MTC pipeline (activation dynamics,
+//! effects, contraction), its length prescribed by an [`ErgometerProtocol`]
+//! (or, after a quick release, set by a lever carrying a constant load), its
+//! stimulus given as activation or excitation. Each step: stimulus → the
+//! pipeline's stages (delay, activation, effects, contraction, history) with
+//! the length prescribed or from the lever's semi-implicit Euler step against
+//! the MTC force → record.
 
 use crate::error::{Error, Result};
+use crate::muscle::effects::Effects;
+use crate::muscle::unit::{UnitRef, UnitState};
 use crate::muscle::{integrate, ActivationDynamics, Contraction, MtcInput, MtcOutput};
 use crate::protocol::ergometer::{ErgometerProtocol, LengthProgram, StimulusMeaning};
 
@@ -20,11 +23,11 @@ pub struct ErgometerRun {
     pub speed: Vec<f64>,
     /// Stimulus level.
     pub stimulus: Vec<f64>,
-    /// Activation.
+    /// Activation the contraction model used.
     pub activation: Vec<f64>,
     /// The contraction model's state.
     pub state: Vec<f64>,
-    /// Model outputs.
+    /// Model outputs (history's F_mod included in `force`).
     pub output: Vec<MtcOutput>,
 }
 
@@ -40,13 +43,21 @@ impl ErgometerRun {
     }
 }
 
-/// Run `protocol` on `model` with activation dynamics `dynamics` (used when the
-/// stimulus is an excitation).
+/// Run `protocol` on a bare contraction model with activation dynamics
+/// `dynamics` (used when the stimulus is an excitation) and no effects.
 pub fn run(model: &dyn Contraction, dynamics: &ActivationDynamics, protocol: &ErgometerProtocol) -> Result<ErgometerRun> {
+    let effects = Effects::default();
+    run_unit(UnitRef { contraction: model, activation: dynamics, effects: &effects }, protocol)
+}
+
+/// Run `protocol` on a muscle pipeline. With an activation stimulus the
+/// activation dynamics are bypassed (the stimulus is the activation); the
+/// effects act either way.
+pub fn run_unit(unit: UnitRef<'_>, protocol: &ErgometerProtocol) -> Result<ErgometerRun> {
+    let direct = ActivationDynamics::Direct;
+    let unit = if protocol.stimulus_is == StimulusMeaning::Activation { UnitRef { activation: &direct, ..unit } } else { unit };
     let dt = protocol.dt_s;
     let n = (protocol.duration_s / dt).round() as usize;
-    let excitation = protocol.stimulus_is == StimulusMeaning::Excitation;
-    let act_of = |u: f64| if excitation { dynamics.steady_state(u) } else { u.clamp(0.0, 1.0) };
     let (mut l, mut v) = match protocol.length_at(0.0) {
         Some(lv) => lv,
         None => match &protocol.length {
@@ -54,32 +65,29 @@ pub fn run(model: &dyn Contraction, dynamics: &ActivationDynamics, protocol: &Er
             _ => unreachable!("only a quick release is load-controlled"),
         },
     };
-    let mut u = protocol.stimulus_at(0.0);
-    let mut a = act_of(u);
-    let mut input = MtcInput { length: l, speed: v, activation: a };
-    let mut x = model.equilibrium(&input)?;
-    let mut out = model.evaluate(&input, x).1;
+    let u0 = protocol.stimulus_at(0.0);
+    let mut st: UnitState = unit.start(u0, l, v, dt)?;
     let mut res = ErgometerRun::default();
     let rows = n / protocol.record_every + 1;
     for col in [&mut res.time, &mut res.length, &mut res.speed, &mut res.stimulus, &mut res.activation, &mut res.state] {
         col.reserve(rows);
     }
     res.output.reserve(rows);
-    let record = |res: &mut ErgometerRun, t: f64, input: &MtcInput, u: f64, x: f64, out: MtcOutput| {
+    let record = |res: &mut ErgometerRun, t: f64, l: f64, v: f64, u: f64, st: &UnitState| {
         res.time.push(t);
-        res.length.push(input.length);
-        res.speed.push(input.speed);
+        res.length.push(l);
+        res.speed.push(v);
         res.stimulus.push(u);
-        res.activation.push(input.activation);
-        res.state.push(x);
-        res.output.push(out);
+        res.activation.push(st.effective_activation);
+        res.state.push(st.x);
+        res.output.push(st.out);
     };
-    record(&mut res, 0.0, &input, u, x, out);
+    record(&mut res, 0.0, l, v, u0, &st);
     let mut released = false;
     for k in 0..n {
         let t1 = (k + 1) as f64 * dt;
         let u1 = protocol.stimulus_at(t1);
-        let a1 = if excitation { dynamics.step(a, u, u1, dt) } else { u1.clamp(0.0, 1.0) };
+        let (l0, v0) = (l, v);
         match protocol.length_at(t1) {
             Some((l1, v1)) => {
                 l = l1;
@@ -89,10 +97,10 @@ pub fn run(model: &dyn Contraction, dynamics: &ActivationDynamics, protocol: &Er
                 let LengthProgram::QuickRelease { load_n, mass_kg, stop_m, .. } = &protocol.length else { unreachable!() };
                 if !released {
                     released = true;
-                    check_lever_stability(model, &input, x, *mass_kg, dt)?;
+                    check_lever_stability(unit.contraction, &MtcInput { length: l, speed: v, activation: st.effective_activation }, st.x, *mass_kg, dt)?;
                 }
-                // Lever: m v̇ = load − F (load pulls the MTC longer), semi-implicit Euler.
-                v += dt * (load_n - out.force) / mass_kg;
+                // Lever: m v̇ = load − F (the load pulls the MTC longer), semi-implicit Euler.
+                v += dt * (load_n - st.out.force) / mass_kg;
                 l += dt * v;
                 if l < *stop_m {
                     l = *stop_m;
@@ -100,19 +108,15 @@ pub fn run(model: &dyn Contraction, dynamics: &ActivationDynamics, protocol: &Er
                 }
             }
         }
-        let next = MtcInput { length: l, speed: v, activation: a1 };
-        out = integrate(model, &input, &next, dt, &mut x);
-        if !(x.is_finite() && out.force.is_finite()) {
+        let out = unit.advance(&mut st, u1, l0, v0, l, v, dt);
+        if !(st.x.is_finite() && out.force.is_finite()) {
             return Err(Error::Numerical {
-                context: format!("ergometer `{}` with {}", protocol.name, model.name()),
-                message: format!("the state became non-finite at t = {t1:.4} s (L = {l:.6} m, a = {a1:.3}); reduce dt_s"),
+                context: format!("ergometer `{}` with {}", protocol.name, unit.contraction.name()),
+                message: format!("the state became non-finite at t = {t1:.4} s (L = {l:.6} m); reduce dt_s"),
             });
         }
-        input = next;
-        a = a1;
-        u = u1;
         if (k + 1) % protocol.record_every == 0 {
-            record(&mut res, t1, &input, u, x, out);
+            record(&mut res, t1, l, v, u1, &st);
         }
     }
     Ok(res)

@@ -26,7 +26,7 @@ use crate::control::{Controller, Observation};
 use crate::error::{Error, Result};
 use crate::geometry::GeometryState;
 use crate::model::Model;
-use crate::muscle::{self, ActivationDynamics, MtcInput, MtcOutput, MtcUnit};
+use crate::muscle::{self, ActivationDynamics, MtcOutput, MtcUnit, UnitState};
 use crate::plant::{HingeDynamics, MassProps, Plant, PlantOptions, RangeStops};
 use crate::protocol::Dynamometer;
 
@@ -64,11 +64,11 @@ impl Default for SimOptions {
 }
 
 /// Per-MTC state of the muscle stage.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct MtcState {
     /// Excitation in the last step.
     pub excitation: f64,
-    /// Activation.
+    /// Activation the contraction model used (after the effects).
     pub activation: f64,
     /// Contraction state (fibre length or normalised tendon force).
     pub x: f64,
@@ -76,6 +76,8 @@ pub struct MtcState {
     pub out: MtcOutput,
     /// Force applied to the plant in the last step (N).
     pub applied_force: f64,
+    /// The muscle pipeline's full state (activation dynamics, effects).
+    pub unit: UnitState,
 }
 
 /// A running simulation of one trial.
@@ -169,7 +171,7 @@ impl<'m> Simulation<'m> {
         let mut qdot0 = vec![0.0; nc];
         qdot0[elbow] = opts.initial_speed;
         let plant = Plant::new(model, &popts, &q, &qdot0)?;
-        let units = muscle::build(model, opts.muscle_model.as_deref())?;
+        let units = muscle::build(model, opts.muscle_model.as_deref(), opts.dt)?;
         let mut excluded = vec![false; model.mtcs.len()];
         for name in &opts.exclude {
             let k = model.mtc_index(name).ok_or_else(|| {
@@ -233,19 +235,12 @@ impl<'m> Simulation<'m> {
             if direct {
                 unit.activation = ActivationDynamics::Direct;
             }
-            let a = unit.activation.steady_state(self.u[k]);
             let g = &self.geometry.mtcs[k];
-            let input = MtcInput { length: g.length, speed: g.speed, activation: a };
-            let x = if unit.contraction.has_state() {
-                unit.contraction.equilibrium(&input).map_err(|e| Error::Numerical { context: format!("MTC {}", self.model.mtcs[k].name), message: e.to_string() })?
-            } else {
-                0.0
-            };
-            let (_, out) = unit.contraction.evaluate(&input, x);
-            let applied = if self.excluded[k] { 0.0 } else { out.force };
-            self.mtc[k] = MtcState { excitation: self.u[k], activation: a, x, out, applied_force: applied };
-            self.act[k] = a;
-            self.force[k] = out.force;
+            let st = unit.start(self.u[k], g.length, g.speed, self.opts.dt).map_err(|e| Error::Numerical { context: format!("MTC {}", self.model.mtcs[k].name), message: e.to_string() })?;
+            let applied = if self.excluded[k] { 0.0 } else { st.out.force };
+            self.act[k] = st.effective_activation;
+            self.force[k] = st.out.force;
+            self.mtc[k] = MtcState { excitation: self.u[k], activation: st.effective_activation, x: st.x, out: st.out, applied_force: applied, unit: st };
         }
         self.mtc_torque = (0..self.mtc.len()).map(|k| self.mtc[k].applied_force * self.geometry.mtcs[k].lever_arms[self.elbow]).sum();
         self.last_gravity = self.gravity_torque();
@@ -275,19 +270,17 @@ impl<'m> Simulation<'m> {
         for k in 0..self.mtc.len() {
             let unit = &self.units[k];
             let st = &mut self.mtc[k];
-            // 2. activation
-            let a0 = st.activation;
-            let a1 = unit.activation.step(a0, st.excitation, self.u[k], dt);
-            st.excitation = self.u[k];
-            // 4. contraction
+            // 2. activation, 4. contraction (the unit's stages: delay, activation,
+            // effects on activation, contraction, history)
             let g = &self.geometry.mtcs[k];
-            let start = MtcInput { length: g.length, speed: g.speed, activation: a0 };
-            let end = MtcInput { length: g.length + g.speed * dt, speed: g.speed, activation: a1 };
-            let f0 = if unit.contraction.has_state() { unit.contraction.evaluate(&start, st.x).1.force } else { st.out.force };
-            let out = muscle::contraction::integrate(unit.contraction.as_ref(), &start, &end, dt, &mut st.x);
-            st.activation = a1;
+            let f0 = unit.force_at(&st.unit, g.length, g.speed);
+            let out = unit.advance(&mut st.unit, self.u[k], g.length, g.speed, g.length + g.speed * dt, g.speed, dt);
+            st.excitation = self.u[k];
+            st.activation = st.unit.effective_activation;
+            st.x = st.unit.x;
             st.out = out;
             st.applied_force = if self.excluded[k] { 0.0 } else { 0.5 * (f0 + out.force) };
+            let a1 = st.activation;
             mtc_torque += g.lever_arms[self.elbow] * st.applied_force;
             self.act[k] = a1;
             self.force[k] = out.force;

@@ -8,14 +8,18 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
+pub mod activation;
 pub mod degroote2016;
+pub mod effects;
 pub mod haeufle2014;
 pub mod hof1981;
 pub mod lloyd2003;
 pub mod siebert2008;
 pub mod vansoest1993;
 
+pub use activation::{ActivationModel, ActivationSpec, BuchananParams, CalciumRelation, HatzeCalciumParams, HatzeGammaParams, HofActiveStateParams};
 pub use degroote2016::DeGroote2016Params;
+pub use effects::{DelayParams, EffectsConfig, FatigueParams, HistoryParams, LengthDependentActivationParams, PotentiationParams, EFFECT_NAMES};
 pub use haeufle2014::Haeufle2014Params;
 pub use hof1981::Hof1981Params;
 pub use lloyd2003::{CurveTable, Lloyd2003Params};

@@ -1,0 +1,158 @@
+//! Parameters of the named physiological effects an MTC can switch on
+//! (`[mtcs.effects.<name>]` in the model file, `[effects.<name>]` in a muscle
+//! file). Each effect is absent (off) unless its block is present.
+
+use serde::{Deserialize, Serialize};
+
+/// Names of the effects, as model files and the discrepancy workflow spell them.
+pub const EFFECT_NAMES: &[&str] = &["history", "delay", "fatigue", "length_dependent_activation", "potentiation"];
+
+/// Force depression and enhancement from the mechanical work done since
+/// stimulation onset (Kosterina et al. 2012, seed 001: F_mod = K_hist·W, added
+/// to the MTC force). brachium keeps the work of shortening W⁺ (done by the
+/// muscle) and of stretch W⁻ (done on it) apart, each optionally forgotten
+/// with time constant τ (τ = ∞ is Kosterina's form): Ẇ± = P± − W±/τ; and
+/// F_mod = a (K_short W⁺ + K_stretch W⁻), so it vanishes with the activation;
+/// W± restart from zero when the activation falls below 1 %.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HistoryParams {
+    /// K for the work of shortening (1/m = N/J; negative depresses). Seed 001 SOL: −3.
+    pub k_shortening: f64,
+    /// K for the work of stretch (1/m; negative enhances, as W⁻ < 0). Seed 001 SOL: −3.
+    pub k_stretch: f64,
+    /// Memory time constant τ (s); absent = no forgetting.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tau_s: Option<f64>,
+    /// Ignore stretch work once the muscle has shortened (seed 001 does so for SOL
+    /// stretch–shortening cycles, after Herzog & Leonard 2000).
+    #[serde(default)]
+    pub ignore_stretch_after_shortening: bool,
+}
+
+impl HistoryParams {
+    /// Seed 001 Table 1, mouse soleus: K_hist = −3 m⁻¹ for all work, stretch work ignored after shortening.
+    pub fn kosterina2012_soleus() -> Self {
+        Self { k_shortening: -3.0, k_stretch: -3.0, tau_s: None, ignore_stretch_after_shortening: true }
+    }
+}
+
+/// Electromechanical delay on the excitation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DelayParams {
+    /// Delay (s); elbow flexors 60–84 ms (Vint et al. 2001), calibration range 0–0.1 s.
+    pub delay_s: f64,
+}
+
+/// Xia & Frey-Law (2008) three-compartment fatigue (MA active, MR resting, MF
+/// fatigued) with the elbow rates of Frey-Law et al. (2012), in its
+/// fast-recruitment limit (L_D, L_R → ∞: MA follows the demanded activation
+/// whenever the unfatigued pool allows): MA = min(a, 1 − MF),
+/// ṀF = F·MA − R_r·MF, R_r = r·R while resting (MA < 1 %).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FatigueParams {
+    /// Fatigue rate F (1/s); elbow 0.00912.
+    pub f: f64,
+    /// Recovery rate R (1/s); elbow 0.00094.
+    pub r: f64,
+    /// Rest recovery multiplier r (3CC-r); 1 is the original 3CC.
+    #[serde(default = "one")]
+    pub rest_multiplier: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl Default for FatigueParams {
+    /// Frey-Law et al. (2012) elbow: F = 0.00912 1/s, R = 0.00094 1/s, original 3CC.
+    fn default() -> Self {
+        Self { f: 0.00912, r: 0.00094, rest_multiplier: 1.0 }
+    }
+}
+
+/// Length-dependent activation after Hatze: the active state q(a, l̃) of
+/// Hatze's γ → q relation with ρ(l̃) = c η (k − 1)/(k − l̃) l̃ (REFERENCE §3),
+/// normalised to 1 at full activation and optimal length — low activations
+/// rise with fibre length, full activation is unchanged.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LengthDependentActivationParams {
+    /// ρ₀ = c η at optimal length scale (7.2199 with c 1.37e-4 mol/l, η 5.27e4 l/mol, k 2.9).
+    pub c_eta: f64,
+    /// k, 2.9.
+    pub k: f64,
+    /// ν, 3.
+    pub nu: f64,
+    /// q₀, 0.005.
+    pub q0: f64,
+}
+
+impl Default for LengthDependentActivationParams {
+    fn default() -> Self {
+        Self { c_eta: 1.37e-4 * 5.27e4, k: 2.9, nu: 3.0, q0: 0.005 }
+    }
+}
+
+/// Post-activation potentiation (seed 000 notes the potentiated post-tetanic
+/// twitch its model cannot make). brachium's form, a first-order facilitation
+/// state (after the force-facilitation dynamics of J Exp Biol 227:jeb247436,
+/// 2024) acting like a Ca²⁺-sensitivity gain: Ṗ = (a P_max − P)/τ_on while the
+/// activation exceeds P/P_max, else −P/τ_off; a_eff = a(1 + P)/(1 + P a), which
+/// raises twitches and low forces and leaves full activation unchanged.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PotentiationParams {
+    /// Maximum gain P_max at low activation (elbow flexor PAP after MVC: 0.716, Kohn et al.).
+    pub gain: f64,
+    /// Build-up time constant τ_on (s).
+    pub tau_on_s: f64,
+    /// Decay time constant τ_off (s).
+    pub tau_off_s: f64,
+}
+
+/// The effects switched on for one MTC.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EffectsConfig {
+    /// Work-based force depression / enhancement.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub history: Option<HistoryParams>,
+    /// Electromechanical delay.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delay: Option<DelayParams>,
+    /// Fatigue.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fatigue: Option<FatigueParams>,
+    /// Length-dependent activation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length_dependent_activation: Option<LengthDependentActivationParams>,
+    /// Potentiation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub potentiation: Option<PotentiationParams>,
+}
+
+impl EffectsConfig {
+    /// Names of the effects switched on.
+    pub fn enabled(&self) -> Vec<&'static str> {
+        let mut v = Vec::new();
+        if self.history.is_some() {
+            v.push("history");
+        }
+        if self.delay.is_some() {
+            v.push("delay");
+        }
+        if self.fatigue.is_some() {
+            v.push("fatigue");
+        }
+        if self.length_dependent_activation.is_some() {
+            v.push("length_dependent_activation");
+        }
+        if self.potentiation.is_some() {
+            v.push("potentiation");
+        }
+        v
+    }
+}

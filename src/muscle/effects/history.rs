@@ -1,0 +1,41 @@
+//! `history`: work-based force depression and enhancement (Kosterina et al.
+//! 2012, seed 001: F_mod = K_hist · W), in brachium's form documented on
+//! [`HistoryParams`]: separate shortening and stretch work, optional
+//! forgetting time constant, scaled by the activation.
+
+use crate::model::HistoryParams;
+
+/// Work memory.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HistoryState {
+    /// Work of shortening since onset W⁺ (J, ≥ 0).
+    pub w_shortening: f64,
+    /// Work of stretch since onset W⁻ (J, ≤ 0).
+    pub w_stretch: f64,
+}
+
+/// Activation below which the muscle counts as at rest and the memory restarts.
+pub const REST_ACTIVATION: f64 = 0.01;
+
+/// Advance the work memory over `dt` with MTC power `power` (W, positive when
+/// shortening under load) at activation `a`.
+pub fn advance(p: &HistoryParams, st: &mut HistoryState, power: f64, a: f64, dt: f64) {
+    if a < REST_ACTIVATION {
+        *st = HistoryState::default();
+        return;
+    }
+    let decay = p.tau_s.map(|t| (-dt / t).exp()).unwrap_or(1.0);
+    st.w_shortening *= decay;
+    st.w_stretch *= decay;
+    if power > 0.0 {
+        st.w_shortening += power * dt;
+    } else if !(p.ignore_stretch_after_shortening && st.w_shortening > 0.0) {
+        st.w_stretch += power * dt;
+    }
+}
+
+/// The force modification F_mod (N) added to the MTC force.
+#[inline]
+pub fn force(p: &HistoryParams, st: &HistoryState, a: f64) -> f64 {
+    a * (p.k_shortening * st.w_shortening + p.k_stretch * st.w_stretch)
+}

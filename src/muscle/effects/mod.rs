@@ -1,0 +1,83 @@
+//! Named physiological effects as switchable components of an MTC's muscle
+//! pipeline. Each is off unless the model file gives its block; each has its
+//! own module and state:
+//!
+//! - `delay` — excitation delayed by the electromechanical delay;
+//! - `fatigue`, `potentiation`, `length_dependent_activation` — act on the
+//!   activation, in that order;
+//! - `history` — adds F_mod to the MTC force.
+
+pub mod fatigue;
+pub mod history;
+pub mod length_dependent;
+pub mod potentiation;
+
+use crate::model::EffectsConfig;
+use crate::muscle::activation::DelayLine;
+
+/// The state of every effect of one MTC.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct EffectsState {
+    /// Electromechanical delay line.
+    pub delay: DelayLine,
+    /// Work memory.
+    pub history: history::HistoryState,
+    /// Fatigued fraction.
+    pub fatigue: fatigue::FatigueState,
+    /// Facilitation.
+    pub potentiation: potentiation::PotentiationState,
+}
+
+/// The effects of one MTC.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Effects {
+    /// Configuration.
+    pub config: EffectsConfig,
+}
+
+impl Effects {
+    /// State at rest with excitation `u0`, step `dt`.
+    pub fn start(&self, u0: f64, dt: f64) -> EffectsState {
+        EffectsState { delay: DelayLine::new(self.config.delay.map(|d| d.delay_s).unwrap_or(0.0), dt, u0), ..Default::default() }
+    }
+
+    /// Stage `delay`: the excitation the activation dynamics see.
+    #[inline]
+    pub fn excitation(&self, st: &mut EffectsState, u: f64) -> f64 {
+        if self.config.delay.is_some() { st.delay.push(u) } else { u }
+    }
+
+    /// Stages `fatigue`, `potentiation`, `length_dependent_activation`: the activation the contraction sees.
+    #[inline]
+    pub fn activation(&self, st: &mut EffectsState, a: f64, lcen: f64, dt: f64) -> f64 {
+        let mut a = a;
+        if let Some(p) = &self.config.fatigue {
+            a = fatigue::apply(p, &mut st.fatigue, a, dt);
+        }
+        if let Some(p) = &self.config.potentiation {
+            a = potentiation::apply(p, &mut st.potentiation, a, dt);
+        }
+        if let Some(p) = &self.config.length_dependent_activation {
+            a = length_dependent::apply(p, a, lcen);
+        }
+        a
+    }
+
+    /// Stage `history`: advance the work memory and return F_mod (N).
+    #[inline]
+    pub fn force(&self, st: &mut EffectsState, power: f64, a: f64, dt: f64) -> f64 {
+        match &self.config.history {
+            Some(p) => {
+                history::advance(p, &mut st.history, power, a, dt);
+                history::force(p, &st.history, a)
+            }
+            None => 0.0,
+        }
+    }
+
+    /// F_mod for the current memory, without advancing it.
+    #[inline]
+    pub fn current_force(&self, st: &EffectsState, a: f64) -> f64 {
+        self.config.history.as_ref().map(|p| history::force(p, &st.history, a)).unwrap_or(0.0)
+    }
+}
