@@ -12,6 +12,7 @@
 pub mod analysis;
 pub mod emg;
 pub mod error;
+pub mod fitting;
 pub mod control;
 pub mod geometry;
 pub mod model;

@@ -170,7 +170,7 @@ pub fn build_activation(model: &ActivationModel, first_order: &FirstOrderActivat
 pub fn check_effects(e: &EffectsConfig, file: &str, field: &str) -> Result<()> {
     let bad = |n: &str, msg: String, fix: &str| Err(Error::invalid(file, format!("{field}.{n}"), msg, fix));
     if let Some(h) = &e.history {
-        if !(h.k_shortening.is_finite() && h.k_stretch.is_finite()) || h.tau_s.is_some_and(|t| !(t > 0.0)) {
+        if !(h.k_shortening.is_finite() && h.k_stretch.is_finite()) || [h.tau_shortening_s, h.tau_stretch_s].iter().flatten().any(|t| !(*t > 0.0)) {
             return bad("history", "K must be finite and τ positive".into(), "e.g. k_shortening = -3.0, k_stretch = -3.0 (1/m)");
         }
     }

@@ -4,6 +4,7 @@
 pub mod dynamometer;
 pub mod ergometer;
 pub mod files;
+pub mod herzog_leonard;
 pub mod trial;
 
 pub use dynamometer::{Dynamometer, DynamometerSettings, MachineStep, Mode};

@@ -11,7 +11,7 @@ pub const EFFECT_NAMES: &[&str] = &["history", "delay", "fatigue", "length_depen
 /// stimulation onset (Kosterina et al. 2012, seed 001: F_mod = K_hist·W, added
 /// to the MTC force). brachium keeps the work of shortening W⁺ (done by the
 /// muscle) and of stretch W⁻ (done on it) apart, each optionally forgotten
-/// with time constant τ (τ = ∞ is Kosterina's form): Ẇ± = P± − W±/τ; and
+/// with its own time constant τ± (τ = ∞ is Kosterina's form): Ẇ± = P± − W±/τ±; and
 /// F_mod = a (K_short W⁺ + K_stretch W⁻), so it vanishes with the activation;
 /// W± restart from zero when the activation falls below 1 %.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -21,9 +21,12 @@ pub struct HistoryParams {
     pub k_shortening: f64,
     /// K for the work of stretch (1/m; negative enhances, as W⁻ < 0). Seed 001 SOL: −3.
     pub k_stretch: f64,
-    /// Memory time constant τ (s); absent = no forgetting.
+    /// Memory time constant of the shortening work τ⁺ (s); absent = no forgetting.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tau_s: Option<f64>,
+    pub tau_shortening_s: Option<f64>,
+    /// Memory time constant of the stretch work τ⁻ (s); absent = no forgetting.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tau_stretch_s: Option<f64>,
     /// Ignore stretch work once the muscle has shortened (seed 001 does so for SOL
     /// stretch–shortening cycles, after Herzog & Leonard 2000).
     #[serde(default)]
@@ -33,7 +36,7 @@ pub struct HistoryParams {
 impl HistoryParams {
     /// Seed 001 Table 1, mouse soleus: K_hist = −3 m⁻¹ for all work, stretch work ignored after shortening.
     pub fn kosterina2012_soleus() -> Self {
-        Self { k_shortening: -3.0, k_stretch: -3.0, tau_s: None, ignore_stretch_after_shortening: true }
+        Self { k_shortening: -3.0, k_stretch: -3.0, tau_shortening_s: None, tau_stretch_s: None, ignore_stretch_after_shortening: true }
     }
 }
 
@@ -73,10 +76,10 @@ impl Default for FatigueParams {
     }
 }
 
-/// Length-dependent activation after Hatze: the active state q(a, l̃) of
-/// Hatze's γ → q relation with ρ(l̃) = c η (k − 1)/(k − l̃) l̃ (REFERENCE §3),
-/// normalised to 1 at full activation and optimal length — low activations
-/// rise with fibre length, full activation is unchanged.
+/// Length-dependent activation after Hatze: the length dependence of Hatze's
+/// γ → q relation with ρ(l̃) = c η (k − 1)/(k − l̃) l̃ (REFERENCE §3), applied as
+/// a_eff = a · q(a, l̃)/q(a, 1) — identity at optimal length, low activations
+/// rise with fibre length, full activation nearly unchanged.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LengthDependentActivationParams {

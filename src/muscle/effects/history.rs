@@ -24,9 +24,8 @@ pub fn advance(p: &HistoryParams, st: &mut HistoryState, power: f64, a: f64, dt:
         *st = HistoryState::default();
         return;
     }
-    let decay = p.tau_s.map(|t| (-dt / t).exp()).unwrap_or(1.0);
-    st.w_shortening *= decay;
-    st.w_stretch *= decay;
+    st.w_shortening *= p.tau_shortening_s.map(|t| (-dt / t).exp()).unwrap_or(1.0);
+    st.w_stretch *= p.tau_stretch_s.map(|t| (-dt / t).exp()).unwrap_or(1.0);
     if power > 0.0 {
         st.w_shortening += power * dt;
     } else if !(p.ignore_stretch_after_shortening && st.w_shortening > 0.0) {

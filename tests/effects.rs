@@ -1,0 +1,112 @@
+//! Each named effect, pinned: `delay` shifts the response by exactly its
+//! delay; `fatigue` follows the three-compartment model's analytic solution
+//! under a sustained maximal effort; `potentiation` raises a twitch after a
+//! tetanus and leaves full activation alone; `length_dependent_activation`
+//! is Hatze's q(a, l̃); `history` is Kosterina's F_mod = K·W with τ = ∞.
+
+mod common;
+use common::root;
+
+use brachium::model::muscle_file::MuscleFile;
+use brachium::model::{DelayParams, EffectsConfig, FatigueParams, HistoryParams, LengthDependentActivationParams, PotentiationParams};
+use brachium::muscle::effects::{fatigue, length_dependent, potentiation, Effects, EffectsState};
+use brachium::muscle::unit::UnitRef;
+use brachium::muscle::{build_contraction_from, ActivationDynamics, MuscleSpec};
+use brachium::protocol::ergometer::ErgometerProtocol;
+use brachium::sim::ergometer::run_unit;
+
+fn mus01_run(effects: EffectsConfig, protocol: &str, dynamics: ActivationDynamics) -> brachium::sim::ergometer::ErgometerRun {
+    let m = MuscleFile::load(&root("models/muscles/haeufle2014_mus01.toml")).unwrap();
+    let c = build_contraction_from(&MuscleSpec::of_isolated(&m), "haeufle2014", "t").unwrap();
+    let p = ErgometerProtocol::load(&root(protocol)).unwrap();
+    let fx = Effects { config: effects };
+    run_unit(UnitRef { contraction: c.as_ref(), activation: &dynamics, effects: &fx }, &p).unwrap()
+}
+
+#[test]
+fn delay_shifts_the_response_exactly() {
+    let fo = ActivationDynamics::FirstOrder(brachium::muscle::activation::FirstOrder { params: Default::default() });
+    let text = std::fs::read_to_string(root("models/ergometer/mus01_isometric.toml")).unwrap().replace("record_every = 10", "record_every = 1\nstimulus_is = \"excitation\"");
+    let path = std::env::temp_dir().join("brachium_delay_protocol.toml");
+    std::fs::write(&path, text).unwrap();
+    let p = path.display().to_string();
+    let base = mus01_run(EffectsConfig::default(), &p, fo.clone());
+    let delayed = mus01_run(EffectsConfig { delay: Some(DelayParams { delay_s: 0.05 }), ..Default::default() }, &p, fo);
+    let (fb, fd) = (base.force(), delayed.force());
+    let lag = (0.05 / 1e-4) as usize;
+    let worst = (lag..fb.len()).map(|i| (fd[i] - fb[i - lag]).abs()).fold(0.0, f64::max);
+    println!("delayed vs shifted base: max |ΔF| {worst:.2e} N");
+    assert!(worst < 1e-9);
+}
+
+#[test]
+fn fatigue_follows_the_three_compartment_solution() {
+    // Sustained maximal demand: MA = 1 − MF, ṀF = F(1 − MF) − R MF ⇒ MF(t) = F/(F+R) (1 − e^{−(F+R)t}).
+    let p = FatigueParams::default();
+    let mut st = fatigue::FatigueState::default();
+    let dt = 1e-3;
+    let mut ma = 1.0;
+    for _ in 0..60_000 {
+        ma = fatigue::apply(&p, &mut st, 1.0, dt);
+    }
+    let k = p.f + p.r;
+    let mf = p.f / k * (1.0 - (-k * 60.0f64).exp());
+    println!("after 60 s at maximal demand: MF {:.4} (analytic {mf:.4}), MA {ma:.4}", st.fatigued);
+    assert!((st.fatigued - mf).abs() < 1e-3 * mf);
+    assert!((ma - (1.0 - st.fatigued)).abs() < 2e-4);
+    // Recovery at rest: MF decays with R.
+    let before = st.fatigued;
+    for _ in 0..60_000 {
+        fatigue::apply(&p, &mut st, 0.0, dt);
+    }
+    assert!((st.fatigued - before * (-p.r * 60.0f64).exp()).abs() < 1e-6);
+}
+
+#[test]
+fn potentiation_raises_twitches_not_maximal_force() {
+    let p = PotentiationParams { gain: 0.716, tau_on_s: 1.0, tau_off_s: 60.0 };
+    let mut st = potentiation::PotentiationState::default();
+    // Unpotentiated: a low activation passes unchanged, full activation too.
+    assert_eq!(potentiation::apply(&p, &mut st.clone(), 0.2, 0.0), 0.2);
+    // 5 s at full activation builds P towards P_max.
+    for _ in 0..5000 {
+        let a = potentiation::apply(&p, &mut st, 1.0, 1e-3);
+        assert!((a - 1.0).abs() < 1e-12, "full activation unchanged");
+    }
+    let a_low = potentiation::apply(&p, &mut st.clone(), 0.1, 0.0);
+    println!("P after 5 s tetanus {:.3}; a = 0.1 becomes {a_low:.3}", st.p);
+    assert!(st.p > 0.99 * 0.716 * (1.0 - (-5f64).exp()) && a_low > 1.5 * 0.1);
+}
+
+#[test]
+fn length_dependent_activation_is_hatzes_relation() {
+    let p = LengthDependentActivationParams::default();
+    assert!((length_dependent::apply(&p, 1.0, 1.0) - 1.0).abs() < 1e-12);
+    assert!((length_dependent::apply(&p, 0.3, 1.0) - 0.3).abs() < 1e-12, "identity at optimal length");
+    assert!((length_dependent::apply(&p, 1.0, 1.2) - 1.0).abs() < 0.01, "full activation nearly unchanged");
+    let (short, long) = (length_dependent::apply(&p, 0.2, 0.8), length_dependent::apply(&p, 0.2, 1.2));
+    println!("a = 0.2: l̃ 0.8 → {short:.3}, l̃ 1.2 → {long:.3}");
+    assert!(long > short);
+}
+
+#[test]
+fn history_is_kosterinas_k_times_work() {
+    // Kosterina et al. 2012: F_mod = K_hist · W (K = −3 1/m for SOL), W the work since onset.
+    let k = -3.0;
+    let h = HistoryParams { k_shortening: k, k_stretch: k, tau_shortening_s: None, tau_stretch_s: None, ignore_stretch_after_shortening: false };
+    let text = std::fs::read_to_string(root("models/ergometer/mus01_ramp_shortening.toml")).unwrap().replace("record_every = 10", "record_every = 1");
+    let path = std::env::temp_dir().join("brachium_history_protocol.toml");
+    std::fs::write(&path, text).unwrap();
+    let p = path.display().to_string();
+    let on = mus01_run(EffectsConfig { history: Some(h), ..Default::default() }, &p, ActivationDynamics::Direct);
+    let off = mus01_run(EffectsConfig::default(), &p, ActivationDynamics::Direct);
+    // Work done by the MTC from onset to 0.8 s (rows every 1 ms; the effect integrates per step).
+    let i = on.time.iter().position(|t| *t >= 0.8).unwrap();
+    let w: f64 = (1..=i).map(|j| off.output[j].force * -off.speed[j] * (off.time[j] - off.time[j - 1])).sum();
+    let df = on.output[i].force - off.output[i].force;
+    println!("W = {w:.3} J, F_mod = {df:.3} N, K·W = {:.3} N", k * w);
+    assert!(w > 0.0 && (df - k * w).abs() < 1e-9 * (k * w).abs());
+    // Off by default.
+    assert!(EffectsConfig::default().enabled().is_empty());
+    let _ = EffectsState::default();
+}
