@@ -135,7 +135,7 @@ pub fn trial(model: &Model, name: &str, mode: Mode, settings: DynamometerSetting
 
 /// The EMG channel that drives MTC `k` in synthetic sessions: the biceps and
 /// triceps heads share one electrode, as in seed 003.
-fn synthetic_channel(model: &Model, k: usize) -> String {
+pub fn synthetic_channel(model: &Model, k: usize) -> String {
     let m = &model.mtcs[k];
     for g in ["biceps", "triceps"] {
         if m.groups.iter().any(|x| x == g) {

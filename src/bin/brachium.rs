@@ -240,6 +240,47 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Calibrate a model to a session of measured trials (a directory of
+    /// brachium-trial/1 sidecars, or sidecar files): writes the calibrated
+    /// model, calibration.json, report.md and plots/.
+    Calibrate {
+        /// Session directory or trial sidecars.
+        session: Vec<PathBuf>,
+        /// Calibration file (brachium-calibration/1); default: seed 003's parameter set.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Model directory to start from.
+        #[arg(long, default_value = "models/arm26")]
+        model: PathBuf,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Overwrite outputs that brachium did not write.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Write a synthetic measured session (trial sidecars, data and raw EMG CSVs)
+    /// from a known "true" subject, for trying and checking calibration.
+    SynthSession {
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Model directory.
+        #[arg(long, default_value = "models/arm26")]
+        model: PathBuf,
+        /// Seed of EMG and noise.
+        #[arg(long, default_value_t = 7)]
+        seed: u64,
+        /// Torque noise SD (N m).
+        #[arg(long, default_value_t = 1.0)]
+        noise_nm: f64,
+        /// Overwrite outputs that brachium did not write.
+        #[arg(long)]
+        force: bool,
+    },
     /// Print MTC lengths and elbow lever arms as CSV.
     Geometry {
         /// Model directory.
@@ -400,6 +441,55 @@ fn run(cli: Cli) -> Result<()> {
                 }
                 None => record::csv::write_ergometer(&res, std::io::stdout().lock(), "<stdout>")?,
             }
+            Ok(())
+        }
+        Command::Calibrate { session, config, model, out, quiet, force } => {
+            use brachium::fitting::calibration::{self, CalibrationConfig};
+            let m = Model::load(&model)?;
+            let mut sidecars = Vec::new();
+            for p in &session {
+                if p.is_dir() {
+                    let mut v: Vec<PathBuf> = std::fs::read_dir(p).map_err(|e| Error::io(p, e))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
+                    v.sort();
+                    sidecars.extend(v);
+                } else {
+                    sidecars.push(p.clone());
+                }
+            }
+            if sidecars.is_empty() {
+                return Err(Error::invalid("<cli>", "session", "no trial sidecar (*.toml) found", "give a directory of brachium-trial/1 sidecars or the files"));
+            }
+            let trials: Vec<brachium::protocol::trial::Trial> = sidecars.iter().map(|p| brachium::protocol::trial::Trial::load(p, &m)).collect::<Result<_>>()?;
+            let cfg = match &config {
+                Some(p) => CalibrationConfig::load(p, &m)?,
+                None => CalibrationConfig::default_config(),
+            };
+            let budget = cfg.annealing.max_evals;
+            let pb = progress(budget, quiet);
+            pb.set_message("annealing");
+            let r = calibration::calibrate(&m, &trials, &cfg, &|n, best| {
+                pb.set_position(n.min(budget) as u64);
+                pb.set_message(format!("best {best:.5}"));
+            })?;
+            pb.finish_and_clear();
+            calibration::report::write_model(&m, &r, &out, force)?;
+            let replays = calibration::prepare(&m, &trials, cfg.replay_dt_s)?;
+            let units = calibration::ParameterSet::new(&m, &cfg).units(&m, &r.estimates.iter().map(|e| e.value).collect::<Vec<_>>(), cfg.replay_dt_s)?;
+            let sims: Vec<(calibration::ReplayTrial, Vec<f64>)> = replays.into_iter().map(|t| { let o = t.run(&units).map(|o| o.torque); o.map(|s| (t, s)) }).collect::<Result<_>>()?;
+            calibration::report::write_outputs(&r, &sims, &out, force)?;
+            println!("parameter,value,std_error,start,lo,hi");
+            for e in &r.estimates {
+                println!("{},{:.6},{},{:.6},{},{}", e.label, e.value, e.std_error.map(|s| format!("{s:.6}")).unwrap_or_default(), e.start, e.bounds[0], e.bounds[1]);
+            }
+            eprintln!("objective {:.5} → {:.5}; not identifiable: {:?}; wrote {}/model.toml, calibration.json, report.md, plots/", r.objective.0, r.objective.1, r.not_identifiable, out.display());
+            Ok(())
+        }
+        Command::SynthSession { out, model, seed, noise_nm, force } => {
+            use brachium::fitting::synthetic::{calibration_session, write_session, SyntheticSubject};
+            let m = Model::load(&model)?;
+            let subject = SyntheticSubject { seed, torque_noise_nm: noise_nm, ..Default::default() };
+            let paths = write_session(&m, &subject, &calibration_session(&m), &out, force)?;
+            eprintln!("wrote {} trials to {} (true subject: {:?})", paths.len(), out.display(), subject);
             Ok(())
         }
         Command::Geometry { model, shoulder_deg, elbow_deg, opensim46_lengths } => {

@@ -1,7 +1,9 @@
 //! Fitting and discovery: minimisers behind one small interface, fits of
 //! effect constants to measurements.
 
+pub mod calibration;
 pub mod herzog_leonard;
+pub mod synthetic;
 
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::neldermead::NelderMead;

@@ -117,9 +117,12 @@ pub struct BuchananParams {
 }
 
 impl Default for BuchananParams {
-    /// Seed 003's presets (after Buchanan et al. 2004): d = 40 ms, γ₁ = γ₂ = −0.5, A = −0.1, at 1 kHz.
+    /// Seed 003's presets (after Buchanan et al. 2004): d = 40 ms, γ₁ = γ₂ = −0.5, A = −0.1.
+    /// Neither names the rate the γ's apply at; brachium takes 100 Hz, where the
+    /// poles at 0.5 give 14 ms time constants, within the range of activation
+    /// dynamics (at the 1–2 kHz EMG rate they would be ~1 ms and invisible).
     fn default() -> Self {
-        Self { gamma1: -0.5, gamma2: -0.5, shape_factor: -0.1, delay_s: 0.040, sample_rate_hz: 1000.0 }
+        Self { gamma1: -0.5, gamma2: -0.5, shape_factor: -0.1, delay_s: 0.040, sample_rate_hz: 100.0 }
     }
 }
 

@@ -23,8 +23,10 @@ pub struct BuchananFilter {
     pub beta2: f64,
     /// Shape factor A.
     pub shape: f64,
-    /// Delay in steps.
+    /// Delay in steps (whole part).
     pub delay_steps: usize,
+    /// Delay (s).
+    pub delay_s: f64,
 }
 
 impl BuchananFilter {
@@ -64,7 +66,7 @@ impl BuchananFilter {
         };
         let beta1 = g1 + g2;
         let beta2 = g1 * g2;
-        Ok(Self { alpha: 1.0 + beta1 + beta2, beta1, beta2, shape: p.shape_factor, delay_steps: (p.delay_s / dt).round() as usize })
+        Ok(Self { alpha: 1.0 + beta1 + beta2, beta1, beta2, shape: p.shape_factor, delay_steps: (p.delay_s / dt).round() as usize, delay_s: p.delay_s })
     }
 
     /// One filter step: returns the new neural activation u_n.

@@ -69,7 +69,7 @@ impl ActivationDynamics {
         match self {
             ActivationDynamics::Buchanan(b) => {
                 st.s = [u, u, 0.0, 0.0];
-                st.line = DelayLine::new(b.delay_steps as f64 * dt, dt, u);
+                st.line = DelayLine::new(b.delay_s, dt, u);
             }
             ActivationDynamics::HatzeCalcium(p) => st.s = hatze::calcium_steady(p, u),
             ActivationDynamics::HatzeGamma(_) => st.s[0] = u.clamp(0.0, 1.0),

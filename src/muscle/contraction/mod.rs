@@ -145,20 +145,22 @@ pub fn integrate(model: &dyn Contraction, a: &MtcInput, b: &MtcInput, dt: f64, x
     }
 }
 
-/// Solve k = f(base + h k) for the stage slope k (safeguarded Newton on y = base + h k).
+/// Solve k = f(base + h k) for the stage slope k (safeguarded Newton on
+/// y = base + h k, derivative by a one-sided difference; the stage residual
+/// is solved to 1e-11 of the state's scale, well below the integration error).
 fn implicit_stage(model: &dyn Contraction, input: &MtcInput, base: f64, h: f64) -> f64 {
     let f = |y: f64| model.evaluate(input, model.clamp(y)).0;
-    // Residual r(y) = y − base − h f(y); increasing in y for stable (stiff) dynamics.
-    let r = |y: f64| y - base - h * f(y);
-    let mut y = model.clamp(base + h * f(base));
     let scale = model.state_scale();
     let eps = 1e-7 * scale;
+    let tol = 1e-11 * scale;
+    let mut y = model.clamp(base + h * f(base));
     for _ in 0..30 {
-        let ry = r(y);
-        if ry.abs() < 1e-13 * scale {
+        let fy = f(y);
+        let ry = y - base - h * fy;
+        if ry.abs() < tol {
             break;
         }
-        let d = (r(y + eps) - r(y - eps)) / (2.0 * eps);
+        let d = 1.0 - h * (f(y + eps) - fy) / eps;
         let step = if d.is_finite() && d > 1e-12 { -ry / d } else { -ry };
         let y_new = model.clamp(y + step.clamp(-0.2 * scale, 0.2 * scale));
         if (y_new - y).abs() < 1e-15 * scale {

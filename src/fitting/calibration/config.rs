@@ -1,0 +1,262 @@
+//! The calibration file (`brachium-calibration/1`, TOML): which trials
+//! calibrate and which validate, which parameters are free (per MTC, per
+//! group or shared), their bounds (absolute or relative to the model's
+//! value), the objective's options and the optimisers' settings. Every field
+//! has a default, so an empty file (format line only) calibrates seed 003's
+//! parameter set.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{read_to_string, Error, Result};
+use crate::model::{BuchananParams, Model};
+
+/// Version tag of calibration files.
+pub const CALIBRATION_FORMAT: &str = "brachium-calibration/1";
+
+/// Names of the calibratable parameters.
+pub const PARAMETER_NAMES: &[&str] = &[
+    "strength",
+    "tendon_slack_length",
+    "optimal_fiber_length",
+    "delay",
+    "gamma1",
+    "gamma2",
+    "shape_factor",
+    "history.k_shortening",
+    "history.k_stretch",
+];
+
+/// One free parameter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParameterSpec {
+    /// One of [`PARAMETER_NAMES`].
+    pub name: String,
+    /// MTCs it applies to: `all`, a group (`flexors`, `extensors`, …) or an MTC
+    /// name; ignored by the shared activation parameters.
+    #[serde(default = "all")]
+    pub group: String,
+    /// Bounds [lo, hi].
+    pub range: [f64; 2],
+    /// Bounds (and the value) are multiples of the model's value.
+    #[serde(default)]
+    pub relative: bool,
+    /// Start value (default: the model's value, 1 for relative parameters).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<f64>,
+}
+
+fn all() -> String {
+    "all".into()
+}
+
+/// Simulated annealing settings (Corana et al. 1987, as CEINMS).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnnealingSettings {
+    /// Initial temperature, relative to the objective at the start.
+    #[serde(default = "t0")]
+    pub t0: f64,
+    /// Temperature reduction factor r_T.
+    #[serde(default = "rt")]
+    pub rt: f64,
+    /// Cycles N_S between step adjustments.
+    #[serde(default = "ns")]
+    pub ns: usize,
+    /// Step adjustments N_T per temperature.
+    #[serde(default = "nt")]
+    pub nt: usize,
+    /// Stop after N_ε temperatures whose best changed by less than ε.
+    #[serde(default = "n_eps")]
+    pub n_eps: usize,
+    /// ε (relative to the objective).
+    #[serde(default = "eps")]
+    pub eps: f64,
+    /// Hard limit of objective evaluations.
+    #[serde(default = "max_evals")]
+    pub max_evals: usize,
+}
+
+fn t0() -> f64 {
+    0.05
+}
+fn rt() -> f64 {
+    0.5
+}
+fn ns() -> usize {
+    5
+}
+fn nt() -> usize {
+    2
+}
+fn n_eps() -> usize {
+    3
+}
+fn eps() -> f64 {
+    1e-3
+}
+fn max_evals() -> usize {
+    800
+}
+
+impl Default for AnnealingSettings {
+    fn default() -> Self {
+        Self { t0: t0(), rt: rt(), ns: ns(), nt: nt(), n_eps: n_eps(), eps: eps(), max_evals: max_evals() }
+    }
+}
+
+/// Local refinement settings (Levenberg–Marquardt).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefineSettings {
+    /// Run the refinement.
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// Maximum objective evaluations of the refinement.
+    #[serde(default = "refine_evals")]
+    pub max_evals: usize,
+}
+
+fn yes() -> bool {
+    true
+}
+fn refine_evals() -> usize {
+    900
+}
+
+impl Default for RefineSettings {
+    fn default() -> Self {
+        Self { enabled: true, max_evals: refine_evals() }
+    }
+}
+
+/// A calibration file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CalibrationConfig {
+    /// Always [`CALIBRATION_FORMAT`].
+    pub format: String,
+    /// Trials to calibrate on (names, `*` wildcards); default: the isometric and 60 °/s ones.
+    #[serde(default = "calibrate_default")]
+    pub calibrate: Vec<String>,
+    /// Trials held out for validation; default: the faster isokinetic ones.
+    #[serde(default = "validate_default")]
+    pub validate: Vec<String>,
+    /// Divide each trial's squared errors by its measured torque variance and sample count (CEINMS).
+    #[serde(default = "yes")]
+    pub normalise_by_variance: bool,
+    /// Add CEINMS's penalty 100 (l/l_opt)² where |l/l_opt − 1| > 0.5. Off by
+    /// default: in arm26 some fibres pass 1.5 l_opt at the ends of the elbow's
+    /// range with any parameters, and the penalty then pulls the fit away from
+    /// the data (measured on the synthetic recovery session).
+    #[serde(default)]
+    pub fiber_length_penalty: bool,
+    /// Step of the kinematic replay (s).
+    #[serde(default = "replay_dt")]
+    pub replay_dt_s: f64,
+    /// Seed of the annealing's random numbers.
+    #[serde(default = "seed")]
+    pub seed: u64,
+    /// Starting Buchanan activation (shared by all MTCs).
+    #[serde(default)]
+    pub buchanan: BuchananParams,
+    /// Annealing.
+    #[serde(default)]
+    pub annealing: AnnealingSettings,
+    /// Refinement.
+    #[serde(default)]
+    pub refine: RefineSettings,
+    /// Free parameters; default: [`CalibrationConfig::default_parameters`].
+    #[serde(default = "CalibrationConfig::default_parameters")]
+    pub parameters: Vec<ParameterSpec>,
+}
+
+fn calibrate_default() -> Vec<String> {
+    vec!["isometric*".into(), "isokinetic_060*".into()]
+}
+fn validate_default() -> Vec<String> {
+    vec!["isokinetic_120*".into(), "isokinetic_180*".into()]
+}
+fn replay_dt() -> f64 {
+    0.002
+}
+fn seed() -> u64 {
+    1
+}
+
+impl CalibrationConfig {
+    /// Seed 003's / CEINMS's set: strength ×[0.5, 2.5] and tendon slack length
+    /// ×[0.85, 1.15] per group (flexors, extensors), d in [0, 0.1] s, γ₁, γ₂ in
+    /// [−0.95, −0.05], A in [−2.999, −0.001].
+    pub fn default_parameters() -> Vec<ParameterSpec> {
+        let p = |name: &str, group: &str, range: [f64; 2], relative: bool| ParameterSpec { name: name.into(), group: group.into(), range, relative, start: None };
+        vec![
+            p("strength", "flexors", [0.5, 2.5], true),
+            p("strength", "extensors", [0.5, 2.5], true),
+            p("tendon_slack_length", "flexors", [0.85, 1.15], true),
+            p("tendon_slack_length", "extensors", [0.85, 1.15], true),
+            p("delay", "all", [0.0, 0.1], false),
+            p("gamma1", "all", [-0.95, -0.05], false),
+            p("gamma2", "all", [-0.95, -0.05], false),
+            p("shape_factor", "all", [-2.999, -0.001], false),
+        ]
+    }
+
+    /// The defaults (the file `format = "brachium-calibration/1"` alone).
+    pub fn default_config() -> Self {
+        toml::from_str(&format!("format = \"{CALIBRATION_FORMAT}\"")).expect("defaults parse")
+    }
+
+    /// Read and check a calibration file against `model`.
+    pub fn load(path: &Path, model: &Model) -> Result<Self> {
+        let label = path.display().to_string();
+        let c: CalibrationConfig = toml::from_str(&read_to_string(path)?).map_err(|e| Error::parse(&label, e))?;
+        c.check(&label, model)?;
+        Ok(c)
+    }
+
+    /// Check the values (`label` names the file in errors).
+    pub fn check(&self, label: &str, model: &Model) -> Result<()> {
+        if self.format != CALIBRATION_FORMAT {
+            return Err(Error::invalid(label, "format", format!("unknown format `{}`", self.format), format!("set format = \"{CALIBRATION_FORMAT}\"")));
+        }
+        if !(self.replay_dt_s > 0.0 && self.replay_dt_s <= 0.01) {
+            return Err(Error::invalid(label, "replay_dt_s", format!("{}", self.replay_dt_s), "use a step in (0, 0.01] s"));
+        }
+        if self.parameters.is_empty() {
+            return Err(Error::invalid(label, "parameters", "no free parameter", "free at least one parameter, or omit `parameters` for the defaults"));
+        }
+        for (i, p) in self.parameters.iter().enumerate() {
+            let field = format!("parameters[{i}] ({})", p.name);
+            if !PARAMETER_NAMES.contains(&p.name.as_str()) {
+                return Err(Error::invalid(label, format!("{field}.name"), format!("unknown parameter `{}`", p.name), format!("use one of: {}", PARAMETER_NAMES.join(", "))));
+            }
+            if !(p.range[0].is_finite() && p.range[1].is_finite() && p.range[0] < p.range[1]) {
+                return Err(Error::invalid(label, format!("{field}.range"), format!("{:?}", p.range), "give [lo, hi] with lo < hi"));
+            }
+            if p.relative && p.range[0] <= 0.0 {
+                return Err(Error::invalid(label, format!("{field}.range"), "a relative range must be positive", "e.g. [0.85, 1.15]"));
+            }
+            if p.name == "gamma1" || p.name == "gamma2" {
+                if p.range[0] <= -1.0 || p.range[1] >= 1.0 {
+                    return Err(Error::invalid(label, format!("{field}.range"), format!("{:?} allows unstable activation filters (|γ| ≥ 1)", p.range), "keep γ within (−1, 1); CEINMS uses [−0.95, −0.05]"));
+                }
+                if p.range[1] >= 0.0 && (self.replay_dt_s * self.buchanan.sample_rate_hz - 1.0).abs() > 1e-9 {
+                    return Err(Error::invalid(label, format!("{field}.range"), "γ ≥ 0 has no equivalent at the replay step", "keep γ in (−1, 0) or set replay_dt_s = 1/buchanan.sample_rate_hz"));
+                }
+            }
+            if let Some(s) = p.start {
+                if !(s >= p.range[0] && s <= p.range[1]) {
+                    return Err(Error::invalid(label, format!("{field}.start"), format!("{s} is outside {:?}", p.range), "start inside the range"));
+                }
+            }
+            let activation = matches!(p.name.as_str(), "delay" | "gamma1" | "gamma2" | "shape_factor");
+            if !activation && super::members(model, &p.group).iter().all(|m| !*m) {
+                return Err(Error::invalid(label, format!("{field}.group"), format!("no MTC in `{}`", p.group), "use all, a group of the model (flexors, extensors, …) or an MTC name"));
+            }
+        }
+        Ok(())
+    }
+}

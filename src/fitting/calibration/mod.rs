@@ -1,0 +1,462 @@
+//! Calibration of a subject's parameters to measured dynamometer torque
+//! (seed 003 §8.2.5; CEINMS): free parameters from a calibration file, the
+//! trials replayed on their measured kinematics ([`replay`]), the objective of
+//! seed 003 eq 8.13 (summed squared torque error, optionally per-trial
+//! variance-normalised as CEINMS, plus CEINMS's fibre-length penalty),
+//! simulated annealing for the global search ([`annealing`]), then
+//! Levenberg–Marquardt with standard errors and correlations ([`refine`]),
+//! and a report on calibration and held-out validation trials ([`report`]).
+//! Trials are replayed in parallel (rayon) and summed in a fixed order, so a
+//! calibration is deterministic for a given seed.
+
+pub mod annealing;
+pub mod config;
+pub mod refine;
+pub mod replay;
+pub mod report;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+pub use config::{CalibrationConfig, ParameterSpec, CALIBRATION_FORMAT};
+pub use replay::ReplayTrial;
+
+use crate::error::{Error, Result};
+use crate::model::{ActivationModel, BuchananParams, EffectsConfig, HistoryParams, Model};
+use crate::muscle::{build_activation, build_contraction_from, effects::Effects, MtcUnit, MuscleSpec};
+use crate::protocol::trial::Trial;
+
+/// MTCs selected by `group`: `all`, a group name, or an MTC name.
+pub fn members(model: &Model, group: &str) -> Vec<bool> {
+    model.mtcs.iter().map(|m| group == "all" || m.name == group || m.groups.iter().any(|g| g == group)).collect()
+}
+
+/// Whether `name` matches `pattern` (`*` matches any run of characters).
+pub fn matches(pattern: &str, name: &str) -> bool {
+    let parts: Vec<&str> = pattern.split('*').collect();
+    if parts.len() == 1 {
+        return pattern == name;
+    }
+    let mut rest = name;
+    for (i, p) in parts.iter().enumerate() {
+        if i == 0 {
+            if !rest.starts_with(p) {
+                return false;
+            }
+            rest = &rest[p.len()..];
+        } else if i == parts.len() - 1 {
+            return rest.ends_with(p);
+        } else if let Some(pos) = rest.find(p) {
+            rest = &rest[pos + p.len()..];
+        } else {
+            return false;
+        }
+    }
+    true
+}
+
+/// A resolved free parameter.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FreeParameter {
+    /// Name, e.g. `strength[flexors]`.
+    pub label: String,
+    /// Parameter kind.
+    pub name: String,
+    /// Group.
+    pub group: String,
+    /// Bounds in the parameter's own units (multipliers when relative).
+    pub bounds: [f64; 2],
+    /// Relative to the model's value.
+    pub relative: bool,
+    /// Start value.
+    pub start: f64,
+}
+
+/// The parameter vector's meaning for one model and configuration.
+#[derive(Debug, Clone)]
+pub struct ParameterSet {
+    /// Free parameters, in vector order.
+    pub free: Vec<FreeParameter>,
+    masks: Vec<Vec<bool>>,
+    base_buchanan: BuchananParams,
+}
+
+impl ParameterSet {
+    /// Resolve `config`'s parameters against `model`.
+    pub fn new(model: &Model, config: &CalibrationConfig) -> Self {
+        let base = config.buchanan;
+        let mut free = Vec::new();
+        let mut masks = Vec::new();
+        for p in &config.parameters {
+            let start = p.start.unwrap_or(match p.name.as_str() {
+                "delay" => base.delay_s,
+                "gamma1" => base.gamma1,
+                "gamma2" => base.gamma2,
+                "shape_factor" => base.shape_factor,
+                "history.k_shortening" | "history.k_stretch" => 0.0f64.clamp(p.range[0], p.range[1]),
+                _ => 1.0,
+            });
+            let shared = matches!(p.name.as_str(), "delay" | "gamma1" | "gamma2" | "shape_factor");
+            free.push(FreeParameter { label: if shared { p.name.clone() } else { format!("{}[{}]", p.name, p.group) }, name: p.name.clone(), group: p.group.clone(), bounds: p.range, relative: p.relative, start: start.clamp(p.range[0], p.range[1]) });
+            masks.push(members(model, &p.group));
+        }
+        Self { free, masks, base_buchanan: base }
+    }
+
+    /// Start vector.
+    pub fn start(&self) -> Vec<f64> {
+        self.free.iter().map(|p| p.start).collect()
+    }
+
+    /// Bounds.
+    pub fn bounds(&self) -> Vec<[f64; 2]> {
+        self.free.iter().map(|p| p.bounds).collect()
+    }
+
+    /// Buchanan parameters at `x`.
+    pub fn buchanan(&self, x: &[f64]) -> BuchananParams {
+        let mut b = self.base_buchanan;
+        for (p, v) in self.free.iter().zip(x) {
+            match p.name.as_str() {
+                "delay" => b.delay_s = *v,
+                "gamma1" => b.gamma1 = *v,
+                "gamma2" => b.gamma2 = *v,
+                "shape_factor" => b.shape_factor = *v,
+                _ => {}
+            }
+        }
+        b
+    }
+
+    /// Per-MTC Hill scales (F_max, l_ts, l_opt) and history constants at `x`.
+    pub fn mtc_values(&self, model: &Model, x: &[f64]) -> Vec<MtcValues> {
+        model
+            .mtcs
+            .iter()
+            .enumerate()
+            .map(|(k, m)| {
+                let mut v = MtcValues { hill: m.hill, effects: m.effects };
+                for ((p, mask), val) in self.free.iter().zip(&self.masks).zip(x) {
+                    if !mask[k] {
+                        continue;
+                    }
+                    let scale = |base: f64| if p.relative { base * val } else { *val };
+                    match p.name.as_str() {
+                        "strength" => v.hill.max_isometric_force = scale(m.hill.max_isometric_force),
+                        "tendon_slack_length" => v.hill.tendon_slack_length = scale(m.hill.tendon_slack_length),
+                        "optimal_fiber_length" => v.hill.optimal_fiber_length = scale(m.hill.optimal_fiber_length),
+                        "history.k_shortening" | "history.k_stretch" => {
+                            let h = v.effects.history.get_or_insert(HistoryParams { k_shortening: 0.0, k_stretch: 0.0, tau_shortening_s: None, tau_stretch_s: None, ignore_stretch_after_shortening: false });
+                            if p.name.ends_with("shortening") {
+                                h.k_shortening = *val;
+                            } else {
+                                h.k_stretch = *val;
+                            }
+                        }
+                        _ => {}
+                    }
+                }
+                v
+            })
+            .collect()
+    }
+
+    /// The muscle pipelines at `x` for step `dt`.
+    pub fn units(&self, model: &Model, x: &[f64], dt: f64) -> Result<Vec<MtcUnit>> {
+        let buchanan = self.buchanan(x);
+        let values = self.mtc_values(model, x);
+        model
+            .mtcs
+            .iter()
+            .zip(values)
+            .map(|(m, v)| {
+                let spec = MuscleSpec { hill: v.hill, ..MuscleSpec::of_mtc(m) };
+                Ok(MtcUnit {
+                    contraction: build_contraction_from(&spec, &m.contraction, "calibration")?,
+                    activation: build_activation(&ActivationModel::Buchanan(buchanan), &m.activation, dt, "calibration", "buchanan")?,
+                    effects: Effects { config: v.effects },
+                })
+            })
+            .collect()
+    }
+}
+
+/// One MTC's calibrated values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MtcValues {
+    /// Hill parameters.
+    pub hill: crate::model::HillParameters,
+    /// Effects.
+    pub effects: EffectsConfig,
+}
+
+/// The objective over a set of replay trials.
+pub struct Objective<'a> {
+    /// The model.
+    pub model: &'a Model,
+    /// Parameter meaning.
+    pub params: &'a ParameterSet,
+    /// Trials.
+    pub trials: &'a [ReplayTrial],
+    /// Per-trial weight on squared errors (1/(var N) or 1).
+    pub weights: Vec<f64>,
+    /// Add the fibre-length penalty.
+    pub penalty: bool,
+}
+
+impl<'a> Objective<'a> {
+    /// Set up weights for `trials`.
+    pub fn new(model: &'a Model, params: &'a ParameterSet, trials: &'a [ReplayTrial], normalise: bool, penalty: bool) -> Self {
+        let weights = trials
+            .iter()
+            .map(|t| {
+                if !normalise {
+                    return 1.0;
+                }
+                let n = t.measured.len() as f64;
+                let mean = t.measured.iter().sum::<f64>() / n;
+                let var = t.measured.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
+                1.0 / (var.max(1e-6) * n)
+            })
+            .collect();
+        Self { model, params, trials, weights, penalty }
+    }
+
+    /// Simulated torque of every trial at `x`.
+    pub fn simulate(&self, x: &[f64]) -> Result<Vec<replay::ReplayOutput>> {
+        let dt = self.trials.first().map(|t| t.dt).unwrap_or(0.002);
+        let units = self.params.units(self.model, x, dt)?;
+        self.trials.par_iter().map(|t| t.run(&units)).collect()
+    }
+
+    /// Objective value at `x` (seed 003 eq 8.13, CEINMS weighting and penalty).
+    pub fn value(&self, x: &[f64]) -> f64 {
+        match self.simulate(x) {
+            Ok(outs) => outs
+                .iter()
+                .zip(self.trials)
+                .zip(&self.weights)
+                .map(|((o, t), w)| w * o.torque.iter().zip(&t.measured).map(|(a, b)| (a - b).powi(2)).sum::<f64>() + if self.penalty { o.penalty } else { 0.0 })
+                .sum(),
+            Err(_) => f64::MAX,
+        }
+    }
+
+    /// Weighted residuals, the penalty as one more residual per trial: Σ r² is the objective.
+    pub fn residuals(&self, x: &[f64]) -> Option<Vec<f64>> {
+        let outs = self.simulate(x).ok()?;
+        let mut r = Vec::new();
+        for ((o, t), w) in outs.iter().zip(self.trials).zip(&self.weights) {
+            let s = w.sqrt();
+            r.extend(o.torque.iter().zip(&t.measured).map(|(a, b)| s * (a - b)));
+            if self.penalty {
+                r.push(o.penalty.sqrt());
+            }
+        }
+        Some(r)
+    }
+
+    /// Unweighted residuals (N m).
+    pub fn raw_residuals(&self, x: &[f64]) -> Option<Vec<f64>> {
+        let outs = self.simulate(x).ok()?;
+        Some(outs.iter().zip(self.trials).flat_map(|(o, t)| o.torque.iter().zip(&t.measured).map(|(a, b)| a - b).collect::<Vec<_>>()).collect())
+    }
+}
+
+/// Fit metrics of one trial.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrialMetrics {
+    /// Trial name.
+    pub name: String,
+    /// Used for calibration (else validation).
+    pub calibration: bool,
+    /// Root-mean-square torque error (N m).
+    pub rmse: f64,
+    /// Coefficient of determination.
+    pub r2: f64,
+    /// Peak error: (peak |τ_sim| − peak |τ_meas|)/peak |τ_meas|.
+    pub peak_error: f64,
+    /// Hof & van den Berg's positive-work error.
+    pub positive_work_error: f64,
+    /// Hof's negative-work error.
+    pub negative_work_error: f64,
+    /// Hof's integrated-torque error.
+    pub integrated_torque_error: f64,
+}
+
+/// One calibrated parameter.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Estimate {
+    /// Parameter label.
+    pub label: String,
+    /// Value.
+    pub value: f64,
+    /// Start value.
+    pub start: f64,
+    /// Bounds.
+    pub bounds: [f64; 2],
+    /// Standard error (None if the information matrix is singular).
+    pub std_error: Option<f64>,
+    /// At (within 0.1 % of the range of) a bound: signals wrong bounds or inconsistent data (CEINMS advice).
+    pub at_bound: bool,
+}
+
+/// Result of a calibration.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CalibrationResult {
+    /// Estimates.
+    pub estimates: Vec<Estimate>,
+    /// Correlation matrix of the estimates (p × p), if available.
+    pub correlation: Option<Vec<Vec<f64>>>,
+    /// Parameters whose standard error exceeds a quarter of their range (or
+    /// is undefined): not identifiable from these trials.
+    pub not_identifiable: Vec<String>,
+    /// Pairs of estimates correlated beyond |r| = 0.95 (trade-offs the trials cannot resolve).
+    pub correlated_pairs: Vec<(String, String, f64)>,
+    /// Residual standard deviation (N m).
+    pub residual_sd: Option<f64>,
+    /// Objective at the start and at the end.
+    pub objective: (f64, f64),
+    /// Evaluations: annealing, refinement.
+    pub evaluations: (usize, usize),
+    /// Why the refinement stopped.
+    pub refine_termination: String,
+    /// Per trial.
+    pub trials: Vec<TrialMetrics>,
+    /// The Buchanan activation found.
+    #[serde(skip)]
+    pub buchanan: BuchananParams,
+    /// Per-MTC values found.
+    #[serde(skip)]
+    pub mtc_values: Vec<MtcValues>,
+}
+
+/// Check a session for calibration and prepare its replays (`label` names the session).
+pub fn prepare(model: &Model, trials: &[Trial], dt: f64) -> Result<Vec<ReplayTrial>> {
+    let mut seen = std::collections::BTreeSet::new();
+    for t in trials {
+        if !seen.insert(t.file.name.clone()) {
+            return Err(Error::invalid(t.path.display().to_string(), "name", format!("trial name `{}` appears twice in the session", t.file.name), "give every trial a unique name"));
+        }
+        check_torque_sign(model, t)?;
+    }
+    trials.par_iter().map(|t| ReplayTrial::new(model, t, dt)).collect()
+}
+
+/// A flexion effort must give flexion torque: a trial whose torque is
+/// anti-correlated (Pearson r < −0.3) with its flexor-minus-extensor
+/// excitation has its sign flipped, and is reported, not fitted.
+fn check_torque_sign(model: &Model, t: &Trial) -> Result<()> {
+    let Some(tq) = &t.torque else { return Ok(()) };
+    let flex = members(model, "flexors");
+    let ext = members(model, "extensors");
+    let rate = t.rate();
+    let level = |mask: &[bool], time: f64| -> f64 {
+        let v: Vec<f64> = t.excitation.iter().zip(mask).filter(|(_, m)| **m).filter_map(|(e, _)| e.as_ref().map(|c| c.at(time))).collect();
+        if v.is_empty() { 0.0 } else { v.iter().sum::<f64>() / v.len() as f64 }
+    };
+    let drive: Vec<f64> = (0..tq.len()).map(|i| level(&flex, i as f64 / rate) - level(&ext, i as f64 / rate)).collect();
+    let n = tq.len() as f64;
+    let (mt, md) = (tq.iter().sum::<f64>() / n, drive.iter().sum::<f64>() / n);
+    let cov: f64 = tq.iter().zip(&drive).map(|(a, b)| (a - mt) * (b - md)).sum();
+    let (vt, vd): (f64, f64) = (tq.iter().map(|a| (a - mt).powi(2)).sum(), drive.iter().map(|b| (b - md).powi(2)).sum());
+    if vt > 0.0 && vd > 1e-6 * n {
+        let r = cov / (vt * vd).sqrt();
+        if r < -0.3 {
+            return Err(Error::invalid(
+                t.path.display().to_string(),
+                "columns.torque",
+                format!("trial `{}`: the torque runs against its EMG (r = {r:.2} with flexor − extensor excitation): its sign looks flipped", t.file.name),
+                "brachium takes flexion torque as positive: negate the torque column, or fix the EMG channel mapping",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Calibrate `model` on `trials` with `config`; `progress(evals, best)` reports the search.
+pub fn calibrate(model: &Model, trials: &[Trial], config: &CalibrationConfig, progress: &dyn Fn(usize, f64)) -> Result<CalibrationResult> {
+    let replays = prepare(model, trials, config.replay_dt_s)?;
+    let pick = |patterns: &[String]| -> Vec<ReplayTrial> { replays.iter().filter(|t| patterns.iter().any(|p| matches(p, &t.name))).cloned().collect() };
+    let cal = pick(&config.calibrate);
+    let val: Vec<ReplayTrial> = pick(&config.validate).into_iter().filter(|t| !cal.iter().any(|c| c.name == t.name)).collect();
+    if cal.is_empty() {
+        return Err(Error::invalid(
+            "calibration",
+            "calibrate",
+            format!("no trial matches {:?}", config.calibrate),
+            format!("trials are: {}", replays.iter().map(|t| t.name.as_str()).collect::<Vec<_>>().join(", ")),
+        ));
+    }
+    let params = ParameterSet::new(model, config);
+    let objective = Objective::new(model, &params, &cal, config.normalise_by_variance, config.fiber_length_penalty);
+    let x0 = params.start();
+    let bounds = params.bounds();
+    let f0 = objective.value(&x0);
+    let f = |x: &[f64]| objective.value(x);
+    let sa = annealing::anneal(&f, &x0, &bounds, &config.annealing, config.seed, progress);
+    let (x, refine_evals, refine_termination) = if config.refine.enabled {
+        let res = |x: &[f64]| objective.residuals(x);
+        let (xr, n, why) = refine::refine(&res, &sa.x, &bounds, config.refine.max_evals);
+        let fr = objective.value(&xr);
+        if fr <= sa.f { (xr, n, why) } else { (sa.x.clone(), n, format!("{why}; kept the annealing's point ({fr} > {})", sa.f)) }
+    } else {
+        (sa.x.clone(), 0, "not run".to_string())
+    };
+    let f1 = objective.value(&x);
+    let raw = |x: &[f64]| objective.raw_residuals(x);
+    let unc = refine::uncertainty(&raw, &x, &bounds);
+    let estimates: Vec<Estimate> = params
+        .free
+        .iter()
+        .enumerate()
+        .map(|(i, p)| Estimate {
+            label: p.label.clone(),
+            value: x[i],
+            start: p.start,
+            bounds: p.bounds,
+            std_error: unc.as_ref().map(|u| u.std_error[i]).filter(|s| s.is_finite()),
+            at_bound: (x[i] - p.bounds[0]).abs() < 1e-3 * (p.bounds[1] - p.bounds[0]) || (x[i] - p.bounds[1]).abs() < 1e-3 * (p.bounds[1] - p.bounds[0]),
+        })
+        .collect();
+    let mut not_identifiable = Vec::new();
+    let mut correlated_pairs = Vec::new();
+    match &unc {
+        Some(u) => {
+            for i in 0..x.len() {
+                let range = bounds[i][1] - bounds[i][0];
+                if !(u.std_error[i].is_finite() && u.std_error[i] <= 0.25 * range) {
+                    not_identifiable.push(params.free[i].label.clone());
+                }
+                for k in i + 1..x.len() {
+                    if u.correlation[i][k].abs() > 0.95 {
+                        correlated_pairs.push((params.free[i].label.clone(), params.free[k].label.clone(), u.correlation[i][k]));
+                    }
+                }
+            }
+        }
+        None => not_identifiable = params.free.iter().map(|p| p.label.clone()).collect(),
+    }
+    // Metrics on calibration and validation trials.
+    let mut metrics = Vec::new();
+    for (set, is_cal) in [(&cal, true), (&val, false)] {
+        let units = params.units(model, &x, config.replay_dt_s)?;
+        let outs: Vec<replay::ReplayOutput> = set.par_iter().map(|t| t.run(&units)).collect::<Result<_>>()?;
+        for (t, o) in set.iter().zip(outs) {
+            metrics.push(report::metrics(t, &o.torque, is_cal));
+        }
+    }
+    Ok(CalibrationResult {
+        estimates,
+        correlation: unc.as_ref().map(|u| u.correlation.clone()),
+        not_identifiable,
+        correlated_pairs,
+        residual_sd: unc.as_ref().map(|u| u.sigma),
+        objective: (f0, f1),
+        evaluations: (sa.evaluations, refine_evals),
+        refine_termination,
+        trials: metrics,
+        buchanan: params.buchanan(&x),
+        mtc_values: params.mtc_values(model, &x),
+    })
+}
