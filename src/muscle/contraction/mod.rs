@@ -91,6 +91,10 @@ pub trait Contraction: Send + Sync + std::fmt::Debug {
     fn equilibrium(&self, input: &MtcInput) -> Result<f64>;
     /// State derivative and outputs at `input` with state `x`.
     fn evaluate(&self, input: &MtcInput, x: f64) -> (f64, MtcOutput);
+    /// State derivative alone (what the integrators call; models may skip the outputs).
+    fn derivative(&self, input: &MtcInput, x: f64) -> f64 {
+        self.evaluate(input, x).0
+    }
     /// Typical magnitude of the state, for solver tolerances.
     fn state_scale(&self) -> f64 {
         self.hill().optimal_fiber_length.max(1e-6)
@@ -119,10 +123,10 @@ pub fn integrate(model: &dyn Contraction, a: &MtcInput, b: &MtcInput, dt: f64, x
                 let s0 = k as f64 / n as f64;
                 let s1 = (k + 1) as f64 / n as f64;
                 let sm = 0.5 * (s0 + s1);
-                let k1 = model.evaluate(&lerp(s0), *x).0;
-                let k2 = model.evaluate(&lerp(sm), model.clamp(*x + 0.5 * h * k1)).0;
-                let k3 = model.evaluate(&lerp(sm), model.clamp(*x + 0.5 * h * k2)).0;
-                let k4 = model.evaluate(&lerp(s1), model.clamp(*x + h * k3)).0;
+                let k1 = model.derivative(&lerp(s0), *x);
+                let k2 = model.derivative(&lerp(sm), model.clamp(*x + 0.5 * h * k1));
+                let k3 = model.derivative(&lerp(sm), model.clamp(*x + 0.5 * h * k2));
+                let k4 = model.derivative(&lerp(s1), model.clamp(*x + h * k3));
                 *x = model.clamp(*x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4));
             }
             model.evaluate(b, *x).1
@@ -149,7 +153,7 @@ pub fn integrate(model: &dyn Contraction, a: &MtcInput, b: &MtcInput, dt: f64, x
 /// y = base + h k, derivative by a one-sided difference; the stage residual
 /// is solved to 1e-11 of the state's scale, well below the integration error).
 fn implicit_stage(model: &dyn Contraction, input: &MtcInput, base: f64, h: f64) -> f64 {
-    let f = |y: f64| model.evaluate(input, model.clamp(y)).0;
+    let f = |y: f64| model.derivative(input, model.clamp(y));
     let scale = model.state_scale();
     let eps = 1e-7 * scale;
     let tol = 1e-11 * scale;

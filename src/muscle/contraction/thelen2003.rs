@@ -218,7 +218,7 @@ impl Contraction for Thelen2003 {
         let a = self.activation(input.activation);
         let lce = x.max(self.min_fiber_length);
         let phi = self.pennation(lce);
-        let (sinphi, cosphi) = phi.sin_cos();
+        let cosphi = phi.cos();
         let tl = input.length - lce * cosphi;
         let (lcen, tln) = (lce / lopt, tl / lts);
         let (fse, fal, fpe) = (self.fse(tln), self.fal(lcen), self.fpe(lcen));
@@ -230,9 +230,6 @@ impl Contraction for Thelen2003 {
         let active = afalfv * fiso;
         let passive = fpe * fiso;
         let force = fse * fiso;
-        // Tendon velocity from the fixed-width pennation model.
-        let dphi = -(dlce / lce) * phi.tan();
-        let dtl = input.speed - (dlce * cosphi - lce * sinphi * dphi);
         let out = MtcOutput {
             force,
             ce_force: active,
@@ -246,8 +243,22 @@ impl Contraction for Thelen2003 {
             ce_power: -active * dlce,
             mtc_power: -force * input.speed,
         };
-        let _ = dtl;
         (dlce, out)
+    }
+
+    fn derivative(&self, input: &MtcInput, x: f64) -> f64 {
+        // The state equation of `evaluate`, without the outputs (cos φ from the constant width).
+        let h = &self.hill;
+        let (lopt, lts) = (h.optimal_fiber_length, h.tendon_slack_length);
+        let a = self.activation(input.activation);
+        let lce = x.max(self.min_fiber_length);
+        let s = self.height / lce;
+        let cosphi = if s < 1.0 { (1.0 - s * s).sqrt() } else { 0.0 };
+        let tl = input.length - lce * cosphi;
+        let (lcen, tln) = (lce / lopt, tl / lts);
+        let afalfv = self.fse(tln) / cosphi - self.fpe(lcen);
+        let dlce = self.dlcen(a, self.fal(lcen), afalfv) * h.max_contraction_velocity * lopt;
+        if lce <= self.min_fiber_length && dlce < 0.0 { 0.0 } else { dlce }
     }
 
     fn clamp(&self, x: f64) -> f64 {
