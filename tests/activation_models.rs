@@ -9,7 +9,7 @@ use brachium::muscle::activation::{ActivationDynamics, BuchananFilter};
 
 #[test]
 fn buchanan_filter_has_unity_gain_and_rejects_unstable_poles() {
-    let p = BuchananParams::default();
+    let p = BuchananParams { sample_rate_hz: 1000.0, ..BuchananParams::default() };
     let f = BuchananFilter::new(&BuchananParams { shape_factor: 0.0, delay_s: 0.0, ..p }, 1e-3, "t", "b").unwrap();
     // α = 1 + β₁ + β₂ (CEINMS): a step of 0.6 settles at 0.6.
     let u = f.run(&vec![0.6; 400]);
@@ -35,7 +35,7 @@ fn buchanan_filter_has_unity_gain_and_rejects_unstable_poles() {
     // Shape factor A = −1: a(0.5) = (e^{−0.5} − 1)/(e^{−1} − 1) = 0.6225.
     let g = BuchananFilter::new(&BuchananParams { shape_factor: -1.0, ..p }, 1e-3, "t", "b").unwrap();
     assert!((g.muscle(0.5) - ((-0.5f64).exp() - 1.0) / ((-1f64).exp() - 1.0)).abs() < 1e-15);
-    // The delay: 40 ms at 1 kHz is 40 samples.
+    // The delay: 40 ms at 1 kHz is 40 samples (seed 003 preset d = 40 ms).
     assert_eq!(BuchananFilter::new(&p, 1e-3, "t", "b").unwrap().delay_steps, 40);
 }
 

@@ -262,6 +262,28 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Discrepancy workflow on a session: calibrate, score each candidate
+    /// effect's residual signature, test the best by recalibration, and write
+    /// the report and the model with the missing effect.
+    Discover {
+        /// Session directory or trial sidecars.
+        session: Vec<PathBuf>,
+        /// Calibration file for the baseline (default: seed 003's parameter set).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Model directory to start from.
+        #[arg(long, default_value = "models/arm26")]
+        model: PathBuf,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// No progress messages.
+        #[arg(long)]
+        quiet: bool,
+        /// Overwrite outputs that brachium did not write.
+        #[arg(long)]
+        force: bool,
+    },
     /// Write a synthetic measured session (trial sidecars, data and raw EMG CSVs)
     /// from a known "true" subject, for trying and checking calibration.
     SynthSession {
@@ -297,6 +319,24 @@ enum Command {
         #[arg(long)]
         opensim46_lengths: bool,
     },
+}
+
+/// Load the trial sidecars of a session (directories are searched for `*.toml`).
+fn load_session(session: &[PathBuf], m: &Model) -> Result<Vec<brachium::protocol::trial::Trial>> {
+    let mut sidecars = Vec::new();
+    for p in session {
+        if p.is_dir() {
+            let mut v: Vec<PathBuf> = std::fs::read_dir(p).map_err(|e| Error::io(p, e))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
+            v.sort();
+            sidecars.extend(v);
+        } else {
+            sidecars.push(p.clone());
+        }
+    }
+    if sidecars.is_empty() {
+        return Err(Error::invalid("<cli>", "session", "no trial sidecar (*.toml) found", "give a directory of brachium-trial/1 sidecars or the files"));
+    }
+    sidecars.iter().map(|p| brachium::protocol::trial::Trial::load(p, m)).collect()
 }
 
 /// Parse `FROM:TO:STEP` (inclusive) or a single number, in degrees.
@@ -446,20 +486,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Calibrate { session, config, model, out, quiet, force } => {
             use brachium::fitting::calibration::{self, CalibrationConfig};
             let m = Model::load(&model)?;
-            let mut sidecars = Vec::new();
-            for p in &session {
-                if p.is_dir() {
-                    let mut v: Vec<PathBuf> = std::fs::read_dir(p).map_err(|e| Error::io(p, e))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
-                    v.sort();
-                    sidecars.extend(v);
-                } else {
-                    sidecars.push(p.clone());
-                }
-            }
-            if sidecars.is_empty() {
-                return Err(Error::invalid("<cli>", "session", "no trial sidecar (*.toml) found", "give a directory of brachium-trial/1 sidecars or the files"));
-            }
-            let trials: Vec<brachium::protocol::trial::Trial> = sidecars.iter().map(|p| brachium::protocol::trial::Trial::load(p, &m)).collect::<Result<_>>()?;
+            let trials = load_session(&session, &m)?;
             let cfg = match &config {
                 Some(p) => CalibrationConfig::load(p, &m)?,
                 None => CalibrationConfig::default_config(),
@@ -482,6 +509,36 @@ fn run(cli: Cli) -> Result<()> {
                 println!("{},{:.6},{},{:.6},{},{}", e.label, e.value, e.std_error.map(|s| format!("{s:.6}")).unwrap_or_default(), e.start, e.bounds[0], e.bounds[1]);
             }
             eprintln!("objective {:.5} → {:.5}; not identifiable: {:?}; wrote {}/model.toml, calibration.json, report.md, plots/", r.objective.0, r.objective.1, r.not_identifiable, out.display());
+            Ok(())
+        }
+        Command::Discover { session, config, model, out, quiet, force } => {
+            use brachium::fitting::calibration::{self, CalibrationConfig};
+            use brachium::fitting::discovery;
+            let m = Model::load(&model)?;
+            let trials = load_session(&session, &m)?;
+            let cfg = match &config {
+                Some(p) => CalibrationConfig::load(p, &m)?,
+                None => CalibrationConfig::default_config(),
+            };
+            let d = discovery::discover(&m, &trials, &cfg, &|s| {
+                if !quiet {
+                    eprintln!("discover: {s}");
+                }
+            })?;
+            std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
+            let report = out.join("discovery.md");
+            model::write::check_overwrite_data(&report, force)?;
+            std::fs::write(&report, discovery::markdown(&d)).map_err(|e| Error::io(&report, e))?;
+            let json = out.join("discovery.json");
+            model::write::check_overwrite_data(&json, force)?;
+            let mut v = serde_json::to_value(&d).map_err(|e| Error::parse("discovery.json", e))?;
+            v["generated_by"] = serde_json::Value::String("generated by brachium discover".into());
+            std::fs::write(&json, serde_json::to_string_pretty(&v).map_err(|e| Error::parse("discovery.json", e))?).map_err(|e| Error::io(&json, e))?;
+            calibration::report::write_model(&m, &d.improved, &out, force)?;
+            match &d.missing {
+                Some(e) => println!("missing effect: {e}; wrote {0}/discovery.md and {0}/model.toml (with {e} switched on)", out.display()),
+                None => println!("no missing effect found; wrote {0}/discovery.md and the baseline calibration {0}/model.toml", out.display()),
+            }
             Ok(())
         }
         Command::SynthSession { out, model, seed, noise_nm, force } => {

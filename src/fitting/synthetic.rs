@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::control::emg::EmgPlayback;
 use crate::emg::{self, Chain, Normalisation};
 use crate::error::{Error, Result};
-use crate::model::{ActivationModel, BuchananParams, Model};
+use crate::model::{ActivationModel, BuchananParams, EffectsConfig, Model};
 use crate::protocol::trial::{Columns, EmgSection, NormSpec, TrialFile, Units, TRIAL_FORMAT};
 use crate::protocol::{DynamometerSettings, Mode};
 use crate::session::{synthetic_channel, trial};
@@ -33,6 +33,8 @@ pub struct SyntheticSubject {
     pub tendon_slack_extensors: f64,
     /// Activation dynamics.
     pub buchanan: BuchananParams,
+    /// Physiological effects the subject has (on every MTC).
+    pub effects: EffectsConfig,
     /// Gaussian torque noise SD (N m).
     pub torque_noise_nm: f64,
     /// Seed of EMG and noise.
@@ -50,6 +52,7 @@ impl Default for SyntheticSubject {
             tendon_slack_flexors: 1.06,
             tendon_slack_extensors: 0.95,
             buchanan: BuchananParams { gamma1: -0.6, gamma2: -0.4, shape_factor: -1.5, delay_s: 0.060, sample_rate_hz: 100.0 },
+            effects: EffectsConfig::default(),
             torque_noise_nm: 1.0,
             seed: 7,
         }
@@ -64,6 +67,7 @@ pub fn true_model(model: &Model, s: &SyntheticSubject) -> Model {
         mtc.hill.max_isometric_force *= if flexor { s.strength_flexors } else { s.strength_extensors };
         mtc.hill.tendon_slack_length *= if flexor { s.tendon_slack_flexors } else { s.tendon_slack_extensors };
         mtc.activation_model = ActivationModel::Buchanan(s.buchanan);
+        mtc.effects = s.effects;
     }
     m
 }

@@ -26,6 +26,8 @@ pub const PARAMETER_NAMES: &[&str] = &[
     "shape_factor",
     "history.k_shortening",
     "history.k_stretch",
+    "fatigue.f",
+    "potentiation.gain",
 ];
 
 /// One free parameter.

@@ -22,7 +22,7 @@ pub use config::{CalibrationConfig, ParameterSpec, CALIBRATION_FORMAT};
 pub use replay::ReplayTrial;
 
 use crate::error::{Error, Result};
-use crate::model::{ActivationModel, BuchananParams, EffectsConfig, HistoryParams, Model};
+use crate::model::{ActivationModel, BuchananParams, EffectsConfig, FatigueParams, HistoryParams, Model};
 use crate::muscle::{build_activation, build_contraction_from, effects::Effects, MtcUnit, MuscleSpec};
 use crate::protocol::trial::Trial;
 
@@ -93,7 +93,7 @@ impl ParameterSet {
                 "gamma1" => base.gamma1,
                 "gamma2" => base.gamma2,
                 "shape_factor" => base.shape_factor,
-                "history.k_shortening" | "history.k_stretch" => 0.0f64.clamp(p.range[0], p.range[1]),
+                "history.k_shortening" | "history.k_stretch" | "fatigue.f" | "potentiation.gain" => 0.0f64.clamp(p.range[0], p.range[1]),
                 _ => 1.0,
             });
             let shared = matches!(p.name.as_str(), "delay" | "gamma1" | "gamma2" | "shape_factor");
@@ -152,6 +152,10 @@ impl ParameterSet {
                             } else {
                                 h.k_stretch = *val;
                             }
+                        }
+                        "fatigue.f" => v.effects.fatigue.get_or_insert(FatigueParams::default()).f = *val,
+                        "potentiation.gain" => {
+                            v.effects.potentiation.get_or_insert(crate::fitting::discovery::POTENTIATION_TIMES).gain = *val;
                         }
                         _ => {}
                     }

@@ -1,0 +1,123 @@
+//! Speed of the closed loop and of the pieces (criterion). Run with
+//! `cargo bench --bench simulation`; figures are reported in the README.
+//!
+//! - one simulated second of the seven-MTC arm: a free forward run and an
+//!   isokinetic trial, at the 1 ms step whose trajectory error is ≤ 0.1°
+//!   (0.077° against a 0.05 ms reference, see `examples/step_convergence.rs`)
+//!   and at the 0.5 ms default; with and without writing a rerun recording;
+//! - one contraction-model evaluation per call, for every model;
+//! - one calibration objective evaluation (seven replayed trials).
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+
+use brachium::control::Constant;
+use brachium::model::Model;
+use brachium::muscle::{build_contraction, Contraction, MtcInput, CONTRACTION_MODELS};
+use brachium::protocol::{Dynamometer, DynamometerSettings, Mode};
+use brachium::sim::{SimOptions, Simulation, TrialResult};
+
+fn model() -> Model {
+    Model::load(concat!(env!("CARGO_MANIFEST_DIR"), "/models/arm26")).unwrap()
+}
+
+fn levels(m: &Model) -> Vec<f64> {
+    m.mtcs.iter().map(|x| if x.groups.iter().any(|g| g == "flexors") { 0.6 } else { 0.05 }).collect()
+}
+
+fn one_second(c: &mut Criterion) {
+    let m = model();
+    let table = {
+        let mut ctl = Constant { values: levels(&m), as_activation: false };
+        let sim = Simulation::new(&m, SimOptions::default(), None, 1.0, &mut ctl).unwrap();
+        sim.geometry.table.clone()
+    };
+    let mut g = c.benchmark_group("one simulated second");
+    g.sample_size(20);
+    for dt in [1e-3, 0.5e-3] {
+        let opts = SimOptions { dt, record_every: (0.005 / dt) as usize, table: table.clone(), ..Default::default() };
+        g.bench_function(format!("free run, dt {} ms", dt * 1e3), |b| {
+            b.iter_batched(
+                || {
+                    let mut ctl = Constant { values: levels(&m), as_activation: false };
+                    let sim = Simulation::new(&m, opts.clone(), None, 1.0, &mut ctl).unwrap();
+                    (sim, ctl, TrialResult::new("free", m.mtcs.iter().map(|x| x.name.clone()).collect()))
+                },
+                |(mut sim, mut ctl, mut res)| sim.run(1.0, &mut ctl, &mut res),
+                BatchSize::LargeInput,
+            )
+        });
+        let mode = Mode::Isokinetic { from_deg: 20.0, to_deg: 120.0, velocity_dps: 120.0, ramp_s: 0.05, preactivate_s: 0.1, free_when_slower: true };
+        g.bench_function(format!("isokinetic 120 °/s, dt {} ms", dt * 1e3), |b| {
+            b.iter_batched(
+                || {
+                    let mut ctl = Constant { values: levels(&m), as_activation: false };
+                    let dyno = Dynamometer::new(mode, DynamometerSettings::default(), m.coordinates[1].range);
+                    let sim = Simulation::new(&m, opts.clone(), Some(dyno), 20f64.to_radians(), &mut ctl).unwrap();
+                    (sim, ctl, TrialResult::new("isok", m.mtcs.iter().map(|x| x.name.clone()).collect()))
+                },
+                |(mut sim, mut ctl, mut res)| sim.run(1.0, &mut ctl, &mut res),
+                BatchSize::LargeInput,
+            )
+        });
+        #[cfg(feature = "rerun")]
+        g.bench_function(format!("isokinetic 120 °/s with rerun recording, dt {} ms", dt * 1e3), |b| {
+            let path = std::env::temp_dir().join("brachium_bench.rrd");
+            b.iter_batched(
+                || {
+                    let mut ctl = Constant { values: levels(&m), as_activation: false };
+                    let dyno = Dynamometer::new(mode, DynamometerSettings::default(), m.coordinates[1].range);
+                    let sim = Simulation::new(&m, opts.clone(), Some(dyno), 20f64.to_radians(), &mut ctl).unwrap();
+                    (sim, ctl, TrialResult::new("isok", m.mtcs.iter().map(|x| x.name.clone()).collect()))
+                },
+                |(mut sim, mut ctl, mut res)| {
+                    sim.run(1.0, &mut ctl, &mut res);
+                    let mut rec = brachium::record::rerun::Recorder::create(&path, true, 100.0).unwrap();
+                    rec.log_trial(&m, &res, dt, 0.0).unwrap();
+                    rec.finish().unwrap();
+                },
+                BatchSize::LargeInput,
+            )
+        });
+    }
+    g.finish();
+}
+
+fn mtc_eval(c: &mut Criterion) {
+    let m = model();
+    let mut mtc = m.mtcs[5].clone(); // BRA
+    let mut hof = brachium::model::Hof1981Params::fig11(50.0);
+    hof.moment_arm = 0.03;
+    hof.reference_length = 0.14;
+    hof.reference_angle = 1.5;
+    mtc.contraction_params.hof1981 = Some(hof);
+    let mut g = c.benchmark_group("MTC evaluation per call");
+    for name in CONTRACTION_MODELS {
+        let model: Box<dyn Contraction> = build_contraction(&mtc, name, "bench").unwrap();
+        let input = MtcInput { length: 0.14, speed: -0.1, activation: 0.7 };
+        let x = model.equilibrium(&input).unwrap();
+        g.bench_function(*name, |b| b.iter(|| std::hint::black_box(model.evaluate(std::hint::black_box(&input), std::hint::black_box(x)))));
+    }
+    g.finish();
+}
+
+fn calibration_objective(c: &mut Criterion) {
+    use brachium::fitting::calibration::{prepare, CalibrationConfig, Objective, ParameterSet};
+    use brachium::fitting::synthetic::{calibration_session, write_session, SyntheticSubject};
+    let m = model();
+    let dir = std::env::temp_dir().join("brachium_bench_session");
+    let trials: Vec<_> = calibration_session(&m).into_iter().filter(|t| t.name.starts_with("isometric") || t.name.contains("060")).collect();
+    let paths = write_session(&m, &SyntheticSubject::default(), &trials, &dir, true).unwrap();
+    let trials: Vec<_> = paths.iter().map(|p| brachium::protocol::trial::Trial::load(p, &m).unwrap()).collect();
+    let config = CalibrationConfig::default_config();
+    let replays = prepare(&m, &trials, config.replay_dt_s).unwrap();
+    let params = ParameterSet::new(&m, &config);
+    let obj = Objective::new(&m, &params, &replays, true, false);
+    let x = params.start();
+    let mut g = c.benchmark_group("calibration");
+    g.sample_size(20);
+    g.bench_function("objective over 7 trials (25 s of data, 2 ms replay)", |b| b.iter(|| std::hint::black_box(obj.value(&x))));
+    g.finish();
+}
+
+criterion_group!(benches, one_second, mtc_eval, calibration_objective);
+criterion_main!(benches);
