@@ -216,3 +216,21 @@ impl FmmSpline {
         (&self.x, &self.y)
     }
 }
+
+/// Root of a residual that falls from positive at `lo` to negative at `hi`
+/// (a fibre-length equilibrium: tendon minus fibre force). Never fails: a
+/// residual that is ≥ 0 at `hi` returns `hi` (the MTC is stretched beyond
+/// what the longest fibre balances), one ≤ 0 at `lo` returns `lo` (slack);
+/// without a sign change at the ends the interval is scanned; Brent's method
+/// then solves to `tol`.
+pub fn falling_root(r: &dyn Fn(f64) -> f64, lo: f64, hi: f64, tol: f64, context: &str) -> Result<f64> {
+    let (rlo, rhi) = (r(lo), r(hi));
+    if rhi >= 0.0 {
+        return Ok(hi);
+    }
+    if rlo <= 0.0 {
+        return Ok(lo);
+    }
+    let (a, b) = if rlo.signum() != rhi.signum() { (lo, hi) } else { scan_bracket(r, lo, hi, 400).unwrap_or((lo, hi)) };
+    brent_root(r, a, b, tol, context)
+}

@@ -487,10 +487,7 @@ fn run(cli: Cli) -> Result<()> {
             use brachium::fitting::calibration::{self, CalibrationConfig};
             let m = Model::load(&model)?;
             let trials = load_session(&session, &m)?;
-            let cfg = match &config {
-                Some(p) => CalibrationConfig::load(p, &m)?,
-                None => CalibrationConfig::default_config(),
-            };
+            let cfg = config.as_deref().map(|p| CalibrationConfig::load(p, &m)).transpose()?.unwrap_or_else(CalibrationConfig::default_config);
             let budget = cfg.annealing.max_evals;
             let pb = progress(budget, quiet);
             pb.set_message("annealing");
@@ -516,10 +513,7 @@ fn run(cli: Cli) -> Result<()> {
             use brachium::fitting::discovery;
             let m = Model::load(&model)?;
             let trials = load_session(&session, &m)?;
-            let cfg = match &config {
-                Some(p) => CalibrationConfig::load(p, &m)?,
-                None => CalibrationConfig::default_config(),
-            };
+            let cfg = config.as_deref().map(|p| CalibrationConfig::load(p, &m)).transpose()?.unwrap_or_else(CalibrationConfig::default_config);
             let d = discovery::discover(&m, &trials, &cfg, &|s| {
                 if !quiet {
                     eprintln!("discover: {s}");

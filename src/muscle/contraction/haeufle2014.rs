@@ -14,9 +14,9 @@
 //! closed form, checked against it in the tests.
 
 use super::{Contraction, Integrator, MtcInput, MtcOutput};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::model::{Haeufle2014Params, HillParameters};
-use crate::numerics::{brent_root, scan_bracket};
+use crate::numerics::falling_root;
 
 /// Derived constants of the Haeufle 2014 MTC (J Biomech 2014, Appendix).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -212,14 +212,7 @@ impl Contraction for Haeufle2014 {
         let lo = 0.05 * lopt;
         let hi = (input.length - self.hill.tendon_slack_length).max(lo * 1.01);
         let context = format!("haeufle2014 equilibrium (L = {:.6} m, q = {:.3})", input.length, q);
-        if r(hi) >= 0.0 {
-            return Ok(hi);
-        }
-        if r(lo) <= 0.0 {
-            return Ok(lo);
-        }
-        let (a, b) = if r(lo).signum() != r(hi).signum() { (lo, hi) } else { scan_bracket(&r, lo, hi, 400).ok_or_else(|| Error::Numerical { context: context.clone(), message: "no sign change".into() })? };
-        brent_root(&r, a, b, 1e-13 * lopt, &context)
+        falling_root(&r, lo, hi, 1e-13 * lopt, &context)
     }
 
     fn evaluate(&self, input: &MtcInput, x: f64) -> (f64, MtcOutput) {

@@ -18,7 +18,7 @@
 use super::{Contraction, Integrator, MtcInput, MtcOutput};
 use crate::error::{Error, Result};
 use crate::model::{HillParameters, Lloyd2003Params};
-use crate::numerics::{brent_root, illinois_root, scan_bracket, FmmSpline};
+use crate::numerics::{falling_root, illinois_root, FmmSpline};
 
 /// CEINMS's tendon variant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -193,16 +193,8 @@ impl Contraction for Lloyd2003 {
             self.tendon_force(input.length, lm).0 - self.fiber_force(a, lm, vm).0
         };
         let context = format!("{} equilibrium (L = {:.6} m, v = {:.4} m/s, a = {:.3})", self.name(), input.length, input.speed, input.activation);
-        if r(hi) >= 0.0 {
-            // Even the longest fibre cannot balance the tendon: the MTC is overstretched.
-            return Ok(hi);
-        }
-        if r(lo) <= 0.0 {
-            // Slack tendon: the fibre alone spans the MTC.
-            return Ok(lo);
-        }
-        let (a_, b_) = if r(lo).signum() != r(hi).signum() { (lo, hi) } else { scan_bracket(&r, lo, hi, 400).unwrap_or((lo, hi)) };
-        brent_root(&r, a_, b_, 1e-12 * self.hill.optimal_fiber_length, &context)
+        // Past the ends: an overstretched MTC keeps the longest fibre, a slack tendon the shortest.
+        falling_root(&r, lo, hi, 1e-12 * self.hill.optimal_fiber_length, &context)
     }
 
     fn evaluate(&self, input: &MtcInput, x: f64) -> (f64, MtcOutput) {

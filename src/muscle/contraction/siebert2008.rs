@@ -13,7 +13,7 @@
 use super::{Contraction, Integrator, MtcInput, MtcOutput};
 use crate::error::Result;
 use crate::model::{Arrangement, HillParameters, PassiveModel, Siebert2008Params};
-use crate::numerics::{brent_root, scan_bracket};
+use crate::numerics::falling_root;
 
 /// The elements of the Siebert 2008 model, shared with the Feldman model.
 #[derive(Debug, Clone, Copy)]
@@ -192,14 +192,7 @@ impl Contraction for Siebert2008 {
             let (_, _, fce) = self.forces(input.length, lce);
             fce - a * e.force_length(lce) * e.f_max
         };
-        if r(hi) >= 0.0 {
-            return Ok(hi);
-        }
-        if r(lo) <= 0.0 {
-            return Ok(lo);
-        }
-        let (x0, x1) = if r(lo).signum() != r(hi).signum() { (lo, hi) } else { scan_bracket(&r, lo, hi, 400).unwrap_or((lo, hi)) };
-        brent_root(&r, x0, x1, 1e-13 * e.l_opt, "siebert2008 equilibrium")
+        falling_root(&r, lo, hi, 1e-13 * e.l_opt, "siebert2008 equilibrium")
     }
 
     fn evaluate(&self, input: &MtcInput, x: f64) -> (f64, MtcOutput) {

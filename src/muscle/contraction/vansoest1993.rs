@@ -13,9 +13,9 @@
 //! finite where the hyperbolae are singular.
 
 use super::{Contraction, Integrator, MtcInput, MtcOutput};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::model::{HillParameters, VanSoest1993Params};
-use crate::numerics::{brent_root, scan_bracket};
+use crate::numerics::falling_root;
 
 /// The van Soest & Bobbert 1993 MTC.
 #[derive(Debug, Clone)]
@@ -131,14 +131,7 @@ impl Contraction for VanSoest1993 {
         let lo = 0.05 * lopt;
         let hi = (input.length - self.params.l_see0).max(lo * 1.01);
         let context = format!("vansoest1993 equilibrium (L = {:.6} m, q = {:.3})", input.length, q);
-        if r(hi) >= 0.0 {
-            return Ok(hi);
-        }
-        if r(lo) <= 0.0 {
-            return Ok(lo);
-        }
-        let (a, b) = if r(lo).signum() != r(hi).signum() { (lo, hi) } else { scan_bracket(&r, lo, hi, 400).ok_or_else(|| Error::Numerical { context: context.clone(), message: "no sign change".into() })? };
-        brent_root(&r, a, b, 1e-13 * lopt, &context)
+        falling_root(&r, lo, hi, 1e-13 * lopt, &context)
     }
 
     fn evaluate(&self, input: &MtcInput, x: f64) -> (f64, MtcOutput) {
