@@ -83,7 +83,7 @@ impl UnitRef<'_> {
     /// State at rest under constant excitation `u` at MTC length `length`, speed `speed`, for step `dt`.
     pub fn start(&self, u: f64, length: f64, speed: f64, dt: f64) -> Result<UnitState> {
         let lopt = self.contraction.hill().optimal_fiber_length;
-        let mut effects = self.effects.start(u, dt);
+        let effects = self.effects.start(u, dt);
         // Two passes: the length-dependent stages need the CE length, which needs the activation.
         let mut lcen = 1.0;
         let mut st = UnitState::default();
@@ -97,8 +97,6 @@ impl UnitRef<'_> {
             lcen = out.fiber_length / lopt;
             st = UnitState { excitation: u, delayed_excitation: u, activation: act, effective_activation: a_eff, effects: fx, x, out, history_force: 0.0 };
         }
-        effects = st.effects.clone();
-        st.effects = effects;
         Ok(st)
     }
 

@@ -2,12 +2,14 @@
 //! MuJoCo's `mj_step`):
 //!
 //! 1. `excitation` — the controller maps (t, state) to excitations u_n;
-//! 2. `activation` — u_n → a_{n+1} through each MTC's activation dynamics;
+//! 2. `activation` — u_n → a_{n+1} through each MTC's pipeline: the `delay`
+//!    effect, the activation dynamics, then fatigue, potentiation and
+//!    length-dependent activation ([`crate::muscle::unit`]);
 //! 3. `geometry` — pose (q_n, q̇_n) → MTC lengths L_n, speeds v_n, lever arms r_n, paths;
 //! 4. `contraction` — each MTC state advanced over the step with its
 //!    integrator, driven by L(t) = L_n + v_n (t − t_n) and a(t) from a_n to a_{n+1};
-//!    the force applied over the step is the trapezoidal mean of the forces at
-//!    the step's start and end;
+//!    the `history` effect's F_mod added; the force applied over the step is
+//!    the trapezoidal mean of the forces at the step's start and end;
 //! 5. `actuation` — the forces enter rapier as point forces along the paths at q_n;
 //! 6. `machine` — the dynamometer's torque for the step (exact, computed torque);
 //! 7. `integrate` — one rapier step (symplectic Euler, `substeps` substeps);
@@ -15,7 +17,8 @@
 //!
 //! Coupling: explicit and partitioned (muscles first, then the rigid body),
 //! first order in the rigid body's step; the muscle's own integration is
-//! second order. Nothing in [`Simulation::step`] allocates.
+//! second order. brachium's stages allocate nothing (tested); rapier 0.36's
+//! step allocates a few small buffers of its own.
 
 pub mod ergometer;
 pub mod result;
