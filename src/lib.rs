@@ -3,11 +3,24 @@
 //! A simulator of the human elbow driven by Hill-type muscle–tendon complexes
 //! (MTCs). The crate is laid out as the stages of a simulation step:
 //!
-//! * [`model`] — the immutable model description (URDF + `model.toml`, OpenSim import);
-//! * [`geometry`] — forward kinematics, MTC paths with wrapping, lever arms;
+//! * [`model`] — the immutable model description (URDF + `model.toml`, OpenSim
+//!   import, parameter blocks, isolated-muscle files);
+//! * [`geometry`] — forward kinematics, MTC paths with wrapping, lever arms, tables;
+//! * [`emg`] — EMG input, filters and processing chains, synthetic EMG;
+//! * [`muscle`] — contraction models, activation dynamics, named effects and
+//!   the per-MTC pipeline;
+//! * [`plant`] — the rapier multibody arm;
+//! * [`protocol`] — dynamometer, ergometer, trial and protocol files;
+//! * [`control`] — controllers mapping (time, state) to excitations;
+//! * [`sim`] — the step loop and the ergometer loop;
+//! * [`record`] — CSV and rerun outputs;
+//! * [`analysis`], [`fitting`] — time-series analyses, calibration and the
+//!   discrepancy workflow; [`session`] ties them into the CLI's jobs.
 //!
 //! Units are SI inside (m, N, s, rad); degrees appear only at the edges, in
 //! names ending in `_deg`.
+
+#![warn(missing_docs)]
 
 pub mod analysis;
 pub mod emg;
