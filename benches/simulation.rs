@@ -24,6 +24,14 @@ fn levels(m: &Model) -> Vec<f64> {
     m.mtcs.iter().map(|x| if x.groups.iter().any(|g| g == "flexors") { 0.6 } else { 0.05 }).collect()
 }
 
+/// A fresh trial: the arm at `q0` (rad), in `mode` (free without), the constant excitations of [`levels`].
+fn setup<'m>(m: &'m Model, opts: &SimOptions, mode: Option<Mode>, q0: f64) -> (Simulation<'m>, Constant, TrialResult) {
+    let mut ctl = Constant { values: levels(m), as_activation: false };
+    let dyno = mode.map(|mode| Dynamometer::new(mode, DynamometerSettings::default(), m.coordinates[1].range));
+    let sim = Simulation::new(m, opts.clone(), dyno, q0, &mut ctl).unwrap();
+    (sim, ctl, TrialResult::new("bench", m.mtcs.iter().map(|x| x.name.clone()).collect()))
+}
+
 fn one_second(c: &mut Criterion) {
     let m = model();
     let table = {
@@ -37,11 +45,7 @@ fn one_second(c: &mut Criterion) {
         let opts = SimOptions { dt, record_every: (0.005 / dt) as usize, table: table.clone(), ..Default::default() };
         g.bench_function(format!("free run, dt {} ms", dt * 1e3), |b| {
             b.iter_batched(
-                || {
-                    let mut ctl = Constant { values: levels(&m), as_activation: false };
-                    let sim = Simulation::new(&m, opts.clone(), None, 1.0, &mut ctl).unwrap();
-                    (sim, ctl, TrialResult::new("free", m.mtcs.iter().map(|x| x.name.clone()).collect()))
-                },
+                || setup(&m, &opts, None, 1.0),
                 |(mut sim, mut ctl, mut res)| sim.run(1.0, &mut ctl, &mut res),
                 BatchSize::LargeInput,
             )
@@ -49,12 +53,7 @@ fn one_second(c: &mut Criterion) {
         let mode = Mode::Isokinetic { from_deg: 20.0, to_deg: 120.0, velocity_dps: 120.0, ramp_s: 0.05, preactivate_s: 0.1, free_when_slower: true };
         g.bench_function(format!("isokinetic 120 °/s, dt {} ms", dt * 1e3), |b| {
             b.iter_batched(
-                || {
-                    let mut ctl = Constant { values: levels(&m), as_activation: false };
-                    let dyno = Dynamometer::new(mode, DynamometerSettings::default(), m.coordinates[1].range);
-                    let sim = Simulation::new(&m, opts.clone(), Some(dyno), 20f64.to_radians(), &mut ctl).unwrap();
-                    (sim, ctl, TrialResult::new("isok", m.mtcs.iter().map(|x| x.name.clone()).collect()))
-                },
+                || setup(&m, &opts, Some(mode), 20f64.to_radians()),
                 |(mut sim, mut ctl, mut res)| sim.run(1.0, &mut ctl, &mut res),
                 BatchSize::LargeInput,
             )
@@ -63,12 +62,7 @@ fn one_second(c: &mut Criterion) {
         g.bench_function(format!("isokinetic 120 °/s with rerun recording, dt {} ms", dt * 1e3), |b| {
             let path = std::env::temp_dir().join("brachium_bench.rrd");
             b.iter_batched(
-                || {
-                    let mut ctl = Constant { values: levels(&m), as_activation: false };
-                    let dyno = Dynamometer::new(mode, DynamometerSettings::default(), m.coordinates[1].range);
-                    let sim = Simulation::new(&m, opts.clone(), Some(dyno), 20f64.to_radians(), &mut ctl).unwrap();
-                    (sim, ctl, TrialResult::new("isok", m.mtcs.iter().map(|x| x.name.clone()).collect()))
-                },
+                || setup(&m, &opts, Some(mode), 20f64.to_radians()),
                 |(mut sim, mut ctl, mut res)| {
                     sim.run(1.0, &mut ctl, &mut res);
                     let mut rec = brachium::record::rerun::Recorder::create(&path, true, 100.0).unwrap();

@@ -115,6 +115,39 @@ impl Common {
     }
 }
 
+/// What `calibrate` and `discover` work on.
+#[derive(clap::Args)]
+struct SessionArgs {
+    /// Session directory or trial sidecars.
+    session: Vec<PathBuf>,
+    /// Calibration file (brachium-calibration/1); default: seed 003's parameter set.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Model directory to start from.
+    #[arg(long, default_value = "models/arm26")]
+    model: PathBuf,
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+    /// No progress bar or messages.
+    #[arg(long)]
+    quiet: bool,
+    /// Overwrite outputs that brachium did not write.
+    #[arg(long)]
+    force: bool,
+}
+
+impl SessionArgs {
+    /// The model, the session's trials and the calibration configuration.
+    fn load(&self) -> Result<(Model, Vec<brachium::protocol::trial::Trial>, brachium::fitting::calibration::CalibrationConfig)> {
+        use brachium::fitting::calibration::CalibrationConfig;
+        let m = Model::load(&self.model)?;
+        let trials = load_session(&self.session, &m)?;
+        let cfg = self.config.as_deref().map(|p| CalibrationConfig::load(p, &m)).transpose()?.unwrap_or_else(CalibrationConfig::default_config);
+        Ok((m, trials, cfg))
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run the built-in Biodex session (seed 003) on a model: writes an .rrd recording,
@@ -244,45 +277,15 @@ enum Command {
     /// brachium-trial/1 sidecars, or sidecar files): writes the calibrated
     /// model, calibration.json, report.md and plots/.
     Calibrate {
-        /// Session directory or trial sidecars.
-        session: Vec<PathBuf>,
-        /// Calibration file (brachium-calibration/1); default: seed 003's parameter set.
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// Model directory to start from.
-        #[arg(long, default_value = "models/arm26")]
-        model: PathBuf,
-        /// Output directory.
-        #[arg(long)]
-        out: PathBuf,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-        /// Overwrite outputs that brachium did not write.
-        #[arg(long)]
-        force: bool,
+        #[command(flatten)]
+        args: SessionArgs,
     },
     /// Discrepancy workflow on a session: calibrate, score each candidate
     /// effect's residual signature, test the best by recalibration, and write
     /// the report and the model with the missing effect.
     Discover {
-        /// Session directory or trial sidecars.
-        session: Vec<PathBuf>,
-        /// Calibration file for the baseline (default: seed 003's parameter set).
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// Model directory to start from.
-        #[arg(long, default_value = "models/arm26")]
-        model: PathBuf,
-        /// Output directory.
-        #[arg(long)]
-        out: PathBuf,
-        /// No progress messages.
-        #[arg(long)]
-        quiet: bool,
-        /// Overwrite outputs that brachium did not write.
-        #[arg(long)]
-        force: bool,
+        #[command(flatten)]
+        args: SessionArgs,
     },
     /// Write a synthetic measured session (trial sidecars, data and raw EMG CSVs)
     /// from a known "true" subject, for trying and checking calibration.
@@ -483,21 +486,20 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Calibrate { session, config, model, out, quiet, force } => {
-            use brachium::fitting::calibration::{self, CalibrationConfig};
-            let m = Model::load(&model)?;
-            let trials = load_session(&session, &m)?;
-            let cfg = config.as_deref().map(|p| CalibrationConfig::load(p, &m)).transpose()?.unwrap_or_else(CalibrationConfig::default_config);
+        Command::Calibrate { args } => {
+            use brachium::fitting::calibration;
+            let (m, trials, cfg) = args.load()?;
+            let SessionArgs { out, quiet, force, .. } = args;
             let budget = cfg.annealing.max_evals;
             let pb = progress(budget, quiet);
             pb.set_message("annealing");
-            let r = calibration::calibrate(&m, &trials, &cfg, &|n, best| {
+            let replays = calibration::prepare(&m, &trials, cfg.replay_dt_s)?;
+            let r = calibration::calibrate_replays(&m, &replays, &cfg, &|n, best| {
                 pb.set_position(n.min(budget) as u64);
                 pb.set_message(format!("best {best:.5}"));
             })?;
             pb.finish_and_clear();
             calibration::report::write_model(&m, &r, &out, force)?;
-            let replays = calibration::prepare(&m, &trials, cfg.replay_dt_s)?;
             let units = calibration::ParameterSet::new(&m, &cfg).units(&m, &r.estimates.iter().map(|e| e.value).collect::<Vec<_>>(), cfg.replay_dt_s)?;
             let sims: Vec<(calibration::ReplayTrial, Vec<f64>)> = replays.into_iter().map(|t| { let o = t.run(&units).map(|o| o.torque); o.map(|s| (t, s)) }).collect::<Result<_>>()?;
             calibration::report::write_outputs(&r, &sims, &out, force)?;
@@ -508,12 +510,10 @@ fn run(cli: Cli) -> Result<()> {
             eprintln!("objective {:.5} → {:.5}; not identifiable: {:?}; wrote {}/model.toml, calibration.json, report.md, plots/", r.objective.0, r.objective.1, r.not_identifiable, out.display());
             Ok(())
         }
-        Command::Discover { session, config, model, out, quiet, force } => {
-            use brachium::fitting::calibration::{self, CalibrationConfig};
-            use brachium::fitting::discovery;
-            let m = Model::load(&model)?;
-            let trials = load_session(&session, &m)?;
-            let cfg = config.as_deref().map(|p| CalibrationConfig::load(p, &m)).transpose()?.unwrap_or_else(CalibrationConfig::default_config);
+        Command::Discover { args } => {
+            use brachium::fitting::{calibration, discovery};
+            let (m, trials, cfg) = args.load()?;
+            let SessionArgs { out, quiet, force, .. } = args;
             let d = discovery::discover(&m, &trials, &cfg, &|s| {
                 if !quiet {
                     eprintln!("discover: {s}");

@@ -20,7 +20,7 @@
 
 use serde::Serialize;
 
-use super::calibration::{calibrate, prepare, CalibrationConfig, CalibrationResult, Objective, ParameterSet, ParameterSpec};
+use super::calibration::{calibrate_replays, prepare, CalibrationConfig, CalibrationResult, Objective, ParameterSet, ParameterSpec};
 use crate::error::{Error, Result};
 use crate::model::{Model, PotentiationParams};
 use crate::protocol::trial::Trial;
@@ -115,9 +115,9 @@ fn rss(r: &CalibrationResult, replays_n: &[(String, usize)]) -> f64 {
 
 /// Run the workflow on `trials` from `model` with `config` (its parameters are the baseline set).
 pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, progress: &dyn Fn(&str)) -> Result<Discovery> {
-    progress("baseline calibration");
-    let baseline = calibrate(model, trials, config, &|_, _| {})?;
     let replays = prepare(model, trials, config.replay_dt_s)?;
+    progress("baseline calibration");
+    let baseline = calibrate_replays(model, &replays, config, &|_, _| {})?;
     let cal: Vec<_> = replays.iter().filter(|t| config.calibrate.iter().any(|p| super::calibration::matches(p, &t.name))).cloned().collect();
     let sizes: Vec<(String, usize)> = cal.iter().map(|t| (t.name.clone(), t.len())).collect();
     let n_samples: usize = sizes.iter().map(|s| s.1).sum();
@@ -174,7 +174,7 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, pro
         }
         cfg.annealing.max_evals = 1;
         cfg.refine.max_evals = cfg.refine.max_evals.max(600);
-        let r = calibrate(model, trials, &cfg, &|_, _| {})?;
+        let r = calibrate_replays(model, &replays, &cfg, &|_, _| {})?;
         let rss1 = rss(&r, &sizes);
         let delta_aic = n_samples as f64 * (rss1 / rss0).ln() + 2.0 * c.parameters.len() as f64;
         let params = r.estimates.iter().skip(x_base.len()).map(|e| (e.label.clone(), e.value)).collect();

@@ -84,10 +84,12 @@ impl UnitRef<'_> {
     pub fn start(&self, u: f64, length: f64, speed: f64, dt: f64) -> Result<UnitState> {
         let lopt = self.contraction.hill().optimal_fiber_length;
         let effects = self.effects.start(u, dt);
-        // Two passes: the length-dependent stages need the CE length, which needs the activation.
+        // The length-dependent stages need the CE length, which needs the activation:
+        // a second pass at the first pass's length when any stage depends on it.
+        let length_dependent = matches!(self.activation, ActivationDynamics::HatzeCalcium(_) | ActivationDynamics::HatzeGamma(_)) || self.effects.config.length_dependent_activation.is_some();
         let mut lcen = 1.0;
         let mut st = UnitState::default();
-        for _ in 0..2 {
+        for _ in 0..if length_dependent { 2 } else { 1 } {
             let act = self.activation.start(u, lcen, dt);
             let mut fx = effects.clone();
             let a_eff = self.effects.activation(&mut fx, act.a, lcen, 0.0);

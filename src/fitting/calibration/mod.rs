@@ -335,16 +335,20 @@ pub struct CalibrationResult {
     pub mtc_values: Vec<MtcValues>,
 }
 
-/// Check a session for calibration and prepare its replays (`label` names the session).
+/// Check a session for calibration and prepare its replays on a grid of step
+/// `dt`; the geometry table is built once per shoulder angle of the session.
 pub fn prepare(model: &Model, trials: &[Trial], dt: f64) -> Result<Vec<ReplayTrial>> {
     let mut seen = std::collections::BTreeSet::new();
+    let mut tables = crate::session::TableCache::default();
+    let mut table_of = Vec::with_capacity(trials.len());
     for t in trials {
         if !seen.insert(t.file.name.clone()) {
             return Err(Error::invalid(t.path.display().to_string(), "name", format!("trial name `{}` appears twice in the session", t.file.name), "give every trial a unique name"));
         }
         check_torque_sign(model, t)?;
+        table_of.push(tables.get(model, t.file.dynamometer.shoulder_deg.to_radians())?);
     }
-    trials.par_iter().map(|t| ReplayTrial::new(model, t, dt)).collect()
+    trials.par_iter().zip(table_of).map(|(t, table)| ReplayTrial::new(model, t, dt, table)).collect()
 }
 
 /// A flexion effort must give flexion torque: a trial whose torque is
@@ -380,7 +384,14 @@ fn check_torque_sign(model: &Model, t: &Trial) -> Result<()> {
 
 /// Calibrate `model` on `trials` with `config`; `progress(evals, best)` reports the search.
 pub fn calibrate(model: &Model, trials: &[Trial], config: &CalibrationConfig, progress: &dyn Fn(usize, f64)) -> Result<CalibrationResult> {
-    let replays = prepare(model, trials, config.replay_dt_s)?;
+    calibrate_replays(model, &prepare(model, trials, config.replay_dt_s)?, config, progress)
+}
+
+/// Calibrate on trials already prepared by [`prepare`] at `config.replay_dt_s`.
+pub fn calibrate_replays(model: &Model, replays: &[ReplayTrial], config: &CalibrationConfig, progress: &dyn Fn(usize, f64)) -> Result<CalibrationResult> {
+    if replays.iter().any(|t| (t.dt - config.replay_dt_s).abs() > 1e-12) {
+        return Err(Error::invalid("calibration", "replay_dt_s", "the trials were prepared at another step", "prepare them at the configuration's replay_dt_s"));
+    }
     let pick = |patterns: &[String]| -> Vec<ReplayTrial> { replays.iter().filter(|t| patterns.iter().any(|p| matches(p, &t.name))).cloned().collect() };
     let cal = pick(&config.calibrate);
     let val: Vec<ReplayTrial> = pick(&config.validate).into_iter().filter(|t| !cal.iter().any(|c| c.name == t.name)).collect();

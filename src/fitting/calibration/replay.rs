@@ -8,7 +8,10 @@
 //! CEINMS approach). Trials whose motion is not prescribed (free, isotonic)
 //! are replayed the same way on their measured motion.
 
+use std::sync::Arc;
+
 use crate::control::Constant;
+use crate::geometry::JointTable;
 use crate::emg::Channel;
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -68,8 +71,9 @@ fn sample(series: &[f64], rate: f64, t: f64) -> f64 {
 }
 
 impl ReplayTrial {
-    /// Prepare `trial` for `model` on a grid of step `dt`.
-    pub fn new(model: &Model, trial: &Trial, dt: f64) -> Result<Self> {
+    /// Prepare `trial` for `model` on a grid of step `dt`, with the elbow
+    /// geometry `table` of the trial's shoulder angle.
+    pub fn new(model: &Model, trial: &Trial, dt: f64, table: Arc<JointTable>) -> Result<Self> {
         let label = trial.path.display().to_string();
         let measured_torque = trial.torque.as_ref().ok_or_else(|| Error::invalid(&label, "columns.torque", "the trial has no torque column", "calibration needs the measured dynamometer torque"))?;
         if trial.excitation.iter().all(|e| e.is_none()) {
@@ -89,13 +93,12 @@ impl ReplayTrial {
         // The machine's plant at the trial's shoulder angle: the hinge (arm + lever) and the geometry table.
         let elbow = model.elbow_coordinate();
         let dyno = Dynamometer::new(crate::protocol::Mode::Isometric { angle_deg: angle[0].to_degrees().clamp(model.coordinates[elbow].range[0].to_degrees(), model.coordinates[elbow].range[1].to_degrees()) }, trial.file.dynamometer, model.coordinates[elbow].range);
-        let mut opts = crate::sim::SimOptions { dt, muscle_model: Some("lloyd2003_stiff".into()), ..Default::default() };
+        let mut opts = crate::sim::SimOptions { dt, muscle_model: Some("lloyd2003_stiff".into()), table: Some(table.clone()), ..Default::default() };
         opts.shoulder = Some(trial.file.dynamometer.shoulder_deg.to_radians());
         let mut ctl = Constant { values: vec![0.0; model.mtcs.len()], as_activation: true };
         let start = dyno.start_angle().unwrap_or(angle[0]);
         let sim = Simulation::new(model, opts, Some(dyno), start, &mut ctl)?;
         let hinge = sim.hinge().cloned().ok_or_else(|| Error::invalid(&label, "model", "the elbow is not a hinge", "use a model with a revolute elbow"))?;
-        let table = sim.geometry.table.clone().ok_or_else(|| Error::invalid(&label, "model", "no tabulated elbow geometry", "use a model whose elbow is its only free coordinate"))?;
         let corr = if trial.file.dynamometer.gravity_correction { 1.0 } else { 0.0 };
         let rigid_torque: Vec<f64> = (0..=n).map(|i| hinge.gravity_torque(angle[i]) * (1.0 - corr) - hinge.inertia * accel[i]).collect();
         let m = model.mtcs.len();
