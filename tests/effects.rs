@@ -64,7 +64,7 @@ fn fatigue_follows_the_three_compartment_solution() {
 
 #[test]
 fn potentiation_raises_twitches_not_maximal_force() {
-    let p = PotentiationParams { gain: 0.716, tau_on_s: 1.0, tau_off_s: 60.0 };
+    let p = PotentiationParams { gain: 0.716, tau_on_s: 1.0, tau_off_s: 60.0, across_trials: false };
     let mut st = potentiation::PotentiationState::default();
     // Unpotentiated: a low activation passes unchanged, full activation too.
     assert_eq!(potentiation::apply(&p, &mut st.clone(), 0.2, 0.0), 0.2);

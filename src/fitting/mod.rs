@@ -2,6 +2,7 @@
 //! effect constants to measurements.
 
 pub mod calibration;
+pub mod benchmark;
 pub mod discovery;
 pub mod herzog_leonard;
 pub mod synthetic;

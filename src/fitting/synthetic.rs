@@ -1,9 +1,13 @@
-//! Synthetic measured sessions for calibration checks: a "true" subject (the
-//! model with changed strength, tendon slack lengths and Buchanan activation)
-//! is simulated by the full closed loop on a Biodex session driven by
-//! synthetic EMG, measurement noise is added to the torque, and the result is
-//! written as ordinary trial files (`brachium-trial/1` sidecar, data CSV at
-//! 500 Hz, raw EMG CSV at 2 kHz) that `brachium calibrate` reads like a lab's.
+//! Synthetic measured sessions for calibration and discovery checks: a "true"
+//! subject (the model with changed strength, tendon slack and optimal fibre
+//! lengths, Buchanan activation, any named effect and dynamometer-side
+//! errors) is simulated by the full closed loop on a Biodex session driven by
+//! synthetic raw EMG, in session order with the rests between trials (effects
+//! that act across trials carry their state over), measurement errors and
+//! noise are added to the recorded signals, and the result is written as
+//! ordinary trial files (`brachium-trial/1` sidecar with `session_time_s`,
+//! data CSV at 500 Hz, raw EMG CSV at 1–2 kHz) that `brachium calibrate` and
+//! `brachium discover` read like a lab's.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -14,11 +18,12 @@ use rand_chacha::ChaCha8Rng;
 use crate::control::emg::EmgPlayback;
 use crate::emg::{self, Chain, Normalisation};
 use crate::error::{Error, Result};
-use crate::model::{ActivationModel, BuchananParams, EffectsConfig, Model};
+use crate::model::{ActivationDynamicsParams, ActivationModel, BuchananParams, EffectsConfig, FatigueParams, HistoryParams, LengthDependentActivationParams, MeasurementParams, Model, PotentiationParams};
 use crate::protocol::trial::{Columns, EmgSection, NormSpec, TrialFile, Units, TRIAL_FORMAT};
 use crate::protocol::{DynamometerSettings, Mode};
-use crate::session::{synthetic_channel, trial};
-use crate::sim::SimOptions;
+use crate::protocol::Dynamometer;
+use crate::session::synthetic_channel;
+use crate::sim::{SimOptions, Simulation, TrialResult};
 
 /// The true subject and the measurement.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,12 +36,20 @@ pub struct SyntheticSubject {
     pub tendon_slack_flexors: f64,
     /// Tendon slack length scale of the extensors.
     pub tendon_slack_extensors: f64,
+    /// Optimal fibre length scale of the flexors.
+    pub optimal_fiber_flexors: f64,
+    /// Optimal fibre length scale of the extensors.
+    pub optimal_fiber_extensors: f64,
     /// Activation dynamics.
     pub buchanan: BuchananParams,
     /// Physiological effects the subject has (on every MTC).
     pub effects: EffectsConfig,
+    /// Dynamometer-side errors in the recording.
+    pub measurement: MeasurementParams,
     /// Gaussian torque noise SD (N m).
     pub torque_noise_nm: f64,
+    /// Sample rate of the raw EMG (Hz).
+    pub emg_rate_hz: f64,
     /// Seed of EMG and noise.
     pub seed: u64,
 }
@@ -51,9 +64,13 @@ impl Default for SyntheticSubject {
             strength_extensors: 0.8,
             tendon_slack_flexors: 1.06,
             tendon_slack_extensors: 0.95,
+            optimal_fiber_flexors: 1.0,
+            optimal_fiber_extensors: 1.0,
             buchanan: BuchananParams { gamma1: -0.6, gamma2: -0.4, shape_factor: -1.5, delay_s: 0.060, sample_rate_hz: 100.0 },
             effects: EffectsConfig::default(),
+            measurement: MeasurementParams::default(),
             torque_noise_nm: 1.0,
+            emg_rate_hz: 2000.0,
             seed: 7,
         }
     }
@@ -66,6 +83,7 @@ pub fn true_model(model: &Model, s: &SyntheticSubject) -> Model {
         let flexor = mtc.groups.iter().any(|g| g == "flexors");
         mtc.hill.max_isometric_force *= if flexor { s.strength_flexors } else { s.strength_extensors };
         mtc.hill.tendon_slack_length *= if flexor { s.tendon_slack_flexors } else { s.tendon_slack_extensors };
+        mtc.hill.optimal_fiber_length *= if flexor { s.optimal_fiber_flexors } else { s.optimal_fiber_extensors };
         mtc.activation_model = ActivationModel::Buchanan(s.buchanan);
         mtc.effects = s.effects;
     }
@@ -83,6 +101,8 @@ pub struct SyntheticTrial {
     pub duration_s: f64,
     /// Effort of each EMG channel over time: (channel, knots of (s, level)).
     pub efforts: Vec<(String, Vec<(f64, f64)>)>,
+    /// Rest before the trial (s): the session clock runs on by this much after the previous trial.
+    pub rest_before_s: f64,
 }
 
 /// The calibration session: isometric holds at five angles (a flexion then an
@@ -113,7 +133,7 @@ pub fn calibration_session(model: &Model) -> Vec<SyntheticTrial> {
                 (ch.to_string(), knots)
             })
             .collect();
-        out.push(SyntheticTrial { name: format!("isometric_{a:03.0}"), mode: Mode::Isometric { angle_deg: a }, duration_s: 4.0, efforts });
+        out.push(SyntheticTrial { name: format!("isometric_{a:03.0}"), mode: Mode::Isometric { angle_deg: a }, duration_s: 4.0, efforts, rest_before_s: 0.0 });
     }
     for v in [60.0, 120.0, 180.0] {
         for (dir, from, to) in [("flexion", lo, hi), ("extension", hi, lo)] {
@@ -131,25 +151,314 @@ pub fn calibration_session(model: &Model) -> Vec<SyntheticTrial> {
                 mode: Mode::Isokinetic { from_deg: from, to_deg: to, velocity_dps: v, ramp_s: 0.05, preactivate_s: pre, free_when_slower: true },
                 duration_s: dur,
                 efforts,
+                rest_before_s: 0.0,
             });
         }
     }
     out
 }
 
+/// The discovery benchmark's session, as labs run it (30 trials): a slow
+/// passive sweep; isometric holds at 30, 60, 90 and 120° (a flexion then an
+/// extension effort each) at 50 % and 100 % effort; isokinetic flexion and
+/// extension at 60, 120 and 180 °/s at both efforts; ramp-then-hold trials at
+/// 60 °/s between 30° and 90° with the flexors and with the extensors active,
+/// each once shortening and once stretched, at both efforts; and a final
+/// 100 % isometric hold at 90°. Rests of 45–75 s (drawn from `seed`) separate
+/// the trials, so a session lasts about half an hour.
+pub fn discovery_session(model: &Model, seed: u64) -> Vec<SyntheticTrial> {
+    let range = model.coordinates[model.elbow_coordinate()].range;
+    let (lo, hi) = (range[0].to_degrees().max(15.0), range[1].to_degrees().min(125.0));
+    let flex = ["biceps", "BRA", "BRD"];
+    let channels = ["biceps", "triceps", "BRA", "BRD"];
+    let rest_level = 0.02;
+    let co = 0.05;
+    let plateau = |t0: f64, t1: f64, level: f64| vec![(0.0, rest_level), (t0, rest_level), (t0 + 0.25, level), (t1, level), (t1 + 0.25, rest_level)];
+    let mut out = Vec::new();
+    out.push(SyntheticTrial {
+        name: "passive_010".into(),
+        mode: Mode::Passive { from_deg: lo, to_deg: hi, velocity_dps: 10.0 },
+        duration_s: (hi - lo) / 10.0 + 0.5,
+        efforts: channels.iter().map(|c| (c.to_string(), vec![(0.0, rest_level)])).collect(),
+        rest_before_s: 0.0,
+    });
+    for effort in [0.5, 1.0] {
+        let pct = (effort * 100.0) as u32;
+        for a in [30.0f64, 60.0, 90.0, 120.0] {
+            let a = a.clamp(lo, hi);
+            let efforts = channels
+                .iter()
+                .map(|ch| {
+                    let is_flex = flex.contains(ch);
+                    let (first, second) = if is_flex { (effort, co) } else { (co, effort) };
+                    (ch.to_string(), vec![(0.0, rest_level), (0.3, rest_level), (0.55, first), (1.6, first), (1.85, rest_level), (2.3, rest_level), (2.55, second), (3.6, second), (3.85, rest_level)])
+                })
+                .collect();
+            out.push(SyntheticTrial { name: format!("isometric_{a:03.0}_{pct:03}"), mode: Mode::Isometric { angle_deg: a }, duration_s: 4.2, efforts, rest_before_s: 60.0 });
+        }
+    }
+    for v in [60.0, 120.0, 180.0] {
+        for effort in [0.5, 1.0] {
+            let pct = (effort * 100.0) as u32;
+            for (dir, from, to) in [("flexion", lo, hi), ("extension", hi, lo)] {
+                let pre = 0.4;
+                let dur = pre + (hi - lo) / v + 0.4;
+                let efforts = channels
+                    .iter()
+                    .map(|ch| {
+                        let agonist = flex.contains(ch) == (dir == "flexion");
+                        (ch.to_string(), plateau(0.05, dur - 0.45, if agonist { effort } else { co }))
+                    })
+                    .collect();
+                out.push(SyntheticTrial {
+                    name: format!("isokinetic_{v:03.0}_{dir}_{pct:03}"),
+                    mode: Mode::Isokinetic { from_deg: from, to_deg: to, velocity_dps: v, ramp_s: 0.05, preactivate_s: pre, free_when_slower: true },
+                    duration_s: dur,
+                    efforts,
+                    rest_before_s: 60.0,
+                });
+            }
+        }
+    }
+    let (a, b) = (30.0f64.clamp(lo, hi), 90.0f64.clamp(lo, hi));
+    for effort in [0.5, 1.0] {
+        let pct = (effort * 100.0) as u32;
+        for (group, flexors_active) in [("flexors", true), ("extensors", false)] {
+            // Flexors shorten in flexion; extensors in extension.
+            for (kind, from, to) in [("shortening", if flexors_active { a } else { b }, if flexors_active { b } else { a }), ("stretch", if flexors_active { b } else { a }, if flexors_active { a } else { b })] {
+                let pre = 0.6;
+                let ramp = (to - from).abs() / 60.0;
+                let dur = pre + ramp + 1.8;
+                let efforts = channels
+                    .iter()
+                    .map(|ch| {
+                        let agonist = flex.contains(ch) == flexors_active;
+                        (ch.to_string(), plateau(0.1, dur - 0.5, if agonist { effort } else { co }))
+                    })
+                    .collect();
+                out.push(SyntheticTrial {
+                    name: format!("ramp_{group}_{kind}_{pct:03}"),
+                    mode: Mode::Isokinetic { from_deg: from, to_deg: to, velocity_dps: 60.0, ramp_s: 0.05, preactivate_s: pre, free_when_slower: false },
+                    duration_s: dur,
+                    efforts,
+                    rest_before_s: 60.0,
+                });
+            }
+        }
+    }
+    let efforts = channels.iter().map(|ch| (ch.to_string(), plateau(0.3, 3.0, if flex.contains(ch) { 1.0 } else { co }))).collect();
+    out.push(SyntheticTrial { name: "isometric_090_final".into(), mode: Mode::Isometric { angle_deg: b }, duration_s: 3.8, efforts, rest_before_s: 60.0 });
+    // Rests drawn from the seed: 45–75 s.
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x4e57);
+    for t in out.iter_mut().skip(1) {
+        t.rest_before_s = 45.0 + 30.0 * rng.random::<f64>();
+    }
+    out
+}
+
+/// A hidden effect or control of the discovery benchmark: its name, what
+/// its value means and the value used when none is given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HiddenEffect {
+    /// Name, as `synth-session --effect` and the discovery report spell it.
+    pub name: &'static str,
+    /// The value's meaning and unit.
+    pub value_meaning: &'static str,
+    /// Default value.
+    pub default_value: f64,
+    /// Whether it is a control (the answer is "no missing effect").
+    pub control: bool,
+}
+
+/// Every effect and control `synth-session --effect` can hide.
+pub const HIDDEN_EFFECTS: &[HiddenEffect] = &[
+    HiddenEffect { name: "none", value_meaning: "unused", default_value: 0.0, control: true },
+    HiddenEffect { name: "strength", value_meaning: "flexor F_max scale (extensors 1/value)", default_value: 1.25, control: true },
+    HiddenEffect { name: "tendon_slack", value_meaning: "flexor l_ts scale (extensors 2 − value)", default_value: 1.04, control: true },
+    HiddenEffect { name: "optimal_fiber", value_meaning: "flexor l_opt scale (extensors 2 − value)", default_value: 1.10, control: true },
+    HiddenEffect { name: "delay", value_meaning: "electromechanical delay d (s)", default_value: 0.050, control: false },
+    HiddenEffect { name: "activation_nonlinearity", value_meaning: "Buchanan shape factor A", default_value: -1.5, control: false },
+    HiddenEffect { name: "activation_dynamics", value_meaning: "τ_deact (s), τ_act = τ_deact/4", default_value: 0.10, control: false },
+    HiddenEffect { name: "length_dependent_activation", value_meaning: "Lloyd & Besier λ", default_value: 0.15, control: false },
+    HiddenEffect { name: "history", value_meaning: "K for shortening and stretch work (1/m)", default_value: -3.0, control: false },
+    HiddenEffect { name: "fatigue", value_meaning: "3CC fatigue rate F within trials (1/s)", default_value: 0.05, control: false },
+    HiddenEffect { name: "session_fatigue", value_meaning: "3CC fatigue rate F carried across the session (1/s)", default_value: 0.02, control: false },
+    HiddenEffect { name: "session_potentiation", value_meaning: "potentiation gain P_max carried across the session", default_value: 0.7, control: false },
+    HiddenEffect { name: "angle_offset", value_meaning: "recorded − anatomical elbow angle (deg)", default_value: 6.0, control: false },
+    HiddenEffect { name: "torque_offset", value_meaning: "torque offset c₀ (N m)", default_value: 1.5, control: false },
+    HiddenEffect { name: "gravity_correction_error", value_meaning: "fraction of the limb's weight torque left in", default_value: 0.3, control: false },
+];
+
+/// Parse `NAME[=VALUE]` into the hidden effect and its value.
+pub fn parse_hidden_effect(spec: &str) -> Result<(HiddenEffect, f64)> {
+    let (name, value) = match spec.split_once('=') {
+        Some((n, v)) => (n.trim(), Some(v.trim())),
+        None => (spec.trim(), None),
+    };
+    let h = HIDDEN_EFFECTS.iter().find(|h| h.name == name).ok_or_else(|| {
+        Error::invalid("<cli --effect>", name, "unknown effect", format!("use one of: {}", HIDDEN_EFFECTS.iter().map(|h| h.name).collect::<Vec<_>>().join(", ")))
+    })?;
+    let v = match value {
+        None => h.default_value,
+        Some(v) => {
+            let x: f64 = v.parse().map_err(|_| Error::invalid("<cli --effect>", spec, format!("`{v}` is not a number"), format!("give {}", h.value_meaning)))?;
+            if !x.is_finite() {
+                return Err(Error::invalid("<cli --effect>", spec, "the value is not finite", format!("give {}", h.value_meaning)));
+            }
+            x
+        }
+    };
+    Ok((*h, v))
+}
+
+/// The subject of a discovery benchmark session: the model's own parameters
+/// but for its activation filter (γ₁ −0.6, γ₂ −0.4 at 100 Hz; d = 0, A = the
+/// model's preset −0.1) and the hidden effect at `value`; 0.3 N m torque
+/// noise and raw EMG at 1 or 2 kHz (by seed), as the labs' sessions.
+pub fn benchmark_subject(effect: &HiddenEffect, value: f64, seed: u64) -> Result<SyntheticSubject> {
+    let mut s = SyntheticSubject {
+        strength_flexors: 1.0,
+        strength_extensors: 1.0,
+        tendon_slack_flexors: 1.0,
+        tendon_slack_extensors: 1.0,
+        optimal_fiber_flexors: 1.0,
+        optimal_fiber_extensors: 1.0,
+        buchanan: BuchananParams { gamma1: -0.6, gamma2: -0.4, shape_factor: BuchananParams::default().shape_factor, delay_s: 0.0, sample_rate_hz: 100.0 },
+        effects: EffectsConfig::default(),
+        measurement: MeasurementParams::default(),
+        torque_noise_nm: 0.3,
+        emg_rate_hz: if seed % 2 == 0 { 2000.0 } else { 1000.0 },
+        seed,
+    };
+    let bad = |why: &str| Err(Error::invalid("<cli --effect>", effect.name, format!("{value}: {why}"), format!("give {}", effect.value_meaning)));
+    match effect.name {
+        "none" => {}
+        "strength" => {
+            if !(0.2..=5.0).contains(&value) {
+                return bad("outside 0.2–5");
+            }
+            s.strength_flexors = value;
+            s.strength_extensors = 1.0 / value;
+        }
+        "tendon_slack" | "optimal_fiber" => {
+            if !(0.8..=1.2).contains(&value) {
+                return bad("outside 0.8–1.2");
+            }
+            if effect.name == "tendon_slack" {
+                s.tendon_slack_flexors = value;
+                s.tendon_slack_extensors = 2.0 - value;
+            } else {
+                s.optimal_fiber_flexors = value;
+                s.optimal_fiber_extensors = 2.0 - value;
+            }
+        }
+        "delay" => {
+            if !(0.0..=0.1).contains(&value) {
+                return bad("outside 0–0.1 s");
+            }
+            s.buchanan.delay_s = value;
+        }
+        "activation_nonlinearity" => {
+            if !(-3.0..0.0).contains(&value) {
+                return bad("outside [−3, 0)");
+            }
+            s.buchanan.shape_factor = value;
+        }
+        "activation_dynamics" => {
+            if !(0.005..=0.3).contains(&value) {
+                return bad("outside 5–300 ms");
+            }
+            s.effects.activation_dynamics = Some(ActivationDynamicsParams { tau_act_s: value / 4.0, tau_deact_s: value });
+        }
+        "length_dependent_activation" => {
+            if !(0.0..=0.5).contains(&value) {
+                return bad("outside 0–0.5");
+            }
+            s.effects.length_dependent_activation = Some(LengthDependentActivationParams::lloyd_besier(value));
+        }
+        "history" => {
+            if !(-50.0..=50.0).contains(&value) {
+                return bad("outside ±50 1/m");
+            }
+            s.effects.history = Some(HistoryParams { k_shortening: value, k_stretch: value, tau_shortening_s: None, tau_stretch_s: None, ignore_stretch_after_shortening: false });
+        }
+        "fatigue" | "session_fatigue" => {
+            if !(0.0..=0.5).contains(&value) {
+                return bad("outside 0–0.5 1/s");
+            }
+            s.effects.fatigue = Some(FatigueParams { f: value, across_trials: effect.name == "session_fatigue", ..FatigueParams::default() });
+        }
+        "session_potentiation" => {
+            if !(0.0..=3.0).contains(&value) {
+                return bad("outside 0–3");
+            }
+            s.effects.potentiation = Some(PotentiationParams { gain: value, tau_on_s: 1.0, tau_off_s: 60.0, across_trials: true });
+        }
+        "angle_offset" => {
+            if value.abs() > 20.0 {
+                return bad("beyond ±20°");
+            }
+            s.measurement.angle_offset_deg = value;
+        }
+        "torque_offset" => {
+            if value.abs() > 20.0 {
+                return bad("beyond ±20 N m");
+            }
+            s.measurement.torque_offset_nm = value;
+        }
+        "gravity_correction_error" => {
+            if value.abs() > 1.0 {
+                return bad("beyond ±1");
+            }
+            s.measurement.gravity_correction_error = value;
+        }
+        other => return Err(Error::invalid("<cli --effect>", other, "unknown effect", "see --help")),
+    }
+    Ok(s)
+}
+
 fn fmt(v: f64) -> String {
     format!("{v:.9e}")
+}
+
+/// Simulate one trial on the true subject, each MTC's across-trial effects
+/// starting from `carry` (the end states of the previous trial and the rest
+/// since), and return the result, the end states and the weight torque g(q)
+/// at each recorded sample.
+fn simulate_trial(truth: &Model, t: &SyntheticTrial, opts: &SimOptions, ctl: &mut EmgPlayback, carry: Option<(&[crate::muscle::effects::EffectsState], f64)>) -> Result<(TrialResult, Vec<crate::muscle::effects::EffectsState>, Vec<f64>)> {
+    let elbow = truth.elbow_coordinate();
+    let settings = DynamometerSettings::default();
+    let dyno = Dynamometer::new(t.mode, settings, truth.coordinates[elbow].range);
+    let start = dyno.start_angle().unwrap_or(truth.coordinates[elbow].default_value);
+    let mut opts = opts.clone();
+    opts.shoulder = Some(settings.shoulder_deg.to_radians());
+    let mut sim = Simulation::new(truth, opts, Some(dyno), start, ctl)?;
+    if let Some((previous, rest)) = carry {
+        for k in 0..sim.mtc.len() {
+            let fx = sim.units[k].effects;
+            fx.carry_over(&mut sim.mtc[k].unit.effects, &previous[k], rest);
+        }
+    }
+    let mut res = TrialResult::new(&t.name, truth.mtcs.iter().map(|m| m.name.clone()).collect());
+    sim.run(t.duration_s, ctl, &mut res);
+    let hinge = sim.hinge().copied();
+    let weight: Vec<f64> = res.elbow.iter().map(|q| hinge.map(|h| h.gravity_torque(*q)).unwrap_or(0.0)).collect();
+    Ok((res, sim.mtc.iter().map(|m| m.unit.effects.clone()).collect(), weight))
 }
 
 /// Simulate `trials` on the true subject and write them into `dir`; returns the sidecar paths.
 pub fn write_session(model: &Model, subject: &SyntheticSubject, trials: &[SyntheticTrial], dir: &Path, force: bool) -> Result<Vec<PathBuf>> {
     let truth = true_model(model, subject);
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let rate = 2000.0;
+    let rate = subject.emg_rate_hz;
     let record_hz: f64 = 500.0;
     let mut paths = Vec::new();
     let mut rng = ChaCha8Rng::seed_from_u64(subject.seed ^ 0x7e57);
+    let mut session_time = 0.0;
+    let mut carry: Option<Vec<crate::muscle::effects::EffectsState>> = None;
     for (ti, t) in trials.iter().enumerate() {
+        session_time += if ti == 0 { 0.0 } else { t.rest_before_s };
+        let trial_start = session_time;
         // Raw EMG per channel and its MVC envelope value (seed 003 chain).
         let mut raw = BTreeMap::new();
         let mut mvc = BTreeMap::new();
@@ -157,7 +466,8 @@ pub fn write_session(model: &Model, subject: &SyntheticSubject, trials: &[Synthe
             let seed = subject.seed.wrapping_mul(7919).wrapping_add((ti * 16 + ci) as u64);
             let mvc_raw = emg::synthetic::emg(ch, &emg::synthetic::Profile { knots: vec![(0.0, 1.0)] }, 3.0, rate, seed ^ 0x5eed, 0.0);
             let env = Chain::preset("seed003", Normalisation::Mvc { value: 1.0 })?.apply(&mvc_raw)?;
-            let mut mid: Vec<f64> = env.samples[2000..4000].to_vec();
+            let (a, b) = ((1.0 * rate) as usize, (2.0 * rate) as usize);
+            let mut mid: Vec<f64> = env.samples[a..b].to_vec();
             mid.sort_by(|a, b| a.total_cmp(b));
             mvc.insert(ch.clone(), mid[mid.len() / 2]);
             raw.insert(ch.clone(), emg::synthetic::emg(ch, &emg::synthetic::Profile { knots: knots.clone() }, t.duration_s + 0.1, rate, seed, 0.01));
@@ -191,7 +501,10 @@ pub fn write_session(model: &Model, subject: &SyntheticSubject, trials: &[Synthe
             .collect::<Result<_>>()?;
         let mut ctl = EmgPlayback { envelopes: (0..truth.mtcs.len()).map(|k| envelopes.get(&synthetic_channel(&truth, k)).cloned()).collect(), default: 0.0 };
         let opts = SimOptions { record_every: (1.0 / (record_hz * 0.5e-3)).round() as usize, ..Default::default() };
-        let res = trial(&truth, &t.name, t.mode, DynamometerSettings::default(), t.duration_s, &opts, &mut ctl)?;
+        let (res, end_state, weight) = simulate_trial(&truth, t, &opts, &mut ctl, carry.as_deref().map(|c| (c, t.rest_before_s)))?;
+        carry = Some(end_state);
+        session_time += t.duration_s;
+        let me = &subject.measurement;
         // Data CSV with torque noise.
         let data_name = format!("{}.csv", t.name);
         let data_path = dir.join(&data_name);
@@ -200,7 +513,9 @@ pub fn write_session(model: &Model, subject: &SyntheticSubject, trials: &[Synthe
         for i in 0..res.len() {
             let (u1, u2): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random::<f64>());
             let noise = subject.torque_noise_nm * (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
-            d.push_str(&format!("{},{},{},{}\n", fmt(res.time[i]), fmt(res.elbow[i].to_degrees()), fmt(res.elbow_velocity[i].to_degrees()), fmt(res.torque[i] + noise)));
+            // The machine records the lever: angle offset, torque offset and drift, the weight torque its correction missed.
+            let recorded = res.torque[i] + me.torque_offset_nm + me.torque_drift_nm_per_s * (trial_start + res.time[i]) + me.gravity_correction_error * weight[i];
+            d.push_str(&format!("{},{},{},{}\n", fmt(res.time[i]), fmt(res.elbow[i].to_degrees() + me.angle_offset_deg), fmt(res.elbow_velocity[i].to_degrees()), fmt(recorded + noise)));
         }
         std::fs::write(&data_path, d).map_err(|e| Error::io(&data_path, e))?;
         let mut channels: BTreeMap<String, Vec<String>> = BTreeMap::new();
@@ -219,6 +534,7 @@ pub fn write_session(model: &Model, subject: &SyntheticSubject, trials: &[Synthe
             protocol: t.mode,
             dynamometer: DynamometerSettings::default(),
             effort: None,
+            session_time_s: Some(trial_start),
             emg: EmgSection {
                 file: Some(PathBuf::from(&emg_name)),
                 time_column: Some("time_s".into()),

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::params::{
-    ActivationModel, ContractionParams, DeGroote2016Params, EffectsConfig, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params, Millard2012Params,
+    ActivationModel, ContractionParams, DeGroote2016Params, EffectsConfig, FirstOrderActivation, MeasurementParams, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params, Millard2012Params,
     Siebert2008Params, Thelen2003Curves, VanSoest1993Params,
 };
 
@@ -35,6 +35,9 @@ pub struct ModelFile {
     /// Physiological effects switched on for every MTC that has no `effects` of its own.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub effects: Option<EffectsConfig>,
+    /// Dynamometer-side errors of the measurement (angle offset, torque offset and drift, gravity-correction error).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measurement: Option<MeasurementParams>,
     /// Per-coordinate settings the URDF cannot express.
     #[serde(default)]
     pub coordinates: Vec<CoordinateFile>,

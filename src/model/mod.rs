@@ -23,7 +23,7 @@ use crate::error::{read_to_string, Error, Result};
 pub use file::{ModelFile, MODEL_FORMAT};
 pub use params::{
     ActivationModel, ActivationSpec, BuchananParams, CalciumRelation, DelayParams, EffectsConfig, FatigueParams, HatzeCalciumParams, HatzeGammaParams, HistoryParams,
-    HofActiveStateParams, LengthDependentActivationParams, PotentiationParams, EFFECT_NAMES, Arrangement, ContractionParams, CurveTable, DeGroote2016Params, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params,
+    HofActiveStateParams, LengthDependentActivationParams, PotentiationParams, EFFECT_NAMES, ActivationDynamicsParams, LengthDependenceForm, MeasurementParams, MEASUREMENT_EFFECTS, Arrangement, ContractionParams, CurveTable, DeGroote2016Params, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params,
     Millard2012Params, PassiveModel, Siebert2008Params, Thelen2003Curves, VanSoest1993Params,
 };
 
@@ -294,6 +294,8 @@ pub struct Mtc {
 pub struct Model {
     /// Model name.
     pub name: String,
+    /// Dynamometer-side measurement errors (zero unless the model file gives them).
+    pub measurement: MeasurementParams,
     /// Directory the model was loaded from.
     pub dir: PathBuf,
     /// The model file as read (kept so the model can be written back unchanged).
@@ -546,8 +548,11 @@ impl Model {
         if !file.gravity.iter().all(|g| g.is_finite()) {
             return Err(Error::invalid(file_label, "gravity", "not finite", "e.g. gravity = [0, -9.80665, 0]"));
         }
+        let measurement = file.measurement.unwrap_or_default();
+        measurement.check(file_label)?;
         Ok(Model {
             name: file.name.clone(),
+            measurement,
             dir: base.to_path_buf(),
             gravity: Vector3::from(file.gravity),
             file,

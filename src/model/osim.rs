@@ -792,6 +792,7 @@ pub fn import(path: &Path, mesh_dirs: &[PathBuf]) -> Result<Imported> {
         credits,
         default_contraction,
         effects: None,
+        measurement: None,
         coordinates,
         wrap_objects,
         markers,

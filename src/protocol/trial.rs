@@ -140,6 +140,12 @@ pub struct TrialFile {
     /// Effort label (fraction of MVC) for reports.
     #[serde(default)]
     pub effort: Option<f64>,
+    /// When the trial started, in seconds since the session started (the
+    /// trials' order and the rests between them). Effects that act across
+    /// trials (session fatigue, potentiation) and the torque drift need it;
+    /// trial files without it load, and those effects then see no history.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub session_time_s: Option<f64>,
     /// EMG.
     pub emg: EmgSection,
 }
@@ -286,6 +292,11 @@ impl Trial {
             return Err(Error::invalid(&label, "emg.default_excitation", format!("{}", e.default_excitation), "give a value in [0, 1]"));
         }
         let default_excitation = e.default_excitation;
+        if let Some(ts) = file.session_time_s {
+            if !(ts.is_finite() && (0.0..=86_400.0).contains(&ts)) {
+                return Err(Error::invalid(&label, "session_time_s", format!("{ts}"), "give the trial's start in seconds since the session started, within a day"));
+            }
+        }
         Ok(Trial { path: path.to_path_buf(), file, time, angle, velocity, torque, excitation, default_excitation })
     }
 

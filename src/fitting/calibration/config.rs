@@ -28,7 +28,20 @@ pub const PARAMETER_NAMES: &[&str] = &[
     "history.k_stretch",
     "fatigue.f",
     "potentiation.gain",
+    "activation_dynamics.tau_act",
+    "activation_dynamics.tau_deact",
+    "length_dependent_activation.lambda",
+    "session_fatigue.f",
+    "session_potentiation.gain",
+    "angle_offset_deg",
+    "torque_offset",
+    "torque_drift",
+    "gravity_correction_error",
 ];
+
+/// Parameters shared by every MTC (the `group` of their spec is ignored):
+/// Buchanan's activation and the dynamometer-side errors.
+pub const SHARED_PARAMETERS: &[&str] = &["delay", "gamma1", "gamma2", "shape_factor", "angle_offset_deg", "torque_offset", "torque_drift", "gravity_correction_error"];
 
 /// One free parameter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -254,8 +267,8 @@ impl CalibrationConfig {
                     return Err(Error::invalid(label, format!("{field}.start"), format!("{s} is outside {:?}", p.range), "start inside the range"));
                 }
             }
-            let activation = matches!(p.name.as_str(), "delay" | "gamma1" | "gamma2" | "shape_factor");
-            if !activation && super::members(model, &p.group).iter().all(|m| !*m) {
+            let shared = SHARED_PARAMETERS.contains(&p.name.as_str());
+            if !shared && super::members(model, &p.group).iter().all(|m| !*m) {
                 return Err(Error::invalid(label, format!("{field}.group"), format!("no MTC in `{}`", p.group), "use all, a group of the model (flexors, extensors, …) or an MTC name"));
             }
         }

@@ -18,11 +18,11 @@ pub mod report;
 use rayon::prelude::*;
 use serde::Serialize;
 
-pub use config::{CalibrationConfig, ParameterSpec, CALIBRATION_FORMAT};
+pub use config::{CalibrationConfig, ParameterSpec, CALIBRATION_FORMAT, SHARED_PARAMETERS};
 pub use replay::ReplayTrial;
 
 use crate::error::{Error, Result};
-use crate::model::{ActivationModel, BuchananParams, EffectsConfig, FatigueParams, HistoryParams, Model};
+use crate::model::{ActivationDynamicsParams, ActivationModel, BuchananParams, EffectsConfig, FatigueParams, HistoryParams, LengthDependentActivationParams, MeasurementParams, Model};
 use crate::muscle::{build_activation, build_contraction_from, effects::Effects, MtcUnit, MuscleSpec};
 use crate::protocol::trial::Trial;
 
@@ -79,12 +79,26 @@ pub struct ParameterSet {
     pub free: Vec<FreeParameter>,
     masks: Vec<Vec<bool>>,
     base_buchanan: BuchananParams,
+    base_measurement: MeasurementParams,
+}
+
+/// Start value of an effect parameter that the configuration does not give:
+/// "off" for the effects (zero gain, no shift), typical time constants for
+/// the first-order activation stage (Thelen 2003: 15 ms / 50 ms).
+fn effect_start(name: &str) -> Option<f64> {
+    match name {
+        "activation_dynamics.tau_act" => Some(0.015),
+        "activation_dynamics.tau_deact" => Some(0.050),
+        "history.k_shortening" | "history.k_stretch" | "fatigue.f" | "potentiation.gain" | "length_dependent_activation.lambda" | "session_fatigue.f" | "session_potentiation.gain" => Some(0.0),
+        _ => None,
+    }
 }
 
 impl ParameterSet {
     /// Resolve `config`'s parameters against `model`.
     pub fn new(model: &Model, config: &CalibrationConfig) -> Self {
         let base = config.buchanan;
+        let meas = model.measurement;
         let mut free = Vec::new();
         let mut masks = Vec::new();
         for p in &config.parameters {
@@ -93,14 +107,32 @@ impl ParameterSet {
                 "gamma1" => base.gamma1,
                 "gamma2" => base.gamma2,
                 "shape_factor" => base.shape_factor,
-                "history.k_shortening" | "history.k_stretch" | "fatigue.f" | "potentiation.gain" => 0.0f64.clamp(p.range[0], p.range[1]),
-                _ => 1.0,
+                "angle_offset_deg" => meas.angle_offset_deg,
+                "torque_offset" => meas.torque_offset_nm,
+                "torque_drift" => meas.torque_drift_nm_per_s,
+                "gravity_correction_error" => meas.gravity_correction_error,
+                other => effect_start(other).map(|v| v.clamp(p.range[0], p.range[1])).unwrap_or(1.0),
             });
-            let shared = matches!(p.name.as_str(), "delay" | "gamma1" | "gamma2" | "shape_factor");
+            let shared = SHARED_PARAMETERS.contains(&p.name.as_str());
             free.push(FreeParameter { label: if shared { p.name.clone() } else { format!("{}[{}]", p.name, p.group) }, name: p.name.clone(), group: p.group.clone(), bounds: p.range, relative: p.relative, start: start.clamp(p.range[0], p.range[1]) });
             masks.push(members(model, &p.group));
         }
-        Self { free, masks, base_buchanan: base }
+        Self { free, masks, base_buchanan: base, base_measurement: meas }
+    }
+
+    /// Dynamometer-side errors at `x`.
+    pub fn measurement(&self, x: &[f64]) -> MeasurementParams {
+        let mut m = self.base_measurement;
+        for (p, v) in self.free.iter().zip(x) {
+            match p.name.as_str() {
+                "angle_offset_deg" => m.angle_offset_deg = *v,
+                "torque_offset" => m.torque_offset_nm = *v,
+                "torque_drift" => m.torque_drift_nm_per_s = *v,
+                "gravity_correction_error" => m.gravity_correction_error = *v,
+                _ => {}
+            }
+        }
+        m
     }
 
     /// Start vector.
@@ -154,9 +186,22 @@ impl ParameterSet {
                             }
                         }
                         "fatigue.f" => v.effects.fatigue.get_or_insert(FatigueParams::default()).f = *val,
-                        "potentiation.gain" => {
-                            v.effects.potentiation.get_or_insert(crate::fitting::discovery::POTENTIATION_TIMES).gain = *val;
+                        "session_fatigue.f" => {
+                            let f = v.effects.fatigue.get_or_insert(replay::CARRY_FATIGUE);
+                            f.f = *val;
+                            f.across_trials = true;
                         }
+                        "potentiation.gain" => {
+                            v.effects.potentiation.get_or_insert(crate::model::PotentiationParams { across_trials: false, ..replay::CARRY_POTENTIATION }).gain = *val;
+                        }
+                        "session_potentiation.gain" => {
+                            let p = v.effects.potentiation.get_or_insert(replay::CARRY_POTENTIATION);
+                            p.gain = *val;
+                            p.across_trials = true;
+                        }
+                        "activation_dynamics.tau_act" => v.effects.activation_dynamics.get_or_insert(ActivationDynamicsParams { tau_act_s: 0.015, tau_deact_s: 0.05 }).tau_act_s = *val,
+                        "activation_dynamics.tau_deact" => v.effects.activation_dynamics.get_or_insert(ActivationDynamicsParams { tau_act_s: 0.015, tau_deact_s: 0.05 }).tau_deact_s = *val,
+                        "length_dependent_activation.lambda" => v.effects.length_dependent_activation = Some(LengthDependentActivationParams::lloyd_besier(*val)),
                         _ => {}
                     }
                 }
@@ -230,7 +275,8 @@ impl<'a> Objective<'a> {
     pub fn simulate(&self, x: &[f64]) -> Result<Vec<replay::ReplayOutput>> {
         let dt = self.trials.first().map(|t| t.dt).unwrap_or(0.002);
         let units = self.params.units(self.model, x, dt)?;
-        self.trials.par_iter().map(|t| t.run(&units)).collect()
+        let measurement = self.params.measurement(x);
+        self.trials.par_iter().map(|t| t.run(&units, &measurement)).collect()
     }
 
     /// Objective value at `x` (seed 003 eq 8.13, CEINMS weighting and penalty).
@@ -333,6 +379,9 @@ pub struct CalibrationResult {
     /// Per-MTC values found.
     #[serde(skip)]
     pub mtc_values: Vec<MtcValues>,
+    /// Dynamometer-side errors found.
+    #[serde(skip)]
+    pub measurement: MeasurementParams,
 }
 
 /// Check a session for calibration and prepare its replays on a grid of step
@@ -348,7 +397,9 @@ pub fn prepare(model: &Model, trials: &[Trial], dt: f64) -> Result<Vec<ReplayTri
         check_torque_sign(model, t)?;
         table_of.push(tables.get(model, t.file.dynamometer.shoulder_deg.to_radians())?);
     }
-    trials.par_iter().zip(table_of).map(|(t, table)| ReplayTrial::new(model, t, dt, table)).collect()
+    let mut replays: Vec<ReplayTrial> = trials.par_iter().zip(table_of).map(|(t, table)| ReplayTrial::new(model, t, dt, table)).collect::<Result<_>>()?;
+    replay::carry_in(&mut replays);
+    Ok(replays)
 }
 
 /// A flexion effort must give flexion torque: a trial whose torque is
@@ -456,7 +507,8 @@ pub fn calibrate_replays(model: &Model, replays: &[ReplayTrial], config: &Calibr
     let mut metrics = Vec::new();
     for (set, is_cal) in [(&cal, true), (&val, false)] {
         let units = params.units(model, &x, config.replay_dt_s)?;
-        let outs: Vec<replay::ReplayOutput> = set.par_iter().map(|t| t.run(&units)).collect::<Result<_>>()?;
+        let measurement = params.measurement(&x);
+        let outs: Vec<replay::ReplayOutput> = set.par_iter().map(|t| t.run(&units, &measurement)).collect::<Result<_>>()?;
         for (t, o) in set.iter().zip(outs) {
             metrics.push(report::metrics(t, &o.torque, is_cal));
         }
@@ -473,5 +525,6 @@ pub fn calibrate_replays(model: &Model, replays: &[ReplayTrial], config: &Calibr
         trials: metrics,
         buchanan: params.buchanan(&x),
         mtc_values: params.mtc_values(model, &x),
+        measurement: params.measurement(&x),
     })
 }

@@ -7,6 +7,13 @@
 //! No rigid body is integrated, which is what keeps calibration fast (the
 //! CEINMS approach). Trials whose motion is not prescribed (free, isotonic)
 //! are replayed the same way on their measured motion.
+//!
+//! The dynamometer-side errors of [`MeasurementParams`] act on the replay as
+//! on a recording: an angle offset moves the geometry to q − δ, the torque
+//! offset, drift and gravity-correction error add to the machine's torque.
+//! Effects that carry over from trial to trial (session fatigue and
+//! potentiation) start each trial from the state the earlier trials of the
+//! session left; see [`carry_in`].
 
 use std::sync::Arc;
 
@@ -14,7 +21,7 @@ use crate::control::Constant;
 use crate::geometry::JointTable;
 use crate::emg::Channel;
 use crate::error::{Error, Result};
-use crate::model::Model;
+use crate::model::{Model, MeasurementParams, PotentiationParams};
 use crate::muscle::MtcUnit;
 use crate::protocol::trial::Trial;
 use crate::protocol::Dynamometer;
@@ -45,6 +52,14 @@ pub struct ReplayTrial {
     pub lever_arm: Vec<Vec<f64>>,
     /// Torque of gravity and inertia at each step: g(q)(1 − c) − I q̈ (N m).
     pub rigid_torque: Vec<f64>,
+    /// The limb's (and lever's) weight torque g(q) at each step (N m).
+    pub gravity: Vec<f64>,
+    /// When the trial started since the session started (s), if recorded.
+    pub session_time_s: Option<f64>,
+    /// Per MTC: the across-trial states this trial starts from per unit rate
+    /// (fatigued fraction per unit fatigue rate F, facilitation per unit gain); see [`carry_in`].
+    pub carry_in: Vec<(f64, f64)>,
+    table: Arc<JointTable>,
 }
 
 /// The simulated torque of one replay and the CEINMS fibre-length penalty.
@@ -119,7 +134,24 @@ impl ReplayTrial {
                 });
             }
         }
-        Ok(Self { name: trial.file.name.clone(), dt, time, angle, velocity, measured, excitation, length, speed, lever_arm: lever, rigid_torque })
+        let gravity: Vec<f64> = angle.iter().map(|q| hinge.gravity_torque(*q)).collect();
+        Ok(Self {
+            name: trial.file.name.clone(),
+            dt,
+            time,
+            angle,
+            velocity,
+            measured,
+            excitation,
+            length,
+            speed,
+            lever_arm: lever,
+            rigid_torque,
+            gravity,
+            session_time_s: trial.file.session_time_s,
+            carry_in: vec![(0.0, 0.0); m],
+            table,
+        })
     }
 
     /// Number of grid points.
@@ -132,15 +164,48 @@ impl ReplayTrial {
         self.time.is_empty()
     }
 
-    /// Replay with muscle pipelines `units` (one per MTC, built for step `dt`).
-    pub fn run(&self, units: &[MtcUnit]) -> Result<ReplayOutput> {
+    /// Replay with muscle pipelines `units` (one per MTC, built for step `dt`)
+    /// and the dynamometer-side errors `measurement`.
+    pub fn run(&self, units: &[MtcUnit], measurement: &MeasurementParams) -> Result<ReplayOutput> {
         let n = self.len();
         let mut torque = self.rigid_torque.clone();
+        let t0 = self.session_time_s.unwrap_or(0.0);
+        let m = measurement;
+        if !m.is_zero() {
+            for (i, t) in torque.iter_mut().enumerate() {
+                *t += m.torque_offset_nm + m.torque_drift_nm_per_s * (t0 + self.time[i]) + m.gravity_correction_error * self.gravity[i];
+            }
+        }
+        let offset = m.angle_offset_deg.to_radians();
         let mut penalty = 0.0;
+        let (mut l_buf, mut v_buf, mut r_buf) = (Vec::new(), Vec::new(), Vec::new());
         for (k, unit) in units.iter().enumerate() {
-            let (l, v, u, r) = (&self.length[k], &self.speed[k], &self.excitation[k], &self.lever_arm[k]);
+            let (l, v, r) = if offset != 0.0 {
+                // The anatomical angle is the recorded one less the offset.
+                l_buf.clear();
+                v_buf.clear();
+                r_buf.clear();
+                for i in 0..n {
+                    let q = self.angle[i] - offset;
+                    let arm = self.table.lever_arm(k, q);
+                    l_buf.push(self.table.length(k, q));
+                    v_buf.push(-arm * self.velocity[i]);
+                    r_buf.push(arm);
+                }
+                (&l_buf, &v_buf, &r_buf)
+            } else {
+                (&self.length[k], &self.speed[k], &self.lever_arm[k])
+            };
+            let u = &self.excitation[k];
             let lopt = unit.contraction.hill().optimal_fiber_length;
             let mut st = unit.start(u[0], l[0], v[0], self.dt)?;
+            let (fatigue_x, potentiation_y) = self.carry_in[k];
+            if let Some(p) = unit.effects.config.fatigue.filter(|p| p.across_trials) {
+                st.effects.fatigue.fatigued = (p.f * fatigue_x).clamp(0.0, 1.0);
+            }
+            if let Some(p) = unit.effects.config.potentiation.filter(|p| p.across_trials) {
+                st.effects.potentiation.p = p.gain * potentiation_y;
+            }
             torque[0] += r[0] * st.out.force;
             for i in 1..n {
                 let out = unit.advance(&mut st, u[i], l[i - 1], v[i - 1], l[i], v[i], self.dt);
@@ -155,5 +220,50 @@ impl ReplayTrial {
             }
         }
         Ok(ReplayOutput { torque, penalty: penalty / n as f64 })
+    }
+}
+
+/// Fatigue rates the across-trial carry is computed with (Frey-Law et al.
+/// 2012 elbow recovery R, original 3CC at rest).
+pub const CARRY_FATIGUE: crate::model::FatigueParams = crate::model::FatigueParams { f: 1.0, r: 0.00094, rest_multiplier: 1.0, across_trials: true };
+
+/// Time constants of the across-trial potentiation (build-up 1 s, decay 60 s:
+/// post-activation potentiation lasts minutes).
+pub const CARRY_POTENTIATION: PotentiationParams = PotentiationParams { gain: 1.0, tau_on_s: 1.0, tau_off_s: 60.0, across_trials: true };
+
+/// Set each trial's across-trial start states from the trials before it in
+/// session order (by `session_time_s`; trials without it keep zero). The
+/// earlier trials' recorded excitation stands in for their active fraction
+/// (3CC's fast-recruitment limit, MA ≈ a ≈ u), so the fatigued fraction a
+/// trial starts with is F times a parameter-free exposure (ṀF = F·MA − R·MF
+/// is linear in F while MF ≪ 1), and the facilitation is the gain times that
+/// of unit gain (the facilitation equation is homogeneous in the gain). This
+/// keeps trials independent, and so parallel, in every objective evaluation.
+pub fn carry_in(trials: &mut [ReplayTrial]) {
+    let mut order: Vec<usize> = (0..trials.len()).filter(|&i| trials[i].session_time_s.is_some()).collect();
+    order.sort_by(|&a, &b| trials[a].session_time_s.unwrap().total_cmp(&trials[b].session_time_s.unwrap()).then(a.cmp(&b)));
+    let Some(m) = trials.first().map(|t| t.excitation.len()) else { return };
+    let mut fatigue = vec![crate::muscle::effects::fatigue::FatigueState::default(); m];
+    let mut facilitation = vec![crate::muscle::effects::potentiation::PotentiationState::default(); m];
+    let mut end_of_last: Option<f64> = None;
+    for &i in &order {
+        let t = &trials[i];
+        let start = t.session_time_s.unwrap();
+        let rest = end_of_last.map(|e| (start - e).max(0.0)).unwrap_or(0.0);
+        for k in 0..m {
+            crate::muscle::effects::fatigue::recover(&CARRY_FATIGUE, &mut fatigue[k], rest);
+            crate::muscle::effects::potentiation::decay(&CARRY_POTENTIATION, &mut facilitation[k], rest);
+        }
+        let carry: Vec<(f64, f64)> = (0..m).map(|k| (fatigue[k].fatigued, facilitation[k].p)).collect();
+        for k in 0..m {
+            for &u in &t.excitation[k] {
+                // Linear 3CC with MA = u (F = 1): MF grows by u dt, decays with R (r·R at rest).
+                let r = if u < 0.01 { CARRY_FATIGUE.r * CARRY_FATIGUE.rest_multiplier } else { CARRY_FATIGUE.r };
+                fatigue[k].fatigued = fatigue[k].fatigued * (-r * t.dt).exp() + u * t.dt;
+                crate::muscle::effects::potentiation::apply(&CARRY_POTENTIATION, &mut facilitation[k], u, t.dt);
+            }
+        }
+        end_of_last = Some(start + t.time.last().copied().unwrap_or(0.0));
+        trials[i].carry_in = carry;
     }
 }

@@ -38,31 +38,38 @@ pub fn metrics(t: &ReplayTrial, sim: &[f64], calibration: bool) -> TrialMetrics 
 /// Plot measured and simulated torque of one trial to a PNG (without any
 /// text if the machine has no font to draw it with).
 pub fn plot(path: &Path, t: &ReplayTrial, sim: &[f64]) -> Result<()> {
-    plot_with(path, t, sim, true).or_else(|_| plot_with(path, t, sim, false))
+    plot_series(path, &t.name, &t.time, &[("measured", &t.measured, BLACK), ("simulated", sim, RED)])
 }
 
-fn plot_with(path: &Path, t: &ReplayTrial, sim: &[f64], text: bool) -> Result<()> {
+/// Plot torque series over `time` to a PNG, one colour each, with a legend
+/// (without any text if the machine has no font to draw it with).
+pub fn plot_series(path: &Path, title: &str, time: &[f64], lines: &[(&str, &[f64], RGBColor)]) -> Result<()> {
+    plot_with(path, title, time, lines, true).or_else(|_| plot_with(path, title, time, lines, false))
+}
+
+fn plot_with(path: &Path, title: &str, time: &[f64], lines: &[(&str, &[f64], RGBColor)], text: bool) -> Result<()> {
     let err = |e: String| Error::Numerical { context: format!("plot {}", path.display()), message: e };
     let root = BitMapBackend::new(path, (900, 360)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let (lo, hi) = t.measured.iter().chain(sim).fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
+    let (lo, hi) = lines.iter().flat_map(|l| l.1.iter()).fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
     let pad = 0.05 * (hi - lo).max(1.0);
     let mut builder = ChartBuilder::on(&root);
     builder.margin(10);
     if text {
-        builder.caption(&t.name, ("sans-serif", 18)).x_label_area_size(35).y_label_area_size(55);
+        builder.caption(title, ("sans-serif", 18)).x_label_area_size(35).y_label_area_size(55);
     }
-    let mut chart = builder.build_cartesian_2d(0.0..*t.time.last().unwrap_or(&1.0), (lo - pad)..(hi + pad)).map_err(|e| err(e.to_string()))?;
+    let mut chart = builder.build_cartesian_2d(0.0..*time.last().unwrap_or(&1.0), (lo - pad)..(hi + pad)).map_err(|e| err(e.to_string()))?;
     if text {
         chart.configure_mesh().x_desc("time (s)").y_desc("torque (N m)").draw().map_err(|e| err(e.to_string()))?;
     }
-    let measured = chart.draw_series(LineSeries::new(t.time.iter().zip(&t.measured).map(|(a, b)| (*a, *b)), &BLACK)).map_err(|e| err(e.to_string()))?;
-    if text {
-        measured.label("measured (black)").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+    for (label, series, colour) in lines {
+        let colour = *colour;
+        let drawn = chart.draw_series(LineSeries::new(time.iter().zip(series.iter()).map(|(a, b)| (*a, *b)), colour)).map_err(|e| err(e.to_string()))?;
+        if text {
+            drawn.label(*label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+        }
     }
-    let simulated = chart.draw_series(LineSeries::new(t.time.iter().zip(sim).map(|(a, b)| (*a, *b)), &RED)).map_err(|e| err(e.to_string()))?;
     if text {
-        simulated.label("simulated (red)").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
         chart.configure_series_labels().border_style(BLACK).background_style(WHITE.mix(0.8)).draw().map_err(|e| err(e.to_string()))?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
@@ -146,6 +153,7 @@ pub fn write_model(model: &Model, r: &CalibrationResult, out: &Path, force: bool
             m.effects = Some(v.effects);
         }
     }
+    file.measurement = if r.measurement.is_zero() { None } else { Some(r.measurement) };
     file.name = format!("{}_calibrated", model.name);
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let path = out.join("model.toml");

@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Names of the effects, as model files and the discrepancy workflow spell them.
-pub const EFFECT_NAMES: &[&str] = &["history", "delay", "fatigue", "length_dependent_activation", "potentiation"];
+pub const EFFECT_NAMES: &[&str] = &["history", "delay", "activation_dynamics", "fatigue", "length_dependent_activation", "potentiation"];
 
 /// Force depression and enhancement from the mechanical work done since
 /// stimulation onset (Kosterina et al. 2012, seed 001: F_mod = K_hist·W, added
@@ -63,6 +63,15 @@ pub struct FatigueParams {
     /// Rest recovery multiplier r (3CC-r); 1 is the original 3CC.
     #[serde(default = "one")]
     pub rest_multiplier: f64,
+    /// Carry MF from trial to trial in session order, recovering during the
+    /// rests between them (`session_time_s` of the trial files); off: every
+    /// trial starts fresh.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub across_trials: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 fn one() -> f64 {
@@ -72,31 +81,96 @@ fn one() -> f64 {
 impl Default for FatigueParams {
     /// Frey-Law et al. (2012) elbow: F = 0.00912 1/s, R = 0.00094 1/s, original 3CC.
     fn default() -> Self {
-        Self { f: 0.00912, r: 0.00094, rest_multiplier: 1.0 }
+        Self { f: 0.00912, r: 0.00094, rest_multiplier: 1.0, across_trials: false }
     }
 }
 
-/// Length-dependent activation after Hatze: the length dependence of Hatze's
-/// γ → q relation with ρ(l̃) = c η (k − 1)/(k − l̃) l̃ (REFERENCE §3), applied as
-/// a_eff = a · q(a, l̃)/q(a, 1) — identity at optimal length, low activations
-/// rise with fibre length, full activation nearly unchanged.
+/// Which length dependence of activation an MTC has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LengthDependenceForm {
+    /// Hatze's active-state length dependence (the default).
+    #[default]
+    Hatze,
+    /// Lloyd & Besier (2003) eq 5: the optimal fibre length grows as the
+    /// activation falls, l_opt(a) = l_opt (1 + λ (1 − a)).
+    LloydBesier,
+}
+
+/// Length-dependent activation, in one of two published forms:
+///
+/// - `hatze` (default): the length dependence of Hatze's γ → q relation with
+///   ρ(l̃) = c η (k − 1)/(k − l̃) l̃ (REFERENCE §3), applied as a_eff = a ·
+///   q(a, l̃)/q(a, 1) — identity at optimal length, low activations rise with
+///   fibre length, full activation nearly unchanged;
+/// - `lloyd_besier`: l_opt(a) = l_opt (1 + λ(1 − a)) (Lloyd & Besier 2003,
+///   J Biomech 36:765, eq 5; λ = 0.15), applied to the active force as the
+///   equivalent activation a_eff = a · f_L(l̃/(1 + λ(1 − a)))/f_L(l̃) with
+///   Thelen's active force–length curve (Thelen 2003 eq 4, γ = 0.45).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LengthDependentActivationParams {
-    /// ρ₀ = c η at optimal length scale (7.2199 with c 1.37e-4 mol/l, η 5.27e4 l/mol, k 2.9).
+    /// Which form.
+    #[serde(default)]
+    pub form: LengthDependenceForm,
+    /// Hatze: ρ₀ = c η at optimal length scale (7.2199 with c 1.37e-4 mol/l, η 5.27e4 l/mol, k 2.9).
+    #[serde(default = "c_eta")]
     pub c_eta: f64,
-    /// k, 2.9.
+    /// Hatze: k, 2.9.
+    #[serde(default = "k_hatze")]
     pub k: f64,
-    /// ν, 3.
+    /// Hatze: ν, 3.
+    #[serde(default = "nu")]
     pub nu: f64,
-    /// q₀, 0.005.
+    /// Hatze: q₀, 0.005.
+    #[serde(default = "q0")]
     pub q0: f64,
+    /// Lloyd & Besier: λ, the relative growth of l_opt at zero activation (0.15 in their paper).
+    #[serde(default = "lambda")]
+    pub lambda: f64,
+}
+
+fn c_eta() -> f64 {
+    1.37e-4 * 5.27e4
+}
+fn k_hatze() -> f64 {
+    2.9
+}
+fn nu() -> f64 {
+    3.0
+}
+fn q0() -> f64 {
+    0.005
+}
+fn lambda() -> f64 {
+    0.15
 }
 
 impl Default for LengthDependentActivationParams {
     fn default() -> Self {
-        Self { c_eta: 1.37e-4 * 5.27e4, k: 2.9, nu: 3.0, q0: 0.005 }
+        Self { form: LengthDependenceForm::Hatze, c_eta: c_eta(), k: k_hatze(), nu: nu(), q0: q0(), lambda: lambda() }
     }
+}
+
+impl LengthDependentActivationParams {
+    /// Lloyd & Besier's form with relative shift `lambda`.
+    pub fn lloyd_besier(lambda: f64) -> Self {
+        Self { form: LengthDependenceForm::LloydBesier, lambda, ..Default::default() }
+    }
+}
+
+/// First-order activation dynamics after the neural (EMG → excitation)
+/// filter, Thelen 2003 eqs 1–2 (as OpenSim's Thelen muscle): ȧ = (u − a)/τ,
+/// τ = τ_act (0.5 + 1.5 a) while u > a, τ_deact/(0.5 + 1.5 a) otherwise. The
+/// Buchanan filter is linear and symmetric; this stage gives the asymmetric
+/// rise and fall of real activation (typical τ_act 10–20 ms, τ_deact 40–60 ms).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActivationDynamicsParams {
+    /// Activation time constant τ_act (s).
+    pub tau_act_s: f64,
+    /// Deactivation time constant τ_deact (s).
+    pub tau_deact_s: f64,
 }
 
 /// Post-activation potentiation (seed 000 notes the potentiated post-tetanic
@@ -114,6 +188,10 @@ pub struct PotentiationParams {
     pub tau_on_s: f64,
     /// Decay time constant τ_off (s).
     pub tau_off_s: f64,
+    /// Carry P from trial to trial in session order, decaying with τ_off
+    /// during the rests between them; off: every trial starts unpotentiated.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub across_trials: bool,
 }
 
 /// The effects switched on for one MTC.
@@ -126,6 +204,9 @@ pub struct EffectsConfig {
     /// Electromechanical delay.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub delay: Option<DelayParams>,
+    /// First-order activation dynamics after the neural filter.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub activation_dynamics: Option<ActivationDynamicsParams>,
     /// Fatigue.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fatigue: Option<FatigueParams>,
@@ -147,14 +228,17 @@ impl EffectsConfig {
         if self.delay.is_some() {
             v.push("delay");
         }
-        if self.fatigue.is_some() {
-            v.push("fatigue");
+        if self.activation_dynamics.is_some() {
+            v.push("activation_dynamics");
+        }
+        if let Some(f) = &self.fatigue {
+            v.push(if f.across_trials { "session_fatigue" } else { "fatigue" });
         }
         if self.length_dependent_activation.is_some() {
             v.push("length_dependent_activation");
         }
-        if self.potentiation.is_some() {
-            v.push("potentiation");
+        if let Some(p) = &self.potentiation {
+            v.push(if p.across_trials { "session_potentiation" } else { "potentiation" });
         }
         v
     }

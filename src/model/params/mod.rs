@@ -14,12 +14,14 @@ pub mod effects;
 pub mod haeufle2014;
 pub mod hof1981;
 pub mod lloyd2003;
+pub mod measurement;
 pub mod siebert2008;
 pub mod vansoest1993;
 
 pub use activation::{ActivationModel, ActivationSpec, BuchananParams, CalciumRelation, HatzeCalciumParams, HatzeGammaParams, HofActiveStateParams};
 pub use degroote2016::DeGroote2016Params;
-pub use effects::{DelayParams, EffectsConfig, FatigueParams, HistoryParams, LengthDependentActivationParams, PotentiationParams, EFFECT_NAMES};
+pub use effects::{ActivationDynamicsParams, DelayParams, EffectsConfig, FatigueParams, HistoryParams, LengthDependenceForm, LengthDependentActivationParams, PotentiationParams, EFFECT_NAMES};
+pub use measurement::{MeasurementParams, MEASUREMENT_EFFECTS};
 pub use haeufle2014::Haeufle2014Params;
 pub use hof1981::Hof1981Params;
 pub use lloyd2003::{CurveTable, Lloyd2003Params};

@@ -22,3 +22,8 @@ pub fn apply(p: &FatigueParams, st: &mut FatigueState, a: f64, dt: f64) -> f64 {
     st.fatigued = st.fatigued.clamp(0.0, 1.0);
     ma
 }
+
+/// MF after a rest of `rest_s` seconds between trials (MA = 0: ṀF = −R r MF).
+pub fn recover(p: &FatigueParams, st: &mut FatigueState, rest_s: f64) {
+    st.fatigued *= (-p.r * p.rest_multiplier * rest_s.max(0.0)).exp();
+}

@@ -3,10 +3,11 @@
 //! own module and state:
 //!
 //! - `delay` — excitation delayed by the electromechanical delay;
-//! - `fatigue`, `potentiation`, `length_dependent_activation` — act on the
-//!   activation, in that order;
+//! - `activation_dynamics`, `fatigue`, `potentiation`,
+//!   `length_dependent_activation` — act on the activation, in that order;
 //! - `history` — adds F_mod to the MTC force.
 
+pub mod activation_dynamics;
 pub mod fatigue;
 pub mod history;
 pub mod length_dependent;
@@ -20,6 +21,8 @@ use crate::muscle::activation::DelayLine;
 pub struct EffectsState {
     /// Electromechanical delay line.
     pub delay: DelayLine,
+    /// Output of the first-order activation stage.
+    pub activation_dynamics: f64,
     /// Work memory.
     pub history: history::HistoryState,
     /// Fatigued fraction.
@@ -38,7 +41,7 @@ pub struct Effects {
 impl Effects {
     /// State at rest with excitation `u0`, step `dt`.
     pub fn start(&self, u0: f64, dt: f64) -> EffectsState {
-        EffectsState { delay: DelayLine::new(self.config.delay.map(|d| d.delay_s).unwrap_or(0.0), dt, u0), ..Default::default() }
+        EffectsState { delay: DelayLine::new(self.config.delay.map(|d| d.delay_s).unwrap_or(0.0), dt, u0), activation_dynamics: f64::NAN, ..Default::default() }
     }
 
     /// Stage `delay`: the excitation the activation dynamics see.
@@ -47,10 +50,15 @@ impl Effects {
         if self.config.delay.is_some() { st.delay.push(u) } else { u }
     }
 
-    /// Stages `fatigue`, `potentiation`, `length_dependent_activation`: the activation the contraction sees.
+    /// Stages `activation_dynamics`, `fatigue`, `potentiation`,
+    /// `length_dependent_activation`: the activation the contraction sees
+    /// (`dt` = 0 at the start of a trial: the stages' steady state).
     #[inline]
     pub fn activation(&self, st: &mut EffectsState, a: f64, lcen: f64, dt: f64) -> f64 {
         let mut a = a;
+        if let Some(p) = &self.config.activation_dynamics {
+            a = activation_dynamics::advance(p, &mut st.activation_dynamics, a, dt);
+        }
         if let Some(p) = &self.config.fatigue {
             a = fatigue::apply(p, &mut st.fatigue, a, dt);
         }
@@ -73,6 +81,25 @@ impl Effects {
             }
             None => 0.0,
         }
+    }
+
+    /// The state a trial starts with when the across-trial effects carry
+    /// `previous` (the last trial's end state) over a rest of `rest_s`
+    /// seconds; effects that act within a trial only start fresh.
+    pub fn carry_over(&self, fresh: &mut EffectsState, previous: &EffectsState, rest_s: f64) {
+        if let Some(p) = self.config.fatigue.as_ref().filter(|p| p.across_trials) {
+            fresh.fatigue = previous.fatigue;
+            fatigue::recover(p, &mut fresh.fatigue, rest_s);
+        }
+        if let Some(p) = self.config.potentiation.as_ref().filter(|p| p.across_trials) {
+            fresh.potentiation = previous.potentiation;
+            potentiation::decay(p, &mut fresh.potentiation, rest_s);
+        }
+    }
+
+    /// Whether any effect carries state from trial to trial.
+    pub fn carries_over(&self) -> bool {
+        self.config.fatigue.is_some_and(|p| p.across_trials) || self.config.potentiation.is_some_and(|p| p.across_trials)
     }
 
     /// F_mod for the current memory, without advancing it.

@@ -18,3 +18,8 @@ pub fn apply(p: &PotentiationParams, st: &mut PotentiationState, a: f64, dt: f64
     st.p = goal + (st.p - goal) * (-dt / tau).exp();
     a * (1.0 + st.p) / (1.0 + st.p * a)
 }
+
+/// P after a rest of `rest_s` seconds between trials (Ṗ = −P/τ_off).
+pub fn decay(p: &PotentiationParams, st: &mut PotentiationState, rest_s: f64) {
+    st.p *= (-rest_s.max(0.0) / p.tau_off_s).exp();
+}

@@ -1,0 +1,55 @@
+//! The discovery benchmark, in full: every hidden effect and control ×
+//! seeds, each session written as trial files and discovered blind; prints
+//! each case, the confusion matrix, parameter errors, the held-out gap closed
+//! and timings. `cargo run --release --example discovery_benchmark -- [SEEDS] [EFFECT …]`
+//! (default: seeds 1–3, every effect and control).
+
+use brachium::fitting::benchmark::{confusion_matrix, gap_closed, hidden_effects, run_case, Case};
+use brachium::fitting::discovery::DiscoveryOptions;
+use brachium::model::Model;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let seeds: u64 = args.first().and_then(|s| s.parse().ok()).unwrap_or(3);
+    let names: Vec<&str> = args.iter().skip(1).map(|s| s.as_str()).collect();
+    let model = Model::load("models/arm26")?;
+    let effects = hidden_effects(&names);
+    let mut cases: Vec<Case> = Vec::new();
+    let options = DiscoveryOptions::default();
+    for seed in 1..=seeds {
+        for h in &effects {
+            let dir = std::env::temp_dir().join(format!("brachium_bench_{}_{}_{}", std::process::id(), h.name, seed));
+            let (case, d) = run_case(&model, h, seed, &dir, &options)?;
+            let _ = std::fs::remove_dir_all(&dir);
+            println!(
+                "{:>28} seed {seed}: answer {:<40} {} param {:?} val RMSE {:.3} → {:.3} N m, {:.1} s",
+                h.name,
+                case.answer,
+                if case.right { "right" } else { "WRONG" },
+                case.parameter,
+                case.validation_rmse.0,
+                case.validation_rmse.1,
+                case.seconds
+            );
+            if !case.right {
+                for t in &d.tests {
+                    println!("      {:<28} screen {:+.3} held-out {:?} passes {}", t.effect, t.screening.gain, t.held_out.map(|h| (h.gain, h.z)), t.passes);
+                }
+            }
+            cases.push(case);
+        }
+    }
+    println!("\n{}", confusion_matrix(&cases));
+    let right = cases.iter().filter(|c| c.right).count();
+    println!("right: {right}/{} ({:.0} %)", cases.len(), 100.0 * right as f64 / cases.len() as f64);
+    let ok: Vec<&Case> = cases.iter().filter(|c| c.parameter_ok.is_some()).collect();
+    println!("parameter within tolerance: {}/{}", ok.iter().filter(|c| c.parameter_ok == Some(true)).count(), ok.len());
+    for c in cases.iter().filter(|c| !["none", "strength", "tendon_slack", "optimal_fiber"].contains(&c.hidden.as_str())) {
+        if let Some((b, a, f)) = gap_closed(&cases, c) {
+            println!("gap {:>28} seed {}: {:.3} → {:.3} N m ({:.0} % closed)", c.hidden, c.seed, b, a, 100.0 * f);
+        }
+    }
+    let t: Vec<f64> = cases.iter().map(|c| c.seconds).collect();
+    println!("discovery time: mean {:.1} s, max {:.1} s", t.iter().sum::<f64>() / t.len() as f64, t.iter().cloned().fold(0.0, f64::max));
+    Ok(())
+}

@@ -1,0 +1,132 @@
+//! The hidden-effect benchmark of the discrepancy workflow: synthetic
+//! sessions ([`super::synthetic`]) hiding each effect and each control are
+//! discovered blind ([`super::discovery`] sees only the trial files' data),
+//! and the answers are scored against what was hidden: the confusion
+//! matrix, the named effect's parameter against its true value, and the
+//! held-out gap (validation RMSE minus the clean control's) before and after.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use super::calibration::CalibrationConfig;
+use super::discovery::{discover, mean_rmse, Answer, Discovery, DiscoveryOptions};
+use super::synthetic::{benchmark_subject, discovery_session, write_session, HiddenEffect, HIDDEN_EFFECTS};
+use crate::error::Result;
+use crate::model::Model;
+use crate::protocol::trial::Trial;
+
+/// One blind run of the benchmark.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Case {
+    /// What was hidden.
+    pub hidden: String,
+    /// Its value.
+    pub value: f64,
+    /// Seed of the session.
+    pub seed: u64,
+    /// The workflow's answer (`none`, `X`, `X + Y`, `X or Y`).
+    pub answer: String,
+    /// Right: "none" for a control, exactly the hidden effect otherwise.
+    pub right: bool,
+    /// The named effect's main parameter: (label, fitted, true), if it was named.
+    pub parameter: Option<(String, f64, f64)>,
+    /// Whether that parameter is within tolerance (15 %, delay 10 ms, offsets 1° / 0.3 N m).
+    pub parameter_ok: Option<bool>,
+    /// Mean validation RMSE of the baseline and of the improved model (N m).
+    pub validation_rmse: (f64, f64),
+    /// Discovery time (s).
+    pub seconds: f64,
+}
+
+/// The main parameter of an effect: (label prefix in the estimates, tolerance given the true value).
+pub fn main_parameter(effect: &str) -> Option<(&'static str, fn(f64) -> f64)> {
+    fn rel(v: f64) -> f64 {
+        0.15 * v.abs()
+    }
+    Some(match effect {
+        "delay" => ("delay", |_| 0.010),
+        "activation_nonlinearity" => ("shape_factor", rel),
+        "activation_dynamics" => ("activation_dynamics.tau_deact", rel),
+        "length_dependent_activation" => ("length_dependent_activation.lambda", rel),
+        "history" => ("history.k_shortening[flexors]", rel),
+        "fatigue" => ("fatigue.f", rel),
+        "session_fatigue" => ("session_fatigue.f", rel),
+        "session_potentiation" => ("session_potentiation.gain", rel),
+        "angle_offset" => ("angle_offset_deg", |v| (0.15 * v.abs()).max(1.0)),
+        "torque_offset" => ("torque_offset", |v| (0.15 * v.abs()).max(0.3)),
+        "gravity_correction_error" => ("gravity_correction_error", rel),
+        _ => return None,
+    })
+}
+
+/// Score discovery `d` of a session hiding `hidden` at `value`.
+pub fn score(hidden: &HiddenEffect, value: f64, seed: u64, d: &Discovery) -> Case {
+    let right = match &d.answer {
+        Answer::NoMissingEffect => hidden.control,
+        Answer::Missing { effects } => !hidden.control && effects.len() == 1 && effects[0] == hidden.name,
+        Answer::Ambiguous { .. } => false,
+    };
+    let parameter = main_parameter(hidden.name).filter(|_| d.missing.iter().any(|m| m == hidden.name)).and_then(|(label, _)| d.improved.estimates.iter().find(|e| e.label == label).map(|e| (label.to_string(), e.value, value)));
+    let parameter_ok = parameter.as_ref().and_then(|(_, v, t)| main_parameter(hidden.name).map(|(_, tol)| (v - t).abs() <= tol(*t)));
+    Case {
+        hidden: hidden.name.into(),
+        value,
+        seed,
+        answer: d.answer.label(),
+        right,
+        parameter,
+        parameter_ok,
+        validation_rmse: (mean_rmse(&d.baseline, false), mean_rmse(&d.improved, false)),
+        seconds: d.timings.total_s,
+    }
+}
+
+/// Write the session hiding `hidden` (its default value) for `seed` into
+/// `dir`, load it as a user's trial files and discover blind.
+pub fn run_case(model: &Model, hidden: &HiddenEffect, seed: u64, dir: &Path, options: &DiscoveryOptions) -> Result<(Case, Discovery)> {
+    let value = hidden.default_value;
+    let subject = benchmark_subject(hidden, value, seed)?;
+    let paths = write_session(model, &subject, &discovery_session(model, seed), dir, true)?;
+    let trials: Vec<Trial> = paths.iter().map(|p| Trial::load(p, model)).collect::<Result<_>>()?;
+    let d = discover(model, &trials, &CalibrationConfig::default_config(), options, &|_| {})?;
+    Ok((score(hidden, value, seed, &d), d))
+}
+
+/// The hidden effects by name (all when `names` is empty).
+pub fn hidden_effects(names: &[&str]) -> Vec<HiddenEffect> {
+    HIDDEN_EFFECTS.iter().filter(|h| names.is_empty() || names.contains(&h.name)).copied().collect()
+}
+
+/// The confusion matrix of `cases` as markdown: hidden (rows) × answer (columns).
+pub fn confusion_matrix(cases: &[Case]) -> String {
+    let mut answers: Vec<String> = cases.iter().map(|c| c.answer.clone()).collect();
+    answers.sort();
+    answers.dedup();
+    let mut hidden: Vec<String> = Vec::new();
+    for c in cases {
+        if !hidden.contains(&c.hidden) {
+            hidden.push(c.hidden.clone());
+        }
+    }
+    let mut s = format!("| hidden \\ answer | {} |\n|---|{}\n", answers.join(" | "), "---|".repeat(answers.len()));
+    for h in &hidden {
+        s.push_str(&format!("| {h} |"));
+        for a in &answers {
+            let n = cases.iter().filter(|c| &c.hidden == h && &c.answer == a).count();
+            s.push_str(&if n > 0 { format!(" {n} |") } else { " · |".to_string() });
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// Held-out gap of each effect case against the clean control of its seed:
+/// (validation RMSE − clean's) before and after, and the fraction closed.
+pub fn gap_closed(cases: &[Case], case: &Case) -> Option<(f64, f64, f64)> {
+    let clean = cases.iter().find(|c| c.hidden == "none" && c.seed == case.seed)?;
+    let floor = clean.validation_rmse.0.min(clean.validation_rmse.1);
+    let before = case.validation_rmse.0 - floor;
+    let after = case.validation_rmse.1 - floor;
+    Some((before, after, if before > 0.0 { 1.0 - after / before } else { f64::NAN }))
+}

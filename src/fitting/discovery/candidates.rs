@@ -1,0 +1,128 @@
+//! The candidate effects discovery tests: every named component a model
+//! file can switch on (physiological effects of the muscles and the
+//! dynamometer-side errors of the measurement), each with the calibration
+//! parameters that switch it on, what in the baseline tends to absorb it
+//! (DISCOVERY.md §4) and the trial that tells it apart.
+
+use serde::Serialize;
+
+use crate::fitting::calibration::ParameterSpec;
+
+/// A candidate effect and the parameters that switch it on.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Candidate {
+    /// Effect name (as the discovery report and `synth-session --effect` spell it).
+    pub effect: &'static str,
+    /// What it is, in a line.
+    pub description: &'static str,
+    /// Parameters freed when it is tested, with their "off" value as start
+    /// (effect parameters whose "off" is a bound start just inside it).
+    pub parameters: Vec<ParameterSpec>,
+    /// Needs trials that record `session_time_s`.
+    pub needs_session_time: bool,
+    /// A trial on which this effect's prediction differs most from the
+    /// effects the same residual could also be read as.
+    pub discriminating_trial: &'static str,
+}
+
+fn spec(name: &str, group: &str, range: [f64; 2], start: f64) -> ParameterSpec {
+    ParameterSpec { name: name.into(), group: group.into(), range, relative: false, start: Some(start) }
+}
+
+/// Every candidate, in a fixed order; `shape_factor` starts from the
+/// baseline's value `a0`.
+pub fn candidates(a0: f64) -> Vec<Candidate> {
+    vec![
+        Candidate {
+            effect: "delay",
+            description: "electromechanical delay between the EMG and the activation (Buchanan d)",
+            parameters: vec![spec("delay", "all", [0.0, 0.12], 0.03)],
+            needs_session_time: false,
+            discriminating_trial: "fast isometric onsets and offsets at two efforts: a delay shifts both alike, activation dynamics change their shapes",
+        },
+        Candidate {
+            effect: "activation_nonlinearity",
+            description: "curved EMG-to-activation relation (Buchanan A)",
+            parameters: vec![spec("shape_factor", "all", [-2.999, -0.001], a0.clamp(-2.9, -0.01))],
+            needs_session_time: false,
+            discriminating_trial: "an effort ladder (25, 50, 75, 100 %) at one angle: plateaus not proportional to the EMG",
+        },
+        Candidate {
+            effect: "activation_dynamics",
+            description: "first-order activation after the neural filter, faster rise than fall (Thelen 2003 τ_act, τ_deact)",
+            parameters: vec![spec("activation_dynamics.tau_act", "all", [0.002, 0.1], 0.015), spec("activation_dynamics.tau_deact", "all", [0.005, 0.3], 0.05)],
+            needs_session_time: false,
+            discriminating_trial: "brief (100–200 ms) isometric bursts: rise and fall times differ, which a delay cannot do",
+        },
+        Candidate {
+            effect: "length_dependent_activation",
+            description: "optimal fibre length growing at low activation, l_opt(a) = l_opt(1 + λ(1 − a)) (Lloyd & Besier 2003)",
+            parameters: vec![spec("length_dependent_activation.lambda", "all", [-0.3, 0.6], 0.0)],
+            needs_session_time: false,
+            discriminating_trial: "isometric holds at five or more angles at 25 % and at 100 % effort: the submaximal torque–angle curve peaks at a longer muscle",
+        },
+        Candidate {
+            effect: "history",
+            description: "force depression after shortening and enhancement after stretch, per direction and group (Kosterina 2012 K·W)",
+            parameters: vec![
+                spec("history.k_shortening", "flexors", [-20.0, 20.0], 0.0),
+                spec("history.k_shortening", "extensors", [-20.0, 20.0], 0.0),
+                spec("history.k_stretch", "flexors", [-20.0, 20.0], 0.0),
+                spec("history.k_stretch", "extensors", [-20.0, 20.0], 0.0),
+            ],
+            needs_session_time: false,
+            discriminating_trial: "ramp-then-hold trials ending at an angle that also has a plain isometric hold at the same effort",
+        },
+        Candidate {
+            effect: "fatigue",
+            description: "fatigue within a trial (Xia & Frey-Law 3CC rate F)",
+            parameters: vec![spec("fatigue.f", "all", [0.0, 0.5], 0.01)],
+            needs_session_time: false,
+            discriminating_trial: "one long (20–30 s) maximal isometric hold: the torque falls while the EMG holds",
+        },
+        Candidate {
+            effect: "session_fatigue",
+            description: "fatigue carried from trial to trial, recovering in the rests (3CC across the session)",
+            parameters: vec![spec("session_fatigue.f", "all", [0.0, 0.05], 0.001)],
+            needs_session_time: true,
+            discriminating_trial: "the same isometric hold at the start and at the end of the session, then again after a 10 min rest",
+        },
+        Candidate {
+            effect: "session_potentiation",
+            description: "post-activation potentiation carried from trial to trial, decaying in the rests",
+            parameters: vec![spec("session_potentiation.gain", "all", [0.0, 3.0], 0.05)],
+            needs_session_time: true,
+            discriminating_trial: "a submaximal hold before and seconds after a maximal contraction",
+        },
+        Candidate {
+            effect: "angle_offset",
+            description: "dynamometer and elbow axes misaligned: recorded angle = anatomical + δ",
+            parameters: vec![spec("angle_offset_deg", "all", [-15.0, 15.0], 0.0)],
+            needs_session_time: false,
+            discriminating_trial: "a slow passive sweep over the whole range: the passive torque–angle curve shifts as a whole",
+        },
+        Candidate {
+            effect: "torque_offset",
+            description: "torque zero not tared, or drifting over the session",
+            parameters: vec![spec("torque_offset", "all", [-10.0, 10.0], 0.0), spec("torque_drift", "all", [-0.005, 0.005], 0.0)],
+            needs_session_time: false,
+            discriminating_trial: "rest periods with relaxed muscles at several angles, early and late in the session",
+        },
+        Candidate {
+            effect: "gravity_correction_error",
+            description: "the machine's gravity correction leaves part of the limb's weight torque in",
+            parameters: vec![spec("gravity_correction_error", "all", [-1.0, 1.0], 0.0)],
+            needs_session_time: false,
+            discriminating_trial: "a relaxed passive sweep through horizontal: the residual follows the weight torque's cosine",
+        },
+    ]
+}
+
+/// Parameters a candidate owns: discovery removes them from the baseline set.
+pub fn owned_parameters() -> Vec<String> {
+    let mut v: Vec<String> = candidates(-0.1).into_iter().flat_map(|c| c.parameters.into_iter().map(|p| p.name)).collect();
+    v.extend(["potentiation.gain".to_string()]);
+    v.sort();
+    v.dedup();
+    v
+}

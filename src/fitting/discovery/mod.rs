@@ -1,0 +1,466 @@
+//! The discrepancy workflow: where simulation and measurement disagree,
+//! which effect the model is missing, and how much adding it closes the gap.
+//!
+//! 1. **Baseline.** Calibrate the model without any candidate effect: the
+//!    calibration file's parameters less those a candidate owns (d, A and the
+//!    effect constants; with the default file, strength, tendon slack and
+//!    optimal fibre length per group and the Buchanan poles γ₁, γ₂), with no
+//!    electromechanical delay. Trials the file names for validation are held
+//!    out; every other trial calibrates.
+//! 2. **Screening.** One Jacobian of the residuals in the baseline and every
+//!    candidate's parameters at "off" gives, for each candidate, the held-out
+//!    error of its linearised refit ([`cross_validation`]); the most promising
+//!    candidates go on.
+//! 3. **Tests.** Each is added by name, its parameters freed with the
+//!    baseline's, the model recalibrated from the baseline optimum
+//!    (Levenberg–Marquardt), and its held-out errors compared trial by trial
+//!    with the current model's: blocked cross-validation by trial, not an
+//!    information criterion on ~10⁵ autocorrelated samples (DISCOVERY.md §2).
+//! 4. **Decision.** The best candidate is named missing when it predicts the
+//!    held-out trials better by at least `min_gain` and the paired test over
+//!    trials gives z ≥ `z_threshold`; when the runner-up passes too and the
+//!    two cannot be told apart (paired z < 1 between them), the answer is
+//!    "X or Y" with the trial that would separate them. Forward selection
+//!    then tries the remaining candidates on the improved model, up to
+//!    `max_effects`.
+//! 5. **Report** ([`report`]): the answer, the candidate table with its
+//!    evidence, the effect parameters with jackknife intervals over trials,
+//!    what the baseline parameters absorbed, the residual by protocol phase
+//!    before and after, plots and JSON.
+
+pub mod candidates;
+pub mod cross_validation;
+pub mod phases;
+pub mod report;
+
+use serde::Serialize;
+
+pub use candidates::{candidates, Candidate};
+use cross_validation::{linearise, paired, Paired};
+
+use super::calibration::{calibrate_replays, matches, prepare, CalibrationConfig, CalibrationResult, ParameterSet, ParameterSpec, ReplayTrial};
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::protocol::trial::Trial;
+
+/// Settings of the decision (defaults in [`DiscoveryOptions::default`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DiscoveryOptions {
+    /// One-sided paired z over trials an effect must reach.
+    pub z_threshold: f64,
+    /// Relative held-out gain an effect must reach.
+    pub min_gain: f64,
+    /// Candidates recalibrated per round, best screened first.
+    pub screened: usize,
+    /// Effects named at most (forward selection rounds).
+    pub max_effects: usize,
+    /// Levenberg–Marquardt evaluations of a candidate's recalibration.
+    pub refine_evals: usize,
+    /// Annealing evaluations of the baseline calibration (at most the file's).
+    pub baseline_annealing_evals: usize,
+}
+
+impl Default for DiscoveryOptions {
+    /// z ≥ 3 and a 5 % gain; four candidates per round; two effects at most;
+    /// 400 refinement and 300 annealing evaluations.
+    fn default() -> Self {
+        Self { z_threshold: 3.0, min_gain: 0.05, screened: 4, max_effects: 2, refine_evals: 400, baseline_annealing_evals: 300 }
+    }
+}
+
+/// An effect parameter found by a test.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EffectParameter {
+    /// Label (e.g. `delay`, `history.k_shortening[flexors]`).
+    pub label: String,
+    /// Value.
+    pub value: f64,
+    /// Jackknife standard error over the calibration trials (blocked by trial).
+    pub jackknife_se: f64,
+    /// 95 % interval (value ± 1.96 SE).
+    pub interval: [f64; 2],
+    /// At a bound of its range.
+    pub at_bound: bool,
+}
+
+/// The recalibration with one candidate added.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CandidateTest {
+    /// Effect.
+    pub effect: String,
+    /// Forward-selection round (0: on the baseline).
+    pub round: usize,
+    /// The screening's linearised held-out comparison with the current model.
+    pub screening: Paired,
+    /// Recalibrated (else only screened).
+    pub recalibrated: bool,
+    /// Held-out comparison of the recalibrated model with the current one.
+    pub held_out: Option<Paired>,
+    /// Fitted effect parameters.
+    pub parameters: Vec<EffectParameter>,
+    /// Mean calibration RMSE of the current model and with the effect (N m).
+    pub calibration_rmse: (f64, f64),
+    /// Mean validation RMSE of the current model and with the effect (N m).
+    pub validation_rmse: (f64, f64),
+    /// Baseline parameters that moved by more than a tenth of their range
+    /// when the effect was added: (label, without, with) — what they had absorbed.
+    pub absorbed: Vec<(String, f64, f64)>,
+    /// Pairs with an effect parameter correlated beyond |r| = 0.95.
+    pub correlated: Vec<(String, String, f64)>,
+    /// Passes the decision's thresholds against the current model.
+    pub passes: bool,
+}
+
+/// What discovery concludes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Answer {
+    /// These effects are missing (in the order they were added).
+    Missing {
+        /// Effect names.
+        effects: Vec<String>,
+    },
+    /// No candidate predicts held-out trials better than the model as it is.
+    NoMissingEffect,
+    /// Two candidates explain the residual equally well.
+    Ambiguous {
+        /// The two effects, better first.
+        effects: [String; 2],
+        /// The trial that would tell them apart.
+        discriminating_trial: String,
+        /// Paired z of the better against the other.
+        z: f64,
+    },
+}
+
+impl Answer {
+    /// The answer in a line: `history`, `delay + history`, `none`, `delay or activation_dynamics`.
+    pub fn label(&self) -> String {
+        match self {
+            Answer::Missing { effects } => effects.join(" + "),
+            Answer::NoMissingEffect => "none".into(),
+            Answer::Ambiguous { effects, .. } => format!("{} or {}", effects[0], effects[1]),
+        }
+    }
+}
+
+/// Timings of the workflow (s).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Timings {
+    /// Preparing the replays.
+    pub prepare_s: f64,
+    /// Baseline calibration.
+    pub baseline_s: f64,
+    /// Screening and tests.
+    pub tests_s: f64,
+    /// All.
+    pub total_s: f64,
+}
+
+/// Measured and simulated torque of one trial, before and after (for the report's plots).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialSeries {
+    /// Trial name.
+    pub name: String,
+    /// Time (s).
+    pub time: Vec<f64>,
+    /// Measured torque (N m).
+    pub measured: Vec<f64>,
+    /// Baseline simulation (N m).
+    pub baseline: Vec<f64>,
+    /// Simulation with the named effects (N m).
+    pub improved: Vec<f64>,
+}
+
+/// Result of the workflow.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Discovery {
+    /// The answer.
+    pub answer: Answer,
+    /// Effects named missing (empty for "none"; the better one for "X or Y").
+    pub missing: Vec<String>,
+    /// The decision's settings.
+    pub options: DiscoveryOptions,
+    /// Baseline parameters (labels).
+    pub baseline_parameters: Vec<String>,
+    /// Baseline calibration.
+    pub baseline: CalibrationResult,
+    /// Every candidate screened or tested, in order.
+    pub tests: Vec<CandidateTest>,
+    /// Calibration with the missing effects added (the baseline's if none).
+    pub improved: CalibrationResult,
+    /// Total held-out error (weighted) of the baseline and of the improved model.
+    pub held_out: (f64, f64),
+    /// Residual RMS by protocol phase, before and after.
+    pub phases: Vec<phases::PhaseRow>,
+    /// Timings.
+    pub timings: Timings,
+    /// The configuration of the improved calibration.
+    #[serde(skip)]
+    pub improved_config: CalibrationConfig,
+    /// Trials whose fit changed most, for plots.
+    #[serde(skip)]
+    pub series: Vec<TrialSeries>,
+}
+
+/// Mean RMSE of the calibration (`calibration` = true) or validation trials.
+pub fn mean_rmse(r: &CalibrationResult, calibration: bool) -> f64 {
+    let v: Vec<f64> = r.trials.iter().filter(|t| t.calibration == calibration).map(|t| t.rmse).collect();
+    if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
+}
+
+/// The baseline calibration discovery starts from (see the module docs).
+pub fn baseline_config(config: &CalibrationConfig, names: &[String]) -> CalibrationConfig {
+    let owned = candidates::owned_parameters();
+    let mut c = config.clone();
+    let defaults = config.parameters == CalibrationConfig::default_parameters();
+    c.parameters.retain(|p| !owned.contains(&p.name));
+    if defaults {
+        for g in ["flexors", "extensors"] {
+            c.parameters.insert(4, ParameterSpec { name: "optimal_fiber_length".into(), group: g.into(), range: [0.8, 1.25], relative: true, start: None });
+        }
+    }
+    c.buchanan.delay_s = 0.0;
+    let validate: Vec<String> = names.iter().filter(|n| config.validate.iter().any(|p| matches(p, n))).cloned().collect();
+    c.calibrate = names.iter().filter(|n| !validate.contains(n)).cloned().collect();
+    c.validate = validate;
+    c
+}
+
+/// One model along the forward selection: its configuration and fit.
+struct Current {
+    config: CalibrationConfig,
+    result: CalibrationResult,
+    x: Vec<f64>,
+    held_out: Vec<f64>,
+}
+
+fn x_of(r: &CalibrationResult) -> Vec<f64> {
+    r.estimates.iter().map(|e| e.value).collect()
+}
+
+/// The configuration `current` plus candidate `c`, every current parameter starting at its fitted value.
+fn with_candidate(current: &Current, c: &Candidate) -> CalibrationConfig {
+    let mut cfg = current.config.clone();
+    for (p, v) in cfg.parameters.iter_mut().zip(&current.x) {
+        p.start = Some(v.clamp(p.range[0], p.range[1]));
+    }
+    cfg.parameters.extend(c.parameters.iter().cloned());
+    cfg
+}
+
+/// "Off" values of a candidate's parameters for the screening linearisation.
+fn off_values(c: &Candidate) -> Vec<f64> {
+    c.parameters
+        .iter()
+        .map(|p| match p.name.as_str() {
+            "shape_factor" => p.start.unwrap_or(-0.1),
+            "activation_dynamics.tau_act" | "activation_dynamics.tau_deact" => p.range[0],
+            _ => 0.0f64.clamp(p.range[0], p.range[1]),
+        })
+        .collect()
+}
+
+/// Run the workflow on `trials` from `model` with `config` and `options`.
+pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, options: &DiscoveryOptions, progress: &dyn Fn(&str)) -> Result<Discovery> {
+    let t_start = std::time::Instant::now();
+    let replays = prepare(model, trials, config.replay_dt_s)?;
+    let prepare_s = t_start.elapsed().as_secs_f64();
+    let names: Vec<String> = replays.iter().map(|t| t.name.clone()).collect();
+    let base_cfg = {
+        let mut c = baseline_config(config, &names);
+        c.annealing.max_evals = c.annealing.max_evals.min(options.baseline_annealing_evals);
+        c
+    };
+    let fitted: Vec<bool> = names.iter().map(|n| base_cfg.calibrate.contains(n)).collect();
+    if !fitted.iter().any(|f| *f) {
+        return Err(Error::invalid("calibration", "validate", "every trial is held out for validation", "leave some trials to calibrate on"));
+    }
+    if fitted.iter().filter(|f| **f).count() < 3 {
+        return Err(Error::invalid("session", "trials", "discovery needs at least three calibration trials to cross-validate", "add trials, or hold fewer out for validation"));
+    }
+    progress("baseline calibration");
+    let t_base = std::time::Instant::now();
+    let baseline = calibrate_replays(model, &replays, &base_cfg, &|_, _| {})?;
+    let baseline_s = t_base.elapsed().as_secs_f64();
+    let t_tests = std::time::Instant::now();
+    let held = |cfg: &CalibrationConfig, x: &[f64]| -> Result<Vec<f64>> {
+        let ps = ParameterSet::new(model, cfg);
+        let lin = linearise(model, &ps, &replays, x).ok_or_else(|| Error::Numerical { context: "discovery".into(), message: "a replay failed while linearising".into() })?;
+        Ok(lin.held_out(&(0..x.len()).collect::<Vec<_>>(), &fitted).errors)
+    };
+    let x0 = x_of(&baseline);
+    let mut current = Current { held_out: held(&base_cfg, &x0)?, config: base_cfg.clone(), result: baseline.clone(), x: x0 };
+    let has_session_time = replays.iter().any(|t| t.session_time_s.is_some());
+    let all = candidates(base_cfg.buchanan.shape_factor);
+    let mut tests: Vec<CandidateTest> = Vec::new();
+    let mut named: Vec<String> = Vec::new();
+    let mut ambiguous: Option<Answer> = None;
+    for round in 0..options.max_effects {
+        let pool: Vec<&Candidate> = all.iter().filter(|c| !named.iter().any(|n| n == c.effect) && (has_session_time || !c.needs_session_time)).collect();
+        if pool.is_empty() {
+            break;
+        }
+        // Screening: one linearisation with every candidate's parameters at "off".
+        progress(&format!("round {}: screening {} candidates", round + 1, pool.len()));
+        let mut cfg_all = current.config.clone();
+        let mut x_all = current.x.clone();
+        let mut ranges = Vec::new();
+        for c in &pool {
+            let start = x_all.len();
+            cfg_all.parameters.extend(c.parameters.iter().cloned());
+            x_all.extend(off_values(c));
+            ranges.push(start..x_all.len());
+        }
+        let ps_all = ParameterSet::new(model, &cfg_all);
+        let lin = linearise(model, &ps_all, &replays, &x_all).ok_or_else(|| Error::Numerical { context: "discovery".into(), message: "a replay failed while screening".into() })?;
+        let nb = current.x.len();
+        let base_held = lin.held_out(&(0..nb).collect::<Vec<_>>(), &fitted).errors;
+        let mut screened: Vec<(usize, Paired)> = pool
+            .iter()
+            .enumerate()
+            .map(|(i, _)| {
+                let subset: Vec<usize> = (0..nb).chain(ranges[i].clone()).collect();
+                (i, paired(&base_held, &lin.held_out(&subset, &fitted).errors))
+            })
+            .collect();
+        screened.sort_by(|a, b| b.1.gain.total_cmp(&a.1.gain).then(a.0.cmp(&b.0)));
+        // Tests: recalibrate the most promising.
+        let mut round_tests: Vec<(CandidateTest, CalibrationConfig, CalibrationResult, Vec<f64>)> = Vec::new();
+        for (rank, (i, screen)) in screened.iter().enumerate() {
+            let c = pool[*i];
+            if rank >= options.screened {
+                tests.push(CandidateTest {
+                    effect: c.effect.into(),
+                    round,
+                    screening: *screen,
+                    recalibrated: false,
+                    held_out: None,
+                    parameters: Vec::new(),
+                    calibration_rmse: (mean_rmse(&current.result, true), f64::NAN),
+                    validation_rmse: (mean_rmse(&current.result, false), f64::NAN),
+                    absorbed: Vec::new(),
+                    correlated: Vec::new(),
+                    passes: false,
+                });
+                continue;
+            }
+            progress(&format!("round {}: testing {}", round + 1, c.effect));
+            let mut cfg = with_candidate(&current, c);
+            cfg.annealing.max_evals = 1;
+            cfg.refine.max_evals = options.refine_evals;
+            let r = calibrate_replays(model, &replays, &cfg, &|_, _| {})?;
+            let x = x_of(&r);
+            let ps = ParameterSet::new(model, &cfg);
+            let lin_c = linearise(model, &ps, &replays, &x).ok_or_else(|| Error::Numerical { context: "discovery".into(), message: format!("a replay failed while testing {}", c.effect) })?;
+            let ho = lin_c.held_out(&(0..x.len()).collect::<Vec<_>>(), &fitted);
+            let cmp = paired(&current.held_out, &ho.errors);
+            let parameters: Vec<EffectParameter> = r
+                .estimates
+                .iter()
+                .enumerate()
+                .skip(nb)
+                .map(|(j, e)| {
+                    let se = ho.jackknife_se[j];
+                    EffectParameter { label: e.label.clone(), value: e.value, jackknife_se: se, interval: [e.value - 1.96 * se, e.value + 1.96 * se], at_bound: e.at_bound }
+                })
+                .collect();
+            let absorbed = current
+                .result
+                .estimates
+                .iter()
+                .zip(&r.estimates)
+                .filter(|(a, b)| (a.value - b.value).abs() > 0.1 * (a.bounds[1] - a.bounds[0]))
+                .map(|(a, b)| (a.label.clone(), a.value, b.value))
+                .collect();
+            let effect_labels: Vec<&str> = parameters.iter().map(|p| p.label.as_str()).collect();
+            let correlated = r.correlated_pairs.iter().filter(|(a, b, _)| effect_labels.contains(&a.as_str()) != effect_labels.contains(&b.as_str())).cloned().collect();
+            let passes = cmp.gain >= options.min_gain && cmp.z >= options.z_threshold;
+            let test = CandidateTest {
+                effect: c.effect.into(),
+                round,
+                screening: *screen,
+                recalibrated: true,
+                held_out: Some(cmp),
+                parameters,
+                calibration_rmse: (mean_rmse(&current.result, true), mean_rmse(&r, true)),
+                validation_rmse: (mean_rmse(&current.result, false), mean_rmse(&r, false)),
+                absorbed,
+                correlated,
+                passes,
+            };
+            round_tests.push((test, cfg, r, ho.errors));
+        }
+        // Decision: the passing candidate with the lowest held-out error.
+        let mut passing: Vec<usize> = (0..round_tests.len()).filter(|&i| round_tests[i].0.passes).collect();
+        passing.sort_by(|&a, &b| round_tests[a].3.iter().sum::<f64>().total_cmp(&round_tests[b].3.iter().sum::<f64>()));
+        let chosen = passing.first().copied();
+        if let (Some(&a), Some(&b)) = (passing.first(), passing.get(1)) {
+            let between = paired(&round_tests[b].3, &round_tests[a].3);
+            if between.z < 1.0 && round == 0 {
+                let ca = all.iter().find(|c| c.effect == round_tests[a].0.effect).expect("candidate");
+                ambiguous = Some(Answer::Ambiguous { effects: [round_tests[a].0.effect.clone(), round_tests[b].0.effect.clone()], discriminating_trial: ca.discriminating_trial.into(), z: between.z });
+            }
+        }
+        for (t, ..) in &round_tests {
+            tests.push(t.clone());
+        }
+        match chosen {
+            Some(i) => {
+                let (t, cfg, r, errors) = round_tests.swap_remove(i);
+                named.push(t.effect.clone());
+                current = Current { x: x_of(&r), config: cfg, result: r, held_out: errors };
+                if ambiguous.is_some() {
+                    break;
+                }
+            }
+            None => break,
+        }
+    }
+    let tests_s = t_tests.elapsed().as_secs_f64();
+    let answer = match (&ambiguous, named.is_empty()) {
+        (Some(a), _) => a.clone(),
+        (None, true) => Answer::NoMissingEffect,
+        (None, false) => Answer::Missing { effects: named.clone() },
+    };
+    // Before and after, per trial and per phase.
+    let (series, phase_rows) = compare_fits(model, &replays, &base_cfg, &x_of(&baseline), &current.config, &current.x)?;
+    let base_held_total: f64 = held(&base_cfg, &x_of(&baseline))?.iter().sum();
+    Ok(Discovery {
+        answer,
+        missing: named,
+        options: *options,
+        baseline_parameters: baseline.estimates.iter().map(|e| e.label.clone()).collect(),
+        held_out: (base_held_total, current.held_out.iter().sum()),
+        baseline,
+        tests,
+        improved: current.result,
+        phases: phase_rows,
+        timings: Timings { prepare_s, baseline_s, tests_s, total_s: t_start.elapsed().as_secs_f64() },
+        improved_config: current.config,
+        series,
+    })
+}
+
+/// Simulated torque of every trial at a fit.
+fn simulate_all(model: &Model, replays: &[ReplayTrial], cfg: &CalibrationConfig, x: &[f64]) -> Result<Vec<Vec<f64>>> {
+    let ps = ParameterSet::new(model, cfg);
+    let units = ps.units(model, x, cfg.replay_dt_s)?;
+    let m = ps.measurement(x);
+    replays.iter().map(|t| t.run(&units, &m).map(|o| o.torque)).collect()
+}
+
+/// The four trials whose RMSE fell most, and the residual by phase, before and after.
+fn compare_fits(model: &Model, replays: &[ReplayTrial], cfg0: &CalibrationConfig, x0: &[f64], cfg1: &CalibrationConfig, x1: &[f64]) -> Result<(Vec<TrialSeries>, Vec<phases::PhaseRow>)> {
+    let before = simulate_all(model, replays, cfg0, x0)?;
+    let after = simulate_all(model, replays, cfg1, x1)?;
+    let rmse = |a: &[f64], m: &[f64]| (a.iter().zip(m).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / m.len().max(1) as f64).sqrt();
+    let mut order: Vec<(usize, f64)> = replays.iter().enumerate().map(|(i, t)| (i, rmse(&before[i], &t.measured) - rmse(&after[i], &t.measured))).collect();
+    order.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    let series = order
+        .iter()
+        .take(4)
+        .map(|(i, _)| TrialSeries { name: replays[*i].name.clone(), time: replays[*i].time.clone(), measured: replays[*i].measured.clone(), baseline: before[*i].clone(), improved: after[*i].clone() })
+        .collect();
+    Ok((series, phases::by_phase(replays, &before, &after)))
+}
