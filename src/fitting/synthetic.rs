@@ -50,6 +50,8 @@ pub struct SyntheticSubject {
     pub torque_noise_nm: f64,
     /// Sample rate of the raw EMG (Hz).
     pub emg_rate_hz: f64,
+    /// What drives the true subject's muscles.
+    pub drive: TruthDrive,
     /// Seed of EMG and noise.
     pub seed: u64,
 }
@@ -71,9 +73,24 @@ impl Default for SyntheticSubject {
             measurement: MeasurementParams::default(),
             torque_noise_nm: 1.0,
             emg_rate_hz: 2000.0,
+            drive: TruthDrive::ProcessedEmg,
             seed: 7,
         }
     }
+}
+
+/// What drives the true subject's muscles in a synthetic session.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TruthDrive {
+    /// The processed envelope of the very EMG written to the trial files: a
+    /// model with the true parameters reproduces the torque up to the noise
+    /// (the easy case, for checking parameter recovery).
+    ProcessedEmg,
+    /// The neural drive the EMG was generated from: the recorded EMG is a
+    /// noisy measurement of it (surface-EMG amplitude fluctuation, the
+    /// zero-phase envelope's early onset), as in a lab, so even the true
+    /// model leaves a floor above the torque noise (DISCOVERY.md §5).
+    NeuralDrive,
 }
 
 /// The true subject's model.
@@ -328,6 +345,7 @@ pub fn benchmark_subject(effect: &HiddenEffect, value: f64, seed: u64) -> Result
         measurement: MeasurementParams::default(),
         torque_noise_nm: 0.3,
         emg_rate_hz: if seed % 2 == 0 { 2000.0 } else { 1000.0 },
+        drive: TruthDrive::NeuralDrive,
         seed,
     };
     let bad = |why: &str| Err(Error::invalid("<cli --effect>", effect.name, format!("{value}: {why}"), format!("give {}", effect.value_meaning)));
@@ -499,7 +517,19 @@ pub fn write_session(model: &Model, subject: &SyntheticSubject, trials: &[Synthe
             .iter()
             .map(|(ch, v)| Ok((ch.clone(), Chain::preset("seed003", Normalisation::Mvc { value: mvc[ch] })?.apply(&emg::Channel { name: ch.clone(), rate, samples: v.clone() })?)))
             .collect::<Result<_>>()?;
-        let mut ctl = EmgPlayback { envelopes: (0..truth.mtcs.len()).map(|k| envelopes.get(&synthetic_channel(&truth, k)).cloned()).collect(), default: 0.0 };
+        let drive: BTreeMap<String, emg::Channel> = match subject.drive {
+            TruthDrive::ProcessedEmg => envelopes,
+            TruthDrive::NeuralDrive => t
+                .efforts
+                .iter()
+                .map(|(ch, knots)| {
+                    let p = emg::synthetic::Profile { knots: knots.clone() };
+                    let samples = (0..=((t.duration_s + 0.1) * 1000.0) as usize).map(|i| p.at(i as f64 / 1000.0)).collect();
+                    (ch.clone(), emg::Channel { name: ch.clone(), rate: 1000.0, samples })
+                })
+                .collect(),
+        };
+        let mut ctl = EmgPlayback { envelopes: (0..truth.mtcs.len()).map(|k| drive.get(&synthetic_channel(&truth, k)).cloned()).collect(), default: 0.0 };
         let opts = SimOptions { record_every: (1.0 / (record_hz * 0.5e-3)).round() as usize, ..Default::default() };
         let (res, end_state, weight) = simulate_trial(&truth, t, &opts, &mut ctl, carry.as_deref().map(|c| (c, t.rest_before_s)))?;
         carry = Some(end_state);

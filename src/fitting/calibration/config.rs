@@ -23,6 +23,7 @@ pub const PARAMETER_NAMES: &[&str] = &[
     "delay",
     "gamma1",
     "gamma2",
+    "gamma",
     "shape_factor",
     "history.k_shortening",
     "history.k_stretch",
@@ -41,7 +42,7 @@ pub const PARAMETER_NAMES: &[&str] = &[
 
 /// Parameters shared by every MTC (the `group` of their spec is ignored):
 /// Buchanan's activation and the dynamometer-side errors.
-pub const SHARED_PARAMETERS: &[&str] = &["delay", "gamma1", "gamma2", "shape_factor", "angle_offset_deg", "torque_offset", "torque_drift", "gravity_correction_error"];
+pub const SHARED_PARAMETERS: &[&str] = &["delay", "gamma1", "gamma2", "gamma", "shape_factor", "angle_offset_deg", "torque_offset", "torque_drift", "gravity_correction_error"];
 
 /// One free parameter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -254,7 +255,7 @@ impl CalibrationConfig {
             if p.relative && p.range[0] <= 0.0 {
                 return Err(Error::invalid(label, format!("{field}.range"), "a relative range must be positive", "e.g. [0.85, 1.15]"));
             }
-            if p.name == "gamma1" || p.name == "gamma2" {
+            if p.name == "gamma1" || p.name == "gamma2" || p.name == "gamma" {
                 if p.range[0] <= -1.0 || p.range[1] >= 1.0 {
                     return Err(Error::invalid(label, format!("{field}.range"), format!("{:?} allows unstable activation filters (|γ| ≥ 1)", p.range), "keep γ within (−1, 1); CEINMS uses [−0.95, −0.05]"));
                 }

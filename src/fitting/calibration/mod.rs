@@ -106,6 +106,7 @@ impl ParameterSet {
                 "delay" => base.delay_s,
                 "gamma1" => base.gamma1,
                 "gamma2" => base.gamma2,
+                "gamma" => 0.5 * (base.gamma1 + base.gamma2),
                 "shape_factor" => base.shape_factor,
                 "angle_offset_deg" => meas.angle_offset_deg,
                 "torque_offset" => meas.torque_offset_nm,
@@ -153,6 +154,11 @@ impl ParameterSet {
                 "delay" => b.delay_s = *v,
                 "gamma1" => b.gamma1 = *v,
                 "gamma2" => b.gamma2 = *v,
+                // One double pole: the critically damped filter (γ₁ = γ₂), without the pair's symmetry.
+                "gamma" => {
+                    b.gamma1 = *v;
+                    b.gamma2 = *v;
+                }
                 "shape_factor" => b.shape_factor = *v,
                 _ => {}
             }

@@ -58,13 +58,17 @@ pub struct DiscoveryOptions {
     pub refine_evals: usize,
     /// Annealing evaluations of the baseline calibration (at most the file's).
     pub baseline_annealing_evals: usize,
+    /// Step of the kinematic replay (s); replaces the calibration file's.
+    pub replay_dt_s: f64,
 }
 
 impl Default for DiscoveryOptions {
     /// z ≥ 3 and a 5 % gain; four candidates per round; two effects at most;
-    /// 400 refinement and 300 annealing evaluations.
+    /// 400 refinement and 1 annealing evaluations (the baseline is refined
+    /// from the model's own values); a 4 ms replay (the EMG envelope is
+    /// band-limited to 6 Hz).
     fn default() -> Self {
-        Self { z_threshold: 3.0, min_gain: 0.05, screened: 4, max_effects: 2, refine_evals: 400, baseline_annealing_evals: 300 }
+        Self { z_threshold: 3.0, min_gain: 0.05, screened: 4, max_effects: 2, refine_evals: 400, baseline_annealing_evals: 1, replay_dt_s: 0.004 }
     }
 }
 
@@ -215,6 +219,14 @@ pub fn baseline_config(config: &CalibrationConfig, names: &[String]) -> Calibrat
     let mut c = config.clone();
     let defaults = config.parameters == CalibrationConfig::default_parameters();
     c.parameters.retain(|p| !owned.contains(&p.name));
+    // The pair γ₁, γ₂ enters the filter symmetrically (their correlation is
+    // −1) and lets the fit wander into slow-pole optima: discovery's baseline
+    // has one double pole γ; the asymmetric shapes are a candidate's.
+    if let Some(i) = c.parameters.iter().position(|p| p.name == "gamma1") {
+        let range = c.parameters[i].range;
+        c.parameters.retain(|p| p.name != "gamma1" && p.name != "gamma2");
+        c.parameters.insert(i.min(c.parameters.len()), ParameterSpec { name: "gamma".into(), group: "all".into(), range, relative: false, start: None });
+    }
     if defaults {
         for g in ["flexors", "extensors"] {
             c.parameters.insert(4, ParameterSpec { name: "optimal_fiber_length".into(), group: g.into(), range: [0.8, 1.25], relative: true, start: None });
@@ -249,6 +261,16 @@ fn with_candidate(current: &Current, c: &Candidate) -> CalibrationConfig {
     cfg
 }
 
+/// Indices of the parameters of `cfg` inside their bounds at `x` (by more
+/// than 0.1 % of the range): the fold refits hold the others at their
+/// bound, where the linearisation would step out of the feasible range.
+fn interior(cfg: &CalibrationConfig, x: &[f64]) -> Vec<usize> {
+    cfg.parameters.iter().zip(x).enumerate().filter(|(_, (p, v))| {
+        let m = 1e-3 * (p.range[1] - p.range[0]);
+        **v > p.range[0] + m && **v < p.range[1] - m
+    }).map(|(i, _)| i).collect()
+}
+
 /// "Off" values of a candidate's parameters for the screening linearisation.
 fn off_values(c: &Candidate) -> Vec<f64> {
     c.parameters
@@ -264,6 +286,7 @@ fn off_values(c: &Candidate) -> Vec<f64> {
 /// Run the workflow on `trials` from `model` with `config` and `options`.
 pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, options: &DiscoveryOptions, progress: &dyn Fn(&str)) -> Result<Discovery> {
     let t_start = std::time::Instant::now();
+    let config = &CalibrationConfig { replay_dt_s: options.replay_dt_s, ..config.clone() };
     let replays = prepare(model, trials, config.replay_dt_s)?;
     let prepare_s = t_start.elapsed().as_secs_f64();
     let names: Vec<String> = replays.iter().map(|t| t.name.clone()).collect();
@@ -287,7 +310,7 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
     let held = |cfg: &CalibrationConfig, x: &[f64]| -> Result<Vec<f64>> {
         let ps = ParameterSet::new(model, cfg);
         let lin = linearise(model, &ps, &replays, x).ok_or_else(|| Error::Numerical { context: "discovery".into(), message: "a replay failed while linearising".into() })?;
-        Ok(lin.held_out(&(0..x.len()).collect::<Vec<_>>(), &fitted).errors)
+        Ok(lin.held_out(&interior(cfg, x), &fitted).errors)
     };
     let x0 = x_of(&baseline);
     let mut current = Current { held_out: held(&base_cfg, &x0)?, config: base_cfg.clone(), result: baseline.clone(), x: x0 };
@@ -315,12 +338,12 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
         let ps_all = ParameterSet::new(model, &cfg_all);
         let lin = linearise(model, &ps_all, &replays, &x_all).ok_or_else(|| Error::Numerical { context: "discovery".into(), message: "a replay failed while screening".into() })?;
         let nb = current.x.len();
-        let base_held = lin.held_out(&(0..nb).collect::<Vec<_>>(), &fitted).errors;
+        let base_held = lin.held_out(&interior(&current.config, &current.x), &fitted).errors;
         let mut screened: Vec<(usize, Paired)> = pool
             .iter()
             .enumerate()
             .map(|(i, _)| {
-                let subset: Vec<usize> = (0..nb).chain(ranges[i].clone()).collect();
+                let subset: Vec<usize> = interior(&current.config, &current.x).into_iter().chain(ranges[i].clone()).collect();
                 (i, paired(&base_held, &lin.held_out(&subset, &fitted).errors))
             })
             .collect();
@@ -353,15 +376,19 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
             let x = x_of(&r);
             let ps = ParameterSet::new(model, &cfg);
             let lin_c = linearise(model, &ps, &replays, &x).ok_or_else(|| Error::Numerical { context: "discovery".into(), message: format!("a replay failed while testing {}", c.effect) })?;
-            let ho = lin_c.held_out(&(0..x.len()).collect::<Vec<_>>(), &fitted);
+            let inside = interior(&cfg, &x);
+            let ho = lin_c.held_out(&inside, &fitted);
+            let se_of = |j: usize| inside.iter().position(|&i| i == j).map(|s| ho.jackknife_se[s]).unwrap_or(f64::NAN);
             let cmp = paired(&current.held_out, &ho.errors);
+            // A recalibration that ends above the current model's objective did not converge.
+            let converged = r.objective.1 <= current.result.objective.1 * (1.0 + 1e-9);
             let parameters: Vec<EffectParameter> = r
                 .estimates
                 .iter()
                 .enumerate()
                 .skip(nb)
                 .map(|(j, e)| {
-                    let se = ho.jackknife_se[j];
+                    let se = se_of(j);
                     EffectParameter { label: e.label.clone(), value: e.value, jackknife_se: se, interval: [e.value - 1.96 * se, e.value + 1.96 * se], at_bound: e.at_bound }
                 })
                 .collect();
@@ -375,7 +402,7 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
                 .collect();
             let effect_labels: Vec<&str> = parameters.iter().map(|p| p.label.as_str()).collect();
             let correlated = r.correlated_pairs.iter().filter(|(a, b, _)| effect_labels.contains(&a.as_str()) != effect_labels.contains(&b.as_str())).cloned().collect();
-            let passes = cmp.gain >= options.min_gain && cmp.z >= options.z_threshold;
+            let passes = converged && cmp.gain >= options.min_gain && cmp.z >= options.z_threshold;
             let test = CandidateTest {
                 effect: c.effect.into(),
                 round,
