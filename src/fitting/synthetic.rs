@@ -208,7 +208,9 @@ pub fn discovery_session(model: &Model, seed: u64) -> Vec<SyntheticTrial> {
                 .map(|ch| {
                     let is_flex = flex.contains(ch);
                     let (first, second) = if is_flex { (effort, co) } else { (co, effort) };
-                    (ch.to_string(), vec![(0.0, rest_level), (0.3, rest_level), (0.55, first), (1.6, first), (1.85, rest_level), (2.3, rest_level), (2.55, second), (3.6, second), (3.85, rest_level)])
+                    // "As fast and as hard as you can" at 100 % (a 0.1 s rise), a steady 0.25 s rise at 50 %.
+                    let rise = if effort >= 1.0 { 0.1 } else { 0.25 };
+                    (ch.to_string(), vec![(0.0, rest_level), (0.3, rest_level), (0.3 + rise, first), (1.6, first), (1.6 + rise, rest_level), (2.3, rest_level), (2.3 + rise, second), (3.6, second), (3.6 + rise, rest_level)])
                 })
                 .collect();
             out.push(SyntheticTrial { name: format!("isometric_{a:03.0}_{pct:03}"), mode: Mode::Isometric { angle_deg: a }, duration_s: 4.2, efforts, rest_before_s: 60.0 });

@@ -28,6 +28,8 @@ pub struct HeldOut {
     pub errors: Vec<f64>,
     /// Jackknife standard error of each parameter over the left-out trials.
     pub jackknife_se: Vec<f64>,
+    /// The Gauss–Newton step of the fit on every calibration trial (parameter units).
+    pub full_step: Vec<f64>,
 }
 
 /// The weighted residual blocks (one per trial) of `trials` at `x`.
@@ -107,17 +109,22 @@ impl Linearisation {
             g_all += &gk[k];
             b_all += &bk[k];
         }
-        let mut errors = Vec::with_capacity(nt);
-        let mut shifts: Vec<Vec<f64>> = Vec::new();
-        for k in 0..nt {
-            let (g, b) = if fitted[k] { (&g_all - &gk[k], &b_all - &bk[k]) } else { (g_all.clone(), b_all.clone()) };
-            let delta = nalgebra::linalg::SVD::try_new(g, true, true, 1e-14, 500)
+        let solve = |g: DMatrix<f64>, b: DVector<f64>| -> DVector<f64> {
+            nalgebra::linalg::SVD::try_new(g, true, true, 1e-14, 500)
                 .and_then(|svd| {
                     let tol = 1e-8 * svd.singular_values.max();
                     svd.solve(&(-b), tol).ok()
                 })
                 .filter(|d| d.iter().all(|v| v.is_finite()))
-                .unwrap_or_else(|| DVector::zeros(p));
+                .unwrap_or_else(|| DVector::zeros(p))
+        };
+        let full = solve(g_all.clone(), b_all.clone());
+        let full_step = (0..p).map(|a| full[a] / scale[a]).collect();
+        let mut errors = Vec::with_capacity(nt);
+        let mut shifts: Vec<Vec<f64>> = Vec::new();
+        for k in 0..nt {
+            let (g, b) = if fitted[k] { (&g_all - &gk[k], &b_all - &bk[k]) } else { (g_all.clone(), b_all.clone()) };
+            let delta = solve(g, b);
             let e: f64 = r0[k].iter().enumerate().map(|(i, rv)| (rv + (0..p).map(|a| cols[a][k][i] * delta[a]).sum::<f64>()).powi(2)).sum();
             errors.push(e);
             if fitted[k] {
@@ -134,7 +141,7 @@ impl Linearisation {
                 ((kf - 1.0) / kf * shifts.iter().map(|s| (s[a] - mean).powi(2)).sum::<f64>()).sqrt()
             })
             .collect();
-        HeldOut { errors, jackknife_se }
+        HeldOut { errors, jackknife_se, full_step }
     }
 }
 

@@ -63,12 +63,12 @@ pub struct DiscoveryOptions {
 }
 
 impl Default for DiscoveryOptions {
-    /// z ≥ 3 and a 5 % gain; four candidates per round; two effects at most;
-    /// 400 refinement and 1 annealing evaluations (the baseline is refined
+    /// z ≥ 3 and a 5 % gain; six candidates per round; two effects at most;
+    /// 150 refinement and 1 annealing evaluations (the baseline is refined
     /// from the model's own values); a 4 ms replay (the EMG envelope is
     /// band-limited to 6 Hz).
     fn default() -> Self {
-        Self { z_threshold: 3.0, min_gain: 0.05, screened: 4, max_effects: 2, refine_evals: 400, baseline_annealing_evals: 1, replay_dt_s: 0.004 }
+        Self { z_threshold: 3.0, min_gain: 0.05, screened: 6, max_effects: 2, refine_evals: 150, baseline_annealing_evals: 1, replay_dt_s: 0.004 }
     }
 }
 
@@ -315,6 +315,7 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
     let x0 = x_of(&baseline);
     let mut current = Current { held_out: held(&base_cfg, &x0)?, config: base_cfg.clone(), result: baseline.clone(), x: x0 };
     let has_session_time = replays.iter().any(|t| t.session_time_s.is_some());
+    let cal_replays: Vec<ReplayTrial> = replays.iter().zip(&fitted).filter(|(_, f)| **f).map(|(t, _)| t.clone()).collect();
     let all = candidates(base_cfg.buchanan.shape_factor);
     let mut tests: Vec<CandidateTest> = Vec::new();
     let mut named: Vec<String> = Vec::new();
@@ -339,18 +340,28 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
         let lin = linearise(model, &ps_all, &replays, &x_all).ok_or_else(|| Error::Numerical { context: "discovery".into(), message: "a replay failed while screening".into() })?;
         let nb = current.x.len();
         let base_held = lin.held_out(&interior(&current.config, &current.x), &fitted).errors;
-        let mut screened: Vec<(usize, Paired)> = pool
+        // Each candidate's screening comparison and the start of its
+        // recalibration: the linearised full-data refit, kept inside the bounds.
+        let mut screened: Vec<(usize, Paired, Vec<f64>)> = pool
             .iter()
             .enumerate()
             .map(|(i, _)| {
                 let subset: Vec<usize> = interior(&current.config, &current.x).into_iter().chain(ranges[i].clone()).collect();
-                (i, paired(&base_held, &lin.held_out(&subset, &fitted).errors))
+                let ho = lin.held_out(&subset, &fitted);
+                let mut start = x_all.clone();
+                for (s, &j) in subset.iter().enumerate() {
+                    let r = cfg_all.parameters[j].range;
+                    let m = 0.02 * (r[1] - r[0]);
+                    start[j] = (start[j] + ho.full_step[s]).clamp(r[0] + m, r[1] - m);
+                }
+                let start: Vec<f64> = start[..nb].iter().chain(&start[ranges[i].clone()]).copied().collect();
+                (i, paired(&base_held, &ho.errors), start)
             })
             .collect();
         screened.sort_by(|a, b| b.1.gain.total_cmp(&a.1.gain).then(a.0.cmp(&b.0)));
         // Tests: recalibrate the most promising.
         let mut round_tests: Vec<(CandidateTest, CalibrationConfig, CalibrationResult, Vec<f64>)> = Vec::new();
-        for (rank, (i, screen)) in screened.iter().enumerate() {
+        for (rank, (i, screen, start)) in screened.iter().enumerate() {
             let c = pool[*i];
             if rank >= options.screened {
                 tests.push(CandidateTest {
@@ -370,6 +381,14 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
             }
             progress(&format!("round {}: testing {}", round + 1, c.effect));
             let mut cfg = with_candidate(&current, c);
+            // From the screening's linearised refit, where it is a better start than the candidate's own.
+            let ps_start = ParameterSet::new(model, &cfg);
+            let default_start = ps_start.start();
+            let obj = super::calibration::Objective::new(model, &ps_start, &cal_replays, cfg.normalise_by_variance, cfg.fiber_length_penalty);
+            let chosen_start = if obj.value(start) < obj.value(&default_start) { start.clone() } else { default_start };
+            for (p, v) in cfg.parameters.iter_mut().zip(&chosen_start) {
+                p.start = Some(*v);
+            }
             cfg.annealing.max_evals = 1;
             cfg.refine.max_evals = options.refine_evals;
             let r = calibrate_replays(model, &replays, &cfg, &|_, _| {})?;
