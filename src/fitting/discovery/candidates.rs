@@ -20,6 +20,10 @@ pub struct Candidate {
     pub parameters: Vec<ParameterSpec>,
     /// Needs trials that record `session_time_s`.
     pub needs_session_time: bool,
+    /// Baseline parameters that can stand in for it completely (DISCOVERY.md
+    /// §4): when its fit is as good as the baseline's, its parameter is
+    /// clearly on and correlated with one of these, the answer is "X or Y".
+    pub absorbed_by: &'static [&'static str],
     /// A trial on which this effect's prediction differs most from the
     /// effects the same residual could also be read as.
     pub discriminating_trial: &'static str,
@@ -38,6 +42,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             description: "electromechanical delay between the EMG and the activation (Buchanan d)",
             parameters: vec![spec("delay", "all", [0.0, 0.12], 0.03)],
             needs_session_time: false,
+            absorbed_by: &["gamma", "gamma1", "gamma2"],
             discriminating_trial: "fast isometric onsets and offsets at two efforts: a delay shifts both alike, activation dynamics change their shapes",
         },
         Candidate {
@@ -45,6 +50,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             description: "curved EMG-to-activation relation (Buchanan A)",
             parameters: vec![spec("shape_factor", "all", [-2.999, -0.001], a0.clamp(-2.9, -0.01))],
             needs_session_time: false,
+            absorbed_by: &[],
             discriminating_trial: "an effort ladder (25, 50, 75, 100 %) at one angle: plateaus not proportional to the EMG",
         },
         Candidate {
@@ -52,6 +58,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             description: "first-order activation after the neural filter, faster rise than fall (Thelen 2003 τ_act, τ_deact)",
             parameters: vec![spec("activation_dynamics.tau_act", "all", [0.002, 0.1], 0.015), spec("activation_dynamics.tau_deact", "all", [0.005, 0.3], 0.05)],
             needs_session_time: false,
+            absorbed_by: &["gamma", "gamma1", "gamma2"],
             discriminating_trial: "brief (100–200 ms) isometric bursts: rise and fall times differ, which a delay cannot do",
         },
         Candidate {
@@ -59,6 +66,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             description: "optimal fibre length growing at low activation, l_opt(a) = l_opt(1 + λ(1 − a)) (Lloyd & Besier 2003)",
             parameters: vec![spec("length_dependent_activation.lambda", "all", [-0.3, 0.6], 0.0)],
             needs_session_time: false,
+            absorbed_by: &[],
             discriminating_trial: "isometric holds at five or more angles at 25 % and at 100 % effort: the submaximal torque–angle curve peaks at a longer muscle",
         },
         Candidate {
@@ -71,6 +79,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
                 spec("history.k_stretch", "extensors", [-20.0, 20.0], 0.0),
             ],
             needs_session_time: false,
+            absorbed_by: &[],
             discriminating_trial: "ramp-then-hold trials ending at an angle that also has a plain isometric hold at the same effort",
         },
         Candidate {
@@ -78,6 +87,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             description: "fatigue within a trial (Xia & Frey-Law 3CC rate F)",
             parameters: vec![spec("fatigue.f", "all", [0.0, 0.5], 0.01)],
             needs_session_time: false,
+            absorbed_by: &[],
             discriminating_trial: "one long (20–30 s) maximal isometric hold: the torque falls while the EMG holds",
         },
         Candidate {
@@ -85,6 +95,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             description: "fatigue carried from trial to trial, recovering in the rests (3CC across the session)",
             parameters: vec![spec("session_fatigue.f", "all", [0.0, 0.05], 0.001)],
             needs_session_time: true,
+            absorbed_by: &[],
             discriminating_trial: "the same isometric hold at the start and at the end of the session, then again after a 10 min rest",
         },
         Candidate {
@@ -92,6 +103,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             description: "post-activation potentiation carried from trial to trial, decaying in the rests",
             parameters: vec![spec("session_potentiation.gain", "all", [0.0, 3.0], 0.05)],
             needs_session_time: true,
+            absorbed_by: &[],
             discriminating_trial: "a submaximal hold before and seconds after a maximal contraction",
         },
         Candidate {
@@ -99,6 +111,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             description: "dynamometer and elbow axes misaligned: recorded angle = anatomical + δ",
             parameters: vec![spec("angle_offset_deg", "all", [-15.0, 15.0], 0.0)],
             needs_session_time: false,
+            absorbed_by: &[],
             discriminating_trial: "a slow passive sweep over the whole range: the passive torque–angle curve shifts as a whole",
         },
         Candidate {
@@ -106,6 +119,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             description: "torque zero not tared, or drifting over the session",
             parameters: vec![spec("torque_offset", "all", [-10.0, 10.0], 0.0), spec("torque_drift", "all", [-0.005, 0.005], 0.0)],
             needs_session_time: false,
+            absorbed_by: &[],
             discriminating_trial: "rest periods with relaxed muscles at several angles, early and late in the session",
         },
         Candidate {
@@ -113,6 +127,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             description: "the machine's gravity correction leaves part of the limb's weight torque in",
             parameters: vec![spec("gravity_correction_error", "all", [-1.0, 1.0], 0.0)],
             needs_session_time: false,
+            absorbed_by: &[],
             discriminating_trial: "a relaxed passive sweep through horizontal: the residual follows the weight torque's cosine",
         },
     ]

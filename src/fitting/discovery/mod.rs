@@ -363,7 +363,9 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
         let mut round_tests: Vec<(CandidateTest, CalibrationConfig, CalibrationResult, Vec<f64>)> = Vec::new();
         for (rank, (i, screen, start)) in screened.iter().enumerate() {
             let c = pool[*i];
-            if rank >= options.screened {
+            // Delay is always recalibrated: at d = 0 its linearisation sits on
+            // the bound, and a delay the filter poles absorbed looks like no gain.
+            if rank >= options.screened && c.effect != "delay" {
                 tests.push(CandidateTest {
                     effect: c.effect.into(),
                     round,
@@ -385,7 +387,23 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
             let ps_start = ParameterSet::new(model, &cfg);
             let default_start = ps_start.start();
             let obj = super::calibration::Objective::new(model, &ps_start, &cal_replays, cfg.normalise_by_variance, cfg.fiber_length_penalty);
-            let chosen_start = if obj.value(start) < obj.value(&default_start) { start.clone() } else { default_start };
+            let mut starts = vec![start.clone(), default_start.clone()];
+            if c.effect == "delay" {
+                // A delay the poles absorbed sits in another basin: also start
+                // from seed 003's presets (d = 40 ms, γ = −0.5) for the filter.
+                let mut preset = default_start.clone();
+                let b = crate::model::BuchananParams::default();
+                for (j, p) in cfg.parameters.iter().enumerate() {
+                    match p.name.as_str() {
+                        "delay" => preset[j] = b.delay_s,
+                        "gamma" => preset[j] = 0.5 * (b.gamma1 + b.gamma2),
+                        _ => {}
+                    }
+                }
+                starts.push(preset);
+            }
+            // The start with the lowest objective goes on.
+            let chosen_start = starts.into_iter().map(|s0| (obj.value(&s0), s0)).min_by(|a, b| a.0.total_cmp(&b.0)).map(|x| x.1).unwrap_or(default_start);
             for (p, v) in cfg.parameters.iter_mut().zip(&chosen_start) {
                 p.start = Some(*v);
             }
@@ -421,7 +439,14 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
                 .collect();
             let effect_labels: Vec<&str> = parameters.iter().map(|p| p.label.as_str()).collect();
             let correlated = r.correlated_pairs.iter().filter(|(a, b, _)| effect_labels.contains(&a.as_str()) != effect_labels.contains(&b.as_str())).cloned().collect();
-            let passes = converged && cmp.gain >= options.min_gain && cmp.z >= options.z_threshold;
+            // An effect whose parameters all end at "off" (or, for A, at the
+            // linear end) is no effect, whatever the other parameters gained.
+            let off = off_values(c);
+            let all_off = r.estimates[nb..].iter().zip(&off).zip(&c.parameters).all(|((e, o), p)| {
+                let m = 1e-3 * (p.range[1] - p.range[0]);
+                (e.value - o).abs() <= m || (p.name == "shape_factor" && e.value >= p.range[1] - m)
+            });
+            let passes = converged && !all_off && cmp.gain >= options.min_gain && cmp.z >= options.z_threshold;
             let test = CandidateTest {
                 effect: c.effect.into(),
                 round,
@@ -446,6 +471,24 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
             if between.z < 1.0 && round == 0 {
                 let ca = all.iter().find(|c| c.effect == round_tests[a].0.effect).expect("candidate");
                 ambiguous = Some(Answer::Ambiguous { effects: [round_tests[a].0.effect.clone(), round_tests[b].0.effect.clone()], discriminating_trial: ca.discriminating_trial.into(), z: between.z });
+            }
+        }
+        // Nothing passes, but an effect is clearly on in its own fit and a
+        // baseline parameter known to stand in for it absorbed it: "X or Y".
+        if chosen.is_none() && round == 0 {
+            for (t, ..) in &round_tests {
+                let c = all.iter().find(|c| c.effect == t.effect).expect("candidate");
+                let off = off_values(c);
+                let clearly_on = t.parameters.iter().zip(&off).any(|(p, o)| p.jackknife_se.is_finite() && !p.at_bound && (p.interval[0] > *o || p.interval[1] < *o));
+                let absorber = t.correlated.iter().find_map(|(a, b, r)| {
+                    let other = if t.parameters.iter().any(|p| &p.label == a) { b } else { a };
+                    c.absorbed_by.contains(&other.as_str()).then(|| (other.clone(), *r))
+                });
+                let as_good = t.held_out.is_some_and(|h| h.gain > -options.min_gain);
+                if let (true, Some((other, _)), true) = (clearly_on, absorber, as_good) {
+                    ambiguous = Some(Answer::Ambiguous { effects: [t.effect.clone(), format!("{other} (the baseline's activation filter, slowed)")], discriminating_trial: c.discriminating_trial.into(), z: t.held_out.map(|h| h.z).unwrap_or(f64::NAN) });
+                    break;
+                }
             }
         }
         for (t, ..) in &round_tests {
