@@ -197,6 +197,8 @@ pub struct Discovery {
     pub held_out: (f64, f64),
     /// Residual RMS by protocol phase, before and after.
     pub phases: Vec<phases::PhaseRow>,
+    /// An effect forward selection added and the backward pass dropped again.
+    pub dropped: Option<String>,
     /// Timings.
     pub timings: Timings,
     /// The configuration of the improved calibration.
@@ -506,12 +508,42 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
             None => break,
         }
     }
+    // Backward pass (DISCOVERY.md §6): with two effects named, drop the first
+    // when the second alone predicts the held-out trials as well.
+    let mut dropped = None;
+    if named.len() == 2 && ambiguous.is_none() {
+        progress(&format!("backward: {} without {}", named[1], named[0]));
+        let base = Current { config: base_cfg.clone(), result: baseline.clone(), x: x_of(&baseline), held_out: Vec::new() };
+        let c = all.iter().find(|c| c.effect == named[1]).expect("candidate");
+        let mut cfg = with_candidate(&base, c);
+        // Start the second effect where the two-effect fit put it.
+        let fitted_values: Vec<(String, f64)> = current.result.estimates.iter().map(|e| (e.label.clone(), e.value)).collect();
+        let ps = ParameterSet::new(model, &cfg);
+        for (spec, free) in cfg.parameters.iter_mut().zip(&ps.free).skip(base.x.len()) {
+            if let Some((_, v)) = fitted_values.iter().find(|(l, _)| *l == free.label) {
+                spec.start = Some(v.clamp(spec.range[0], spec.range[1]));
+            }
+        }
+        cfg.annealing.max_evals = 1;
+        cfg.refine.max_evals = options.refine_evals;
+        let r = calibrate_replays(model, &replays, &cfg, &|_, _| {})?;
+        let x = x_of(&r);
+        let errors = held(&cfg, &x)?;
+        let two = paired(&errors, &current.held_out);
+        if !(two.gain >= options.min_gain && two.z >= options.z_threshold) {
+            dropped = Some(named.remove(0));
+            current = Current { config: cfg, result: r, x, held_out: errors };
+        }
+    }
     let tests_s = t_tests.elapsed().as_secs_f64();
     let answer = match (&ambiguous, named.is_empty()) {
         (Some(a), _) => a.clone(),
         (None, true) => Answer::NoMissingEffect,
         (None, false) => Answer::Missing { effects: named.clone() },
     };
+    if let Some(d) = &dropped {
+        progress(&format!("dropped {d}: the other effect alone predicts as well"));
+    }
     // Before and after, per trial and per phase.
     let (series, phase_rows) = compare_fits(model, &replays, &base_cfg, &x_of(&baseline), &current.config, &current.x)?;
     let base_held_total: f64 = held(&base_cfg, &x_of(&baseline))?.iter().sum();
@@ -525,6 +557,7 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
         tests,
         improved: current.result,
         phases: phase_rows,
+        dropped,
         timings: Timings { prepare_s, baseline_s, tests_s, total_s: t_start.elapsed().as_secs_f64() },
         improved_config: current.config,
         series,

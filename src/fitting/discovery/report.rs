@@ -29,6 +29,9 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
             effects[0], effects[1], effects[0]
         )),
     }
+    if let Some(e) = &d.dropped {
+        s.push_str(&format!("Forward selection also added `{e}`; the backward pass dropped it again: the named effect alone predicts the held-out trials as well.\n\n"));
+    }
     s.push_str(&format!(
         "Held-out error (blocked by trial, weighted): {} → {}; mean calibration RMSE {} → {} N m; mean validation RMSE {} → {} N m.\n\n",
         num(d.held_out.0, 4),
