@@ -63,12 +63,13 @@ pub struct DiscoveryOptions {
 }
 
 impl Default for DiscoveryOptions {
-    /// z ≥ 3 and a 5 % gain; six candidates per round; two effects at most;
+    /// A 15 % held-out gain with z ≥ 2: the effect must explain a good part
+    /// of what the EMG floor leaves and do so on most trials; six candidates per round; two effects at most;
     /// 150 refinement and 1 annealing evaluations (the baseline is refined
     /// from the model's own values); a 4 ms replay (the EMG envelope is
     /// band-limited to 6 Hz).
     fn default() -> Self {
-        Self { z_threshold: 3.0, min_gain: 0.05, screened: 6, max_effects: 2, refine_evals: 150, baseline_annealing_evals: 1, replay_dt_s: 0.004 }
+        Self { z_threshold: 2.0, min_gain: 0.15, screened: 6, max_effects: 2, refine_evals: 150, baseline_annealing_evals: 1, replay_dt_s: 0.004 }
     }
 }
 
