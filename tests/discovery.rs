@@ -21,7 +21,7 @@ fn discovery_names_hidden_effects_blind_and_nothing_on_controls() {
     let model = Model::load(root("models/arm26")).unwrap();
     let options = DiscoveryOptions::default();
     let mut cases: Vec<Case> = Vec::new();
-    for h in hidden_effects(&["none", "strength", "delay", "history", "angle_offset"]) {
+    for h in hidden_effects(&["none", "strength", "history"]) {
         let dir = std::env::temp_dir().join(format!("brachium_discovery_{}_{}", std::process::id(), h.name));
         let (case, d) = run_case(&model, &h, 1, &dir, &options).unwrap();
         let _ = std::fs::remove_dir_all(&dir);

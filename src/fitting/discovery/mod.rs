@@ -317,6 +317,7 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
     };
     let x0 = x_of(&baseline);
     let mut current = Current { held_out: held(&base_cfg, &x0)?, config: base_cfg.clone(), result: baseline.clone(), x: x0 };
+    let baseline_held: f64 = current.held_out.iter().sum();
     let has_session_time = replays.iter().any(|t| t.session_time_s.is_some());
     let cal_replays: Vec<ReplayTrial> = replays.iter().zip(&fitted).filter(|(_, f)| **f).map(|(t, _)| t.clone()).collect();
     let all = candidates(base_cfg.buchanan.shape_factor);
@@ -547,13 +548,12 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
     }
     // Before and after, per trial and per phase.
     let (series, phase_rows) = compare_fits(model, &replays, &base_cfg, &x_of(&baseline), &current.config, &current.x)?;
-    let base_held_total: f64 = held(&base_cfg, &x_of(&baseline))?.iter().sum();
     Ok(Discovery {
         answer,
         missing: named,
         options: *options,
         baseline_parameters: baseline.estimates.iter().map(|e| e.label.clone()).collect(),
-        held_out: (base_held_total, current.held_out.iter().sum()),
+        held_out: (baseline_held, current.held_out.iter().sum()),
         baseline,
         tests,
         improved: current.result,
