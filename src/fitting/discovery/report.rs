@@ -25,8 +25,13 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
         Answer::Missing { effects } => s.push_str(&format!("**Missing: {}.** Adding {} to the model closes the gap below.\n\n", effects.iter().map(|e| format!("`{e}`")).collect::<Vec<_>>().join(" and "), if effects.len() > 1 { "them" } else { "it" })),
         Answer::NoMissingEffect => s.push_str("**No missing effect**: no candidate predicts the held-out trials better than the recalibrated model as it is.\n\n"),
         Answer::Ambiguous { effects, discriminating_trial, z } => s.push_str(&format!(
-            "**`{}` or `{}`: these trials cannot tell them apart** (paired z = {z:.2} between them). A trial that would: {discriminating_trial}. The model below carries `{}`.\n\n",
-            effects[0], effects[1], effects[0]
+            "**`{}` or `{}`: these trials cannot tell them apart** (paired z = {z:.2}). A trial that would: {discriminating_trial}. {}\n\n",
+            effects[0],
+            effects[1],
+            match d.missing.first() {
+                Some(m) => format!("The model below carries `{m}`."),
+                None => "The model below is the recalibrated baseline: no candidate improved on it.".to_string(),
+            }
         )),
     }
     if let Some(e) = &d.dropped {
