@@ -81,3 +81,38 @@ fn hof_active_state_holds_then_decays() {
     let expect = 0.8 * (-(0.1 - 0.01 - 0.03) / 0.06f64).exp();
     assert!((at(0.1) - expect).abs() < 2e-3 * 0.8, "decays with τ₃: {} vs {expect}", at(0.1));
 }
+
+/// Audit defect D9 (Hatze): the standard relation's ρ*(m) = (m̂^s − 1)/((m̂/m)^s − 1)
+/// (seed 000 eq A4) divides by zero at m = m̂, inside the CE-length range
+/// [0.3, 2] it is evaluated on when m̂ ≤ 2. Expected: a clear error naming
+/// m_hat, not NaN activations; Table A1's m̂ = 2.90 still builds.
+#[test]
+fn hatze_standard_relation_refuses_m_hat_inside_the_length_range() {
+    use brachium::model::{ActivationModel, CalciumRelation, FirstOrderActivation, HatzeCalciumParams};
+    let mut p = HatzeCalciumParams::van_zandwijk1996_standard();
+    let fo = FirstOrderActivation::default();
+    assert!(brachium::muscle::build_activation(&ActivationModel::HatzeCalcium(p), &fo, 1e-4, "m.toml", "act").is_ok());
+    p.relation = CalciumRelation::Standard { q0: 0.005, rho2: 1.05, m_hat: 1.8, s: 1.0 };
+    let e = brachium::muscle::build_activation(&ActivationModel::HatzeCalcium(p), &fo, 1e-4, "m.toml", "act").unwrap_err().to_string();
+    println!("{e}");
+    assert!(e.contains("m.toml") && e.contains("m_hat") && e.contains("2.90"));
+}
+
+/// Audit defect D9 (stacking): the `delay` effect on a Buchanan filter that has
+/// its own d, or Lloyd & Besier's l_opt(a) as an effect on a lloyd2003
+/// contraction that already applies it, would count one physiology twice.
+#[test]
+fn stacked_delays_and_doubled_length_dependence_are_refused() {
+    use brachium::model::{ActivationModel, BuchananParams, ContractionParams, DelayParams, EffectsConfig, LengthDependentActivationParams};
+    let fx = EffectsConfig { delay: Some(DelayParams { delay_s: 0.03 }), ..Default::default() };
+    let e = brachium::muscle::check_stacking("thelen2003", &ContractionParams::default(), &ActivationModel::Buchanan(BuchananParams::default()), &fx, "model.toml", "mtcs[BIClong]").unwrap_err().to_string();
+    println!("{e}");
+    assert!(e.contains("effects.delay") && e.contains("delay_s = 0"));
+    let no_d = BuchananParams { delay_s: 0.0, ..Default::default() };
+    assert!(brachium::muscle::check_stacking("thelen2003", &ContractionParams::default(), &ActivationModel::Buchanan(no_d), &fx, "model.toml", "m").is_ok());
+    let lb = EffectsConfig { length_dependent_activation: Some(LengthDependentActivationParams::lloyd_besier(0.15)), ..Default::default() };
+    let e = brachium::muscle::check_stacking("lloyd2003", &ContractionParams::default(), &ActivationModel::FirstOrder, &lb, "model.toml", "m").unwrap_err().to_string();
+    println!("{e}");
+    assert!(e.contains("percentage_change"));
+    assert!(brachium::muscle::check_stacking("thelen2003", &ContractionParams::default(), &ActivationModel::FirstOrder, &lb, "model.toml", "m").is_ok());
+}

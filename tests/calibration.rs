@@ -48,7 +48,7 @@ fn calibration_recovers_the_true_subject() {
         println!("  {:<32} true {t:>8.4}  found {:>8.4}  SE {:?}  {}", e.label, e.value, e.std_error, if r.not_identifiable.contains(&e.label) { "not identifiable" } else { "" });
     }
     for t in &r.trials {
-        println!("  {:<28} {} RMSE {:.3} N m, R² {:.4}, peak {:+.1} %", t.name, if t.calibration { "cal" } else { "val" }, t.rmse, t.r2, 100.0 * t.peak_error);
+        println!("  {:<28} {} RMSE {:.3} N m, R² {:.4}, peak error {:.2} N m", t.name, if t.calibration { "cal" } else { "val" }, t.rmse, t.r2, t.peak_error);
     }
     println!("not identifiable: {:?}; correlated: {:?}; refinement: {}", r.not_identifiable, r.correlated_pairs, r.refine_termination);
     // γ₁ and γ₂ enter the filter symmetrically (β₁ = γ₁ + γ₂, β₂ = γ₁γ₂): they cannot be told apart.

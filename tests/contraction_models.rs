@@ -198,3 +198,22 @@ fn thelen_mapped_models_share_the_mtc_scales() {
     let x = (0.5f64 * 2f64.ln()).sqrt();
     assert!((1.0 - (x / vs.width).powi(2) - 0.5).abs() < 1e-12);
 }
+
+/// Audit defect D6. De Groote et al. 2016's force–velocity curve (eq 6) is
+/// fitted on normalised velocities [−1, 1] and f_V(−1) ≈ 0; beyond −1 it turns
+/// negative (f_V(−1.5) ≈ −0.13), so a velocity bound of −1.5 let the
+/// contractile element push at fast shortening. Expected: at a shortening far
+/// beyond v_max the active force is ≈ 0 (≥ −0.2 % F_max), never a push.
+#[test]
+fn degroote_contractile_element_never_pushes_at_fast_shortening() {
+    let h = hill(1000.0, 0.1, 0.2, 0.0);
+    let m = DeGroote2016::new(h, DeGroote2016Params::default(), 0.01);
+    assert!(DeGroote2016::force_velocity(-1.0).abs() < 2e-3, "the curve ends at 0");
+    for ft in [0.0, 0.05, 0.2] {
+        let input = MtcInput { length: 0.3, speed: -5.0, activation: 1.0 };
+        let (_, out) = m.evaluate(&input, ft);
+        println!("f̃_T {ft}: fibre velocity {:.3} m/s, CE force {:.2} N", out.fiber_velocity, out.ce_force);
+        assert!(out.ce_force >= -2e-3 * h.max_isometric_force, "CE force {} N", out.ce_force);
+        assert!(out.fiber_velocity >= -1.0 * h.max_contraction_velocity * h.optimal_fiber_length - 1e-12);
+    }
+}

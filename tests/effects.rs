@@ -9,7 +9,7 @@ use common::root;
 
 use brachium::model::muscle_file::MuscleFile;
 use brachium::model::{DelayParams, EffectsConfig, FatigueParams, HistoryParams, LengthDependentActivationParams, PotentiationParams};
-use brachium::muscle::effects::{fatigue, length_dependent, potentiation, Effects, EffectsState};
+use brachium::muscle::effects::{fatigue, history, length_dependent, potentiation, Effects, EffectsState};
 use brachium::muscle::unit::UnitRef;
 use brachium::muscle::{build_contraction_from, ActivationDynamics, MuscleSpec};
 use brachium::protocol::ergometer::ErgometerProtocol;
@@ -19,7 +19,7 @@ fn mus01_run(effects: EffectsConfig, protocol: &str, dynamics: ActivationDynamic
     let m = MuscleFile::load(&root("models/muscles/haeufle2014_mus01.toml")).unwrap();
     let c = build_contraction_from(&MuscleSpec::of_isolated(&m), "haeufle2014", "t").unwrap();
     let p = ErgometerProtocol::load(&root(protocol)).unwrap();
-    let fx = Effects { config: effects };
+    let fx = Effects::new(effects, dynamics.steady_state(0.0));
     run_unit(UnitRef { contraction: c.as_ref(), activation: &dynamics, effects: &fx }, &p).unwrap()
 }
 
@@ -93,7 +93,7 @@ fn length_dependent_activation_is_hatzes_relation() {
 fn history_is_kosterinas_k_times_work() {
     // Kosterina et al. 2012: F_mod = K_hist · W (K = −3 1/m for SOL), W the work since onset.
     let k = -3.0;
-    let h = HistoryParams { k_shortening: k, k_stretch: k, tau_shortening_s: None, tau_stretch_s: None, ignore_stretch_after_shortening: false };
+    let h = HistoryParams { k_shortening: k, k_stretch: k, tau_shortening_s: None, tau_stretch_s: None, ignore_stretch_before_shortening: false };
     let text = std::fs::read_to_string(root("models/ergometer/mus01_ramp_shortening.toml")).unwrap().replace("record_every = 10", "record_every = 1");
     let path = std::env::temp_dir().join("brachium_history_protocol.toml");
     std::fs::write(&path, text).unwrap();
@@ -109,4 +109,66 @@ fn history_is_kosterinas_k_times_work() {
     // Off by default.
     assert!(EffectsConfig::default().enabled().is_empty());
     let _ = EffectsState::default();
+}
+
+/// Audit defect D1. Seed 001 §3: "Negative work during stretch-shortening
+/// contractions was not taken into account for SOL muscles due to the ability
+/// of active shortening to suppress the effects from force enhancement invoked
+/// by preceding lengthening". Stretch *then* shortening keeps only the
+/// shortening work; shortening then stretch keeps both.
+#[test]
+fn soleus_rule_discards_the_stretch_that_precedes_shortening() {
+    let p = HistoryParams::kosterina2012_soleus();
+    let dt = 1e-3;
+    let run = |powers: &[(f64, usize)]| {
+        let mut st = history::HistoryState::default();
+        for &(power, n) in powers {
+            for _ in 0..n {
+                history::advance(&p, &mut st, power, 1.0, dt, 0.02);
+            }
+        }
+        st
+    };
+    // 100 ms of stretch at −2 W (work −0.2 J), then 100 ms of shortening at +1 W (0.1 J).
+    let ssc = run(&[(-2.0, 100), (1.0, 100)]);
+    println!("stretch→shortening: W⁺ {:.4} J, W⁻ {:.4} J", ssc.w_shortening, ssc.w_stretch);
+    assert!((ssc.w_shortening - 0.1).abs() < 1e-12 && ssc.w_stretch == 0.0);
+    // Shortening then stretch: not a stretch–shortening cycle, both count.
+    let ss = run(&[(1.0, 100), (-2.0, 100)]);
+    println!("shortening→stretch: W⁺ {:.4} J, W⁻ {:.4} J", ss.w_shortening, ss.w_stretch);
+    assert!((ss.w_shortening - 0.1).abs() < 1e-12 && (ss.w_stretch + 0.2).abs() < 1e-12);
+    assert!((history::force(&p, &ss, 1.0) - (-3.0 * 0.1 + -3.0 * -0.2)).abs() < 1e-12);
+}
+
+/// Audit defect D2: under OpenSim's first-order activation (a ≥ a_min = 0.01)
+/// the work memory must still restart when the muscle rests; it carried a
+/// whole session's work before. Expected value: after a contraction with
+/// shortening, a rest and a second isometric contraction, F_mod is zero
+/// (Kosterina's W is "the work since the beginning of stimulation").
+#[test]
+fn history_memory_restarts_at_rest_under_first_order_activation() {
+    let fo = ActivationDynamics::FirstOrder(brachium::muscle::activation::FirstOrder { params: Default::default() });
+    let a_min = fo.steady_state(0.0);
+    assert!((a_min - 0.01).abs() < 1e-12, "OpenSim's a_min");
+    let fx = Effects::new(EffectsConfig { history: Some(HistoryParams::kosterina2012_soleus()), ..Default::default() }, a_min);
+    let mut st = EffectsState::default();
+    let dt = 1e-3;
+    // Contraction with shortening (1 W for 0.5 s at full activation).
+    for _ in 0..500 {
+        fx.force(&mut st, 1.0, 1.0, dt);
+    }
+    assert!(st.history.w_shortening > 0.49);
+    // Rest: the first-order activation decays to a_min, never below it.
+    let mut a = 1.0;
+    for _ in 0..2000 {
+        a = fo.step(a, 0.0, 0.0, dt);
+        fx.force(&mut st, 0.0, a, dt);
+    }
+    assert!(a >= a_min && a < a_min + 1e-6);
+    println!("after the rest at a = {a:.4}: W⁺ {:.3} J", st.history.w_shortening);
+    assert_eq!(st.history.w_shortening, 0.0);
+    // A second, isometric contraction starts without the first one's memory.
+    for _ in 0..200 {
+        assert_eq!(fx.force(&mut st, 0.0, 1.0, dt), 0.0);
+    }
 }

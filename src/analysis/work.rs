@@ -44,7 +44,9 @@ pub struct HofAccuracy {
     pub negative_work_error: f64,
     /// Relative error of the integrated torque ∫M dt.
     pub integrated_torque_error: f64,
-    /// Relative error of the peak |M|.
+    /// Peak error (N m): the largest instantaneous difference max_t |M − M_m|
+    /// (Hof & van den Berg 1981 I, "Evaluation of the processing method" (c):
+    /// "the highest value of (M − M_m) over a series of contractions").
     pub peak_error: f64,
 }
 
@@ -60,11 +62,10 @@ fn rel(a: f64, b: f64) -> f64 {
 pub fn hof_accuracy(time: &[f64], sim: &[f64], measured: &[f64], velocity: &[f64]) -> HofAccuracy {
     let ws = work_split(time, sim, velocity);
     let wm = work_split(time, measured, velocity);
-    let peak = |x: &[f64]| x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     HofAccuracy {
         positive_work_error: rel(ws.positive, wm.positive),
         negative_work_error: rel(ws.negative, wm.negative),
         integrated_torque_error: rel(trapz(time, sim), trapz(time, measured)),
-        peak_error: rel(peak(sim), peak(measured)),
+        peak_error: sim.iter().zip(measured).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())),
     }
 }

@@ -124,7 +124,7 @@ pub struct HistoryFit {
 fn simulate(cat: &CatSoleus, trial: &HlTrial, history: Option<HistoryParams>) -> Result<ErgometerRun> {
     let m = cat.model();
     let act = ActivationDynamics::Direct;
-    let fx = Effects { config: crate::model::EffectsConfig { history, ..Default::default() } };
+    let fx = Effects::new(crate::model::EffectsConfig { history, ..Default::default() }, act.steady_state(0.0));
     run_unit(UnitRef { contraction: &m, activation: &act, effects: &fx }, &protocol(trial, cat.final_length_m, FIT_DT))
 }
 
@@ -134,7 +134,7 @@ fn replay(run: &ErgometerRun, p: &HistoryParams) -> f64 {
     for i in 1..run.time.len() {
         let dt = run.time[i] - run.time[i - 1];
         let power = run.output[i].force * -run.speed[i];
-        crate::muscle::effects::history::advance(p, &mut st, power, run.activation[i], dt);
+        crate::muscle::effects::history::advance(p, &mut st, power, run.activation[i], dt, REST_ACTIVATION);
     }
     let a = *run.activation.last().unwrap_or(&0.0);
     if a < REST_ACTIVATION { 0.0 } else { crate::muscle::effects::history::force(p, &st, a) }
@@ -147,7 +147,7 @@ pub fn fit_history(data: &HlData, cat: &CatSoleus) -> Result<HistoryFit> {
     let runs: Vec<ErgometerRun> = data.trials.iter().map(|t| simulate(cat, t, None)).collect::<Result<_>>()?;
     let pct = |f: f64| 100.0 * (f - f_ref) / f_ref;
     let measured: Vec<f64> = data.trials.iter().map(|t| 100.0 * (t.steady().1 - data.reference_force_n) / data.reference_force_n).collect();
-    let params_of = |x: &[f64]| HistoryParams { k_shortening: x[0], k_stretch: x[1], tau_shortening_s: Some(x[2].exp()), tau_stretch_s: Some(x[3].exp()), ignore_stretch_after_shortening: false };
+    let params_of = |x: &[f64]| HistoryParams { k_shortening: x[0], k_stretch: x[1], tau_shortening_s: Some(x[2].exp()), tau_stretch_s: Some(x[3].exp()), ignore_stretch_before_shortening: false };
     let cost = |x: &[f64]| {
         let p = params_of(x);
         runs.iter().zip(&measured).map(|(r, m)| (pct(r.output.last().unwrap().force + replay(r, &p)) - m).powi(2)).sum::<f64>()

@@ -400,7 +400,7 @@ pub fn benchmark_subject(effect: &HiddenEffect, value: f64, seed: u64) -> Result
             if !(-50.0..=50.0).contains(&value) {
                 return bad("outside ±50 1/m");
             }
-            s.effects.history = Some(HistoryParams { k_shortening: value, k_stretch: value, tau_shortening_s: None, tau_stretch_s: None, ignore_stretch_after_shortening: false });
+            s.effects.history = Some(HistoryParams { k_shortening: value, k_stretch: value, tau_shortening_s: None, tau_stretch_s: None, ignore_stretch_before_shortening: false });
         }
         "fatigue" | "session_fatigue" => {
             if !(0.0..=0.5).contains(&value) {

@@ -14,7 +14,7 @@ pub use contraction::{integrate, Contraction, Integrator, MtcInput, MtcOutput};
 use crate::error::{Error, Result};
 use crate::model::params::{Arrangement, PassiveModel, Siebert2008Params, VanSoest1993Params};
 use crate::model::muscle_file::IsolatedMuscle;
-use crate::model::{ActivationModel, ContractionParams, EffectsConfig, FirstOrderActivation, HillParameters, Model, Mtc, Thelen2003Curves};
+use crate::model::{ActivationModel, CalciumRelation, ContractionParams, EffectsConfig, FirstOrderActivation, HillParameters, Model, Mtc, Thelen2003Curves};
 
 /// Names of the contraction models brachium implements, as model files and
 /// `--muscle-model` spell them.
@@ -149,6 +149,23 @@ pub fn build_activation(model: &ActivationModel, first_order: &FirstOrderActivat
                     return Err(Error::invalid(file, format!("{field}.{n}"), format!("{v} is not positive"), "Hatze's rate constants are positive (seed 000 Table 2)"));
                 }
             }
+            match p.relation {
+                // ρ*(m) = (m̂^s − 1)/((m̂/m)^s − 1) (seed 000 eq A4) diverges at m = m̂; m is evaluated on [0.3, 2].
+                CalciumRelation::Standard { q0, rho2, m_hat, s } => {
+                    if !(m_hat.is_finite() && m_hat > 2.0) {
+                        return Err(Error::invalid(file, format!("{field}.relation.m_hat"), format!("m̂ = {m_hat}: ρ*(m) divides by zero at m = m̂, inside the CE-length range [0.3, 2] the relation is evaluated on"), "give m̂ > 2 (seed 000 Table A1: 2.90)"));
+                    }
+                    if !(s.is_finite() && s > 0.0 && rho2 >= 1.0 && (0.0..1.0).contains(&q0)) {
+                        return Err(Error::invalid(file, format!("{field}.relation"), format!("s = {s}, ρ₂ = {rho2}, q₀ = {q0}"), "give s > 0, ρ₂ ≥ 1 and q₀ in [0, 1) (seed 000 Table A1: s 1, ρ₂ 1.05, q₀ 0.005)"));
+                    }
+                }
+                // c₀ = b₁ (m − b₂) (eq A6) vanishes at m = b₂.
+                CalciumRelation::Modified { b1, b2, r } => {
+                    if !(b1.is_finite() && b1 != 0.0 && b2.is_finite() && b2 > 2.0 && r.is_finite()) {
+                        return Err(Error::invalid(file, format!("{field}.relation"), format!("b₁ = {b1}, b₂ = {b2}, r = {r}: c₀ = b₁(m − b₂) must not vanish on the CE-length range [0.3, 2]"), "give b₁ ≠ 0 and b₂ > 2 (seed 000 Table A1: b₁ −1.07e-6, b₂ 2.34, r −3.04)"));
+                    }
+                }
+            }
             ActivationDynamics::HatzeCalcium(*p)
         }
         ActivationModel::HatzeGamma(p) => {
@@ -164,6 +181,35 @@ pub fn build_activation(model: &ActivationModel, first_order: &FirstOrderActivat
             ActivationDynamics::Hof(*p)
         }
     })
+}
+
+/// Refuse two components that model the same thing twice (audit defect D9):
+/// the `delay` effect on top of Buchanan's own delay d, and
+/// `length_dependent_activation` in Lloyd & Besier's form on a `lloyd2003*`
+/// contraction that already shifts l_opt(a) by its `percentage_change`.
+pub fn check_stacking(contraction: &str, params: &ContractionParams, activation: &ActivationModel, effects: &EffectsConfig, file: &str, field: &str) -> Result<()> {
+    if let (Some(d), ActivationModel::Buchanan(b)) = (&effects.delay, activation) {
+        if d.delay_s > 0.0 && b.delay_s > 0.0 {
+            return Err(Error::invalid(
+                file,
+                format!("{field}.effects.delay"),
+                format!("the delay effect ({} s) would add to Buchanan's own delay d = {} s", d.delay_s, b.delay_s),
+                "keep one: set the Buchanan block's delay_s = 0, or remove [effects.delay]",
+            ));
+        }
+    }
+    if let Some(l) = &effects.length_dependent_activation {
+        let shift = params.lloyd2003.as_ref().map(|p| p.percentage_change).unwrap_or_else(|| crate::model::Lloyd2003Params::default().percentage_change);
+        if contraction.starts_with("lloyd2003") && l.form == crate::model::params::LengthDependenceForm::LloydBesier && shift != 0.0 {
+            return Err(Error::invalid(
+                file,
+                format!("{field}.effects.length_dependent_activation"),
+                format!("Lloyd & Besier's l_opt(a) would apply twice: the lloyd2003 contraction already shifts l_opt by percentage_change = {shift}"),
+                "keep one: set lloyd2003.percentage_change = 0, or remove [effects.length_dependent_activation]",
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Check an MTC's effect parameters (`file`, `field` name them in errors).
@@ -206,11 +252,10 @@ pub fn build(model: &Model, override_model: Option<&str>, dt: f64) -> Result<Vec
             let name = override_model.unwrap_or(&m.contraction);
             let file = if override_model.is_some() { "<cli --muscle-model>" } else { "model.toml" };
             check_effects(&m.effects, "model.toml", &format!("mtcs[{}].effects", m.name))?;
-            Ok(MtcUnit {
-                contraction: build_contraction(m, name, file)?,
-                activation: build_activation(&m.activation_model, &m.activation, dt, "model.toml", &format!("mtcs[{}].activation_dynamics", m.name))?,
-                effects: effects::Effects { config: m.effects },
-            })
+            check_stacking(name, &m.contraction_params, &m.activation_model, &m.effects, file, &format!("mtcs[{}]", m.name))?;
+            let activation = build_activation(&m.activation_model, &m.activation, dt, "model.toml", &format!("mtcs[{}].activation_dynamics", m.name))?;
+            let effects = effects::Effects::new(m.effects, activation.steady_state(0.0));
+            Ok(MtcUnit { contraction: build_contraction(m, name, file)?, activation, effects })
         })
         .collect()
 }
@@ -219,9 +264,8 @@ pub fn build(model: &Model, override_model: Option<&str>, dt: f64) -> Result<Vec
 pub fn build_isolated(m: &IsolatedMuscle, override_model: Option<&str>, dt: f64, file: &str) -> Result<MtcUnit> {
     let name = override_model.unwrap_or(&m.contraction);
     check_effects(&m.effects, file, "effects")?;
-    Ok(MtcUnit {
-        contraction: build_contraction_from(&MuscleSpec::of_isolated(m), name, file)?,
-        activation: build_activation(&m.activation_model, &m.activation, dt, file, "activation_dynamics")?,
-        effects: effects::Effects { config: m.effects },
-    })
+    check_stacking(name, &m.contraction_params, &m.activation_model, &m.effects, file, "muscle")?;
+    let activation = build_activation(&m.activation_model, &m.activation, dt, file, "activation_dynamics")?;
+    let effects = effects::Effects::new(m.effects, activation.steady_state(0.0));
+    Ok(MtcUnit { contraction: build_contraction_from(&MuscleSpec::of_isolated(m), name, file)?, activation, effects })
 }

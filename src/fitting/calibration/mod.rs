@@ -184,7 +184,7 @@ impl ParameterSet {
                         "tendon_slack_length" => v.hill.tendon_slack_length = scale(m.hill.tendon_slack_length),
                         "optimal_fiber_length" => v.hill.optimal_fiber_length = scale(m.hill.optimal_fiber_length),
                         "history.k_shortening" | "history.k_stretch" => {
-                            let h = v.effects.history.get_or_insert(HistoryParams { k_shortening: 0.0, k_stretch: 0.0, tau_shortening_s: None, tau_stretch_s: None, ignore_stretch_after_shortening: false });
+                            let h = v.effects.history.get_or_insert(HistoryParams { k_shortening: 0.0, k_stretch: 0.0, tau_shortening_s: None, tau_stretch_s: None, ignore_stretch_before_shortening: false });
                             if p.name.ends_with("shortening") {
                                 h.k_shortening = *val;
                             } else {
@@ -226,11 +226,9 @@ impl ParameterSet {
             .zip(values)
             .map(|(m, v)| {
                 let spec = MuscleSpec { hill: v.hill, ..MuscleSpec::of_mtc(m) };
-                Ok(MtcUnit {
-                    contraction: build_contraction_from(&spec, &m.contraction, "calibration")?,
-                    activation: build_activation(&ActivationModel::Buchanan(buchanan), &m.activation, dt, "calibration", "buchanan")?,
-                    effects: Effects { config: v.effects },
-                })
+                let activation = build_activation(&ActivationModel::Buchanan(buchanan), &m.activation, dt, "calibration", "buchanan")?;
+                let effects = Effects::new(v.effects, activation.steady_state(0.0));
+                Ok(MtcUnit { contraction: build_contraction_from(&spec, &m.contraction, "calibration")?, activation, effects })
             })
             .collect()
     }
@@ -330,7 +328,7 @@ pub struct TrialMetrics {
     pub rmse: f64,
     /// Coefficient of determination.
     pub r2: f64,
-    /// Peak error: (peak |τ_sim| − peak |τ_meas|)/peak |τ_meas|.
+    /// Hof's peak error max_t |τ_sim − τ_meas| (N m).
     pub peak_error: f64,
     /// Hof & van den Berg's positive-work error.
     pub positive_work_error: f64,

@@ -21,14 +21,13 @@ pub fn metrics(t: &ReplayTrial, sim: &[f64], calibration: bool) -> TrialMetrics 
     let mean = m.iter().sum::<f64>() / n;
     let ss_res: f64 = sim.iter().zip(m).map(|(a, b)| (a - b).powi(2)).sum();
     let ss_tot: f64 = m.iter().map(|b| (b - mean).powi(2)).sum();
-    let peak = |x: &[f64]| x.iter().fold(0.0f64, |p, v| p.max(v.abs()));
     let hof = hof_accuracy(&t.time, sim, m, &t.velocity);
     TrialMetrics {
         name: t.name.clone(),
         calibration,
         rmse: (ss_res / n).sqrt(),
         r2: if ss_tot > 0.0 { 1.0 - ss_res / ss_tot } else { f64::NAN },
-        peak_error: (peak(sim) - peak(m)) / peak(m).max(1e-9),
+        peak_error: hof.peak_error,
         positive_work_error: hof.positive_work_error,
         negative_work_error: hof.negative_work_error,
         integrated_torque_error: hof.integrated_torque_error,
@@ -119,15 +118,15 @@ pub fn markdown(r: &CalibrationResult, plots: &[(String, String)]) -> String {
             s.push('\n');
         }
     }
-    s.push_str("\n## Trials\n\n| trial | set | RMSE (N m) | R² | peak error | W⁺ error | W⁻ error | ∫τ error |\n|---|---|---|---|---|---|---|---|\n");
+    s.push_str("\n## Trials\n\n| trial | set | RMSE (N m) | R² | peak error (N m) | W⁺ error | W⁻ error | ∫τ error |\n|---|---|---|---|---|---|---|---|\n");
     for t in &r.trials {
         s.push_str(&format!(
-            "| {} | {} | {:.3} | {:.4} | {:+.1} % | {:+.1} % | {:+.1} % | {:+.1} % |\n",
+            "| {} | {} | {:.3} | {:.4} | {:.2} | {:+.1} % | {:+.1} % | {:+.1} % |\n",
             t.name,
             if t.calibration { "calibration" } else { "validation" },
             t.rmse,
             t.r2,
-            100.0 * t.peak_error,
+            t.peak_error,
             100.0 * t.positive_work_error,
             100.0 * t.negative_work_error,
             100.0 * t.integrated_torque_error

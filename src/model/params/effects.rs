@@ -27,16 +27,19 @@ pub struct HistoryParams {
     /// Memory time constant of the stretch work τ⁻ (s); absent = no forgetting.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tau_stretch_s: Option<f64>,
-    /// Ignore stretch work once the muscle has shortened (seed 001 does so for SOL
-    /// stretch–shortening cycles, after Herzog & Leonard 2000).
-    #[serde(default)]
-    pub ignore_stretch_after_shortening: bool,
+    /// Discard the stretch work of a stretch–shortening cycle: active
+    /// shortening cancels the enhancement of the stretch that preceded it
+    /// (seed 001 §3 for SOL, after Herzog & Leonard 2000). Stretch after
+    /// shortening still counts. Files may spell it by its earlier name
+    /// `ignore_stretch_after_shortening`, which named this rule.
+    #[serde(default, alias = "ignore_stretch_after_shortening")]
+    pub ignore_stretch_before_shortening: bool,
 }
 
 impl HistoryParams {
-    /// Seed 001 Table 1, mouse soleus: K_hist = −3 m⁻¹ for all work, stretch work ignored after shortening.
+    /// Seed 001 Table 1, mouse soleus: K_hist = −3 m⁻¹ for all work, stretch work of stretch–shortening cycles discarded.
     pub fn kosterina2012_soleus() -> Self {
-        Self { k_shortening: -3.0, k_stretch: -3.0, tau_shortening_s: None, tau_stretch_s: None, ignore_stretch_after_shortening: true }
+        Self { k_shortening: -3.0, k_stretch: -3.0, tau_shortening_s: None, tau_stretch_s: None, ignore_stretch_before_shortening: true }
     }
 }
 

@@ -33,9 +33,12 @@ const KPE: f64 = 4.0;
 pub const FIBER_LENGTH_BOUNDS: (f64, f64) = (0.2, 1.8);
 /// OpenSim's bounds of the normalised tendon force state.
 pub const TENDON_FORCE_BOUNDS: (f64, f64) = (0.0, 5.0);
-/// Normalised fibre velocities are kept in [−1.5, 1.5] where the required f_V
-/// leaves the curve's range (a·f_L → 0), so the state derivative stays finite.
-const VELOCITY_LIMIT: f64 = 1.5;
+/// Normalised fibre velocities are kept in [−1, 1.5] where the required f_V
+/// leaves the curve's range (a·f_L → 0), so the state derivative stays
+/// finite. The shortening bound is the curve's own end, f_V(−1) ≈ 0 (De Groote
+/// et al. 2016 eq 6 is fitted on [−1, 1]): beyond it f_V turns negative and
+/// the contractile element would push (f_V(−1.5) ≈ −0.13).
+const VELOCITY_LIMITS: (f64, f64) = (-1.0, 1.5);
 
 /// The DeGroote–Fregly 2016 MTC.
 #[derive(Debug, Clone)]
@@ -114,8 +117,7 @@ impl DeGroote2016 {
     fn fiber_velocity(&self, a: f64, fl: f64, fp: f64, cos: f64, ft: f64) -> f64 {
         let beta = self.params.fiber_damping;
         let afl = (a * fl).max(1e-12);
-        let lo = -VELOCITY_LIMIT;
-        let hi = VELOCITY_LIMIT;
+        let (lo, hi) = VELOCITY_LIMITS;
         if beta <= 0.0 {
             let fv = (ft / cos - fp) / afl;
             let fv_lo = Self::force_velocity(lo);
@@ -166,7 +168,7 @@ impl Contraction for DeGroote2016 {
             let lt = self.tendon_length_norm(ft) * h.tendon_slack_length;
             let (lm, cos) = self.fiber(input.length, lt);
             let lcen = lm / h.optimal_fiber_length;
-            let v = (input.speed * cos / vmax).clamp(-VELOCITY_LIMIT, VELOCITY_LIMIT);
+            let v = (input.speed * cos / vmax).clamp(VELOCITY_LIMITS.0, VELOCITY_LIMITS.1);
             let fm = a * self.active_force_length(lcen) * Self::force_velocity(v) + self.passive_force_length(lcen) + self.params.fiber_damping * v;
             fm * cos - ft
         };

@@ -32,13 +32,28 @@ pub struct EffectsState {
 }
 
 /// The effects of one MTC.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Effects {
     /// Configuration.
     pub config: EffectsConfig,
+    /// Activation below which the muscle is at rest (the history memory restarts).
+    pub rest_activation: f64,
+}
+
+impl Default for Effects {
+    /// No effect, at rest below 1 % activation.
+    fn default() -> Self {
+        Self::new(EffectsConfig::default(), 0.0)
+    }
 }
 
 impl Effects {
+    /// The effects `config` of an MTC whose activation model rests at `floor`
+    /// (its steady activation at zero excitation).
+    pub fn new(config: EffectsConfig, floor: f64) -> Self {
+        Self { config, rest_activation: floor.max(0.0) + history::REST_ACTIVATION }
+    }
+
     /// State at rest with excitation `u0`, step `dt`.
     pub fn start(&self, u0: f64, dt: f64) -> EffectsState {
         EffectsState { delay: DelayLine::new(self.config.delay.map(|d| d.delay_s).unwrap_or(0.0), dt, u0), activation_dynamics: f64::NAN, ..Default::default() }
@@ -76,7 +91,7 @@ impl Effects {
     pub fn force(&self, st: &mut EffectsState, power: f64, a: f64, dt: f64) -> f64 {
         match &self.config.history {
             Some(p) => {
-                history::advance(p, &mut st.history, power, a, dt);
+                history::advance(p, &mut st.history, power, a, dt, self.rest_activation);
                 history::force(p, &st.history, a)
             }
             None => 0.0,
