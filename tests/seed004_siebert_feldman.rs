@@ -105,3 +105,22 @@ fn feldman_reflex_delay_stability_margin() {
     assert!(!diverges(0.0));
     assert!(diverges(0.038));
 }
+
+/// Audit defect D3. Seed 004 eq 3, F_v = (v_max − v)/(v_max + curv·v), is
+/// Hill's hyperbola (F + a)(v + b) = (F₀ + a) b with curv = F₀/a, so the
+/// mapping from Thelen's A_f (= a/F₀) is curv = 1/A_f. Expected at half the
+/// maximal shortening speed: Hill's (1 − ½)/(1 + ½/A_f) = 0.1875 F₀ for
+/// A_f = 0.3 (the mapping curv = A_f gave a nearly linear 0.44 F₀).
+#[test]
+fn siebert_force_velocity_is_hills_hyperbola_under_the_mapping() {
+    let e = elements(PassiveModel::Nonlinear, (0.0, 0.0));
+    let vmax = e.params.v_max;
+    let fv = e.force_velocity(-0.5 * vmax);
+    let hill = 0.5 / (1.0 + 0.5 / 0.3);
+    println!("F_V(−v_max/2) = {fv:.4} (Hill {hill:.4}); curv {:.3}, k_ec {:.3}", e.params.curv, e.k_ec);
+    assert!((fv - hill).abs() < 1e-12);
+    // Eccentric slope n = 2 times the concentric one at v = 0 (eq 5's k_ec).
+    let h = 1e-7 * vmax;
+    let (sc, se) = ((1.0 - e.force_velocity(-h)) / h, (e.force_velocity(h) - 1.0) / h);
+    assert!((se / sc - 2.0).abs() < 1e-4, "slope ratio {}", se / sc);
+}

@@ -76,7 +76,8 @@ pub struct Siebert2008Params {
 
 impl Siebert2008Params {
     /// Elements from an MTC's Hill and Thelen parameters. Mapping: v_max =
-    /// v_max·l_opt, curv = A_f, p = F_len; n = 2 (van Soest & Bobbert 1993's
+    /// v_max·l_opt, curv = 1/A_f (seed 004 eq 3, F_v = (v_max − v)/(v_max + curv·v),
+    /// is Hill's hyperbola with curv = F₀/a; Thelen's A_f is a/F₀), p = F_len; n = 2 (van Soest & Bobbert 1993's
     /// eccentric slope factor); linear force–length limbs through the Gaussian's
     /// half-maximum points (no plateau, f_c = 0.5 on a straight ascending limb);
     /// SE = Thelen's tendon, which is exactly Winters' exponential–linear form
@@ -93,7 +94,7 @@ impl Siebert2008Params {
             arrangement,
             passive,
             v_max: hill.max_contraction_velocity * lopt,
-            curv: thelen.af,
+            curv: 1.0 / thelen.af,
             p: thelen.flen,
             n_ecc: 2.0,
             l1: 2.0 * xh,
