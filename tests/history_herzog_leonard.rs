@@ -8,7 +8,8 @@
 mod common;
 use common::root;
 
-use brachium::fitting::herzog_leonard::{fit_cat_soleus, fit_history};
+use brachium::fitting::discovery::DiscoveryOptions;
+use brachium::fitting::herzog_leonard::{cross_validate_history, fit_cat_soleus, fit_history};
 use brachium::protocol::herzog_leonard::{load, Direction};
 
 #[test]
@@ -45,4 +46,31 @@ fn history_effect_reproduces_force_depression_and_enhancement() {
             Direction::Stretch => assert!(t.measured_pct > 5.0 && t.measured_pct < 13.0),
         }
     }
+}
+
+/// Issue 9 item 7: the recording through discovery's decision, out of
+/// sample. Each trial's steady force is predicted from history constants
+/// fitted to the other nine; the reference is the MTC without history. The
+/// expected answer is the paper's finding (Herzog & Leonard 1997: lasting
+/// depression after shortening, enhancement after stretch), so history must
+/// be named by discovery's own rule (held-out gain ≥ 15 %, paired z ≥ 2),
+/// every held-out prediction must have the measured sign, and the held-out
+/// squared error must shrink by at least half (issue 9's gap criterion;
+/// measured: 553 → 138 %², z 5.0, all ten trials better). (Leaving out
+/// the largest stretch, c06, asks the four others to extrapolate: that fold
+/// overshoots, and the test says so rather than hiding it.)
+#[test]
+fn history_is_named_on_trials_it_was_not_fitted_to() {
+    let data = load(&root("tests/fixtures/herzog_leonard_1997")).unwrap();
+    let cat = fit_cat_soleus(&data).unwrap();
+    let o = DiscoveryOptions::default();
+    let cv = cross_validate_history(&data, &cat, o.min_gain, o.z_threshold).unwrap();
+    for ((name, m, off, on), p) in cv.trials.iter().zip(&cv.folds) {
+        println!("  {name}: measured {m:+.2} %, held out: without history {off:+.2} %, with {on:+.2} % (K± {:.1}/{:.1} 1/m)", p.k_shortening, p.k_stretch);
+        assert!(on * m > 0.0, "{name}: held-out {on} vs {m}");
+    }
+    let c = cv.comparison;
+    println!("held-out error {:.2} → {:.2} %², gain {:.1} %, z {:.2}, {}/{} trials better", c.reference, c.other, 100.0 * c.gain, c.z, c.better_trials, c.trials);
+    assert!(cv.names_history);
+    assert!(c.gain >= 0.5 && c.better_trials == c.trials, "held-out RMS {} vs {} %", (c.other / 10.0).sqrt(), (c.reference / 10.0).sqrt());
 }

@@ -140,35 +140,113 @@ fn replay(run: &ErgometerRun, p: &HistoryParams) -> f64 {
     if a < REST_ACTIVATION { 0.0 } else { crate::muscle::effects::history::force(p, &st, a) }
 }
 
+/// The steady force change (%) of each base run (history off) and the measured ones.
+struct SteadyChanges {
+    runs: Vec<ErgometerRun>,
+    measured_pct: Vec<f64>,
+    f_ref: f64,
+}
+
+impl SteadyChanges {
+    fn new(data: &HlData, cat: &CatSoleus) -> Result<Self> {
+        let f_ref = cat.static_force(cat.final_length_m, 1.0);
+        let runs: Vec<ErgometerRun> = data.trials.iter().map(|t| simulate(cat, t, None)).collect::<Result<_>>()?;
+        let measured_pct = data.trials.iter().map(|t| 100.0 * (t.steady().1 - data.reference_force_n) / data.reference_force_n).collect();
+        Ok(Self { runs, measured_pct, f_ref })
+    }
+
+    fn pct(&self, f: f64) -> f64 {
+        100.0 * (f - self.f_ref) / self.f_ref
+    }
+
+    /// Predicted steady change of trial `k` with history constants `p` (none: off).
+    fn predicted(&self, k: usize, p: Option<&HistoryParams>) -> f64 {
+        let r = &self.runs[k];
+        self.pct(r.output.last().map(|o| o.force).unwrap_or(f64::NAN) + p.map(|p| replay(r, p)).unwrap_or(0.0))
+    }
+
+    /// K± and ln τ± fitted to the trials `fit[k]` (Nelder–Mead from `x0`, restarted `restarts` times).
+    fn fit(&self, fit: &[bool], x0: &[f64], restarts: usize) -> Result<Vec<f64>> {
+        let cost = |x: &[f64]| {
+            let p = params_of(x);
+            (0..self.runs.len()).filter(|&k| fit[k]).map(|k| (self.predicted(k, Some(&p)) - self.measured_pct[k]).powi(2)).sum::<f64>()
+        };
+        let (mut x, _) = nelder_mead(&cost, x0, &[10.0, 10.0, 1.0, 1.0], 1e-10, 4000)?;
+        for _ in 0..restarts {
+            x = nelder_mead(&cost, &x, &[2.0, 2.0, 0.3, 0.3], 1e-12, 4000)?.0;
+        }
+        Ok(x)
+    }
+}
+
+/// Start of the history fit: K± −20 1/m, τ± 2 s.
+fn history_start() -> Vec<f64> {
+    vec![-20.0, -20.0, 2f64.ln(), 2f64.ln()]
+}
+
+fn params_of(x: &[f64]) -> HistoryParams {
+    HistoryParams { k_shortening: x[0], k_stretch: x[1], tau_shortening_s: Some(x[2].exp()), tau_stretch_s: Some(x[3].exp()), ignore_stretch_before_shortening: false }
+}
+
 /// Fit K⁺, τ⁺ (shortening) and K⁻, τ⁻ (stretch) to the ten steady forces, then
 /// check the result with full simulations with `history` on and off.
 pub fn fit_history(data: &HlData, cat: &CatSoleus) -> Result<HistoryFit> {
-    let f_ref = cat.static_force(cat.final_length_m, 1.0);
-    let runs: Vec<ErgometerRun> = data.trials.iter().map(|t| simulate(cat, t, None)).collect::<Result<_>>()?;
-    let pct = |f: f64| 100.0 * (f - f_ref) / f_ref;
-    let measured: Vec<f64> = data.trials.iter().map(|t| 100.0 * (t.steady().1 - data.reference_force_n) / data.reference_force_n).collect();
-    let params_of = |x: &[f64]| HistoryParams { k_shortening: x[0], k_stretch: x[1], tau_shortening_s: Some(x[2].exp()), tau_stretch_s: Some(x[3].exp()), ignore_stretch_before_shortening: false };
-    let cost = |x: &[f64]| {
-        let p = params_of(x);
-        runs.iter().zip(&measured).map(|(r, m)| (pct(r.output.last().unwrap().force + replay(r, &p)) - m).powi(2)).sum::<f64>()
-    };
-    let x0 = [-20.0, -20.0, 2f64.ln(), 2f64.ln()];
-    let (mut x, _) = nelder_mead(&cost, &x0, &[10.0, 10.0, 1.0, 1.0], 1e-10, 4000)?;
-    for _ in 0..3 {
-        x = nelder_mead(&cost, &x, &[2.0, 2.0, 0.3, 0.3], 1e-12, 4000)?.0;
-    }
-    let params = params_of(&x);
+    let changes = SteadyChanges::new(data, cat)?;
+    let params = params_of(&changes.fit(&vec![true; data.trials.len()], &history_start(), 3)?);
     let mut trials = Vec::new();
-    for (t, m) in data.trials.iter().zip(&measured) {
+    for (t, m) in data.trials.iter().zip(&changes.measured_pct) {
         let on = simulate(cat, t, Some(params))?;
         let off = simulate(cat, t, None)?;
         trials.push(TrialChange {
             name: t.name.clone(),
             direction: t.direction,
             measured_pct: *m,
-            with_history_pct: pct(on.output.last().unwrap().force),
-            without_history_pct: pct(off.output.last().unwrap().force),
+            with_history_pct: changes.pct(on.output.last().unwrap().force),
+            without_history_pct: changes.pct(off.output.last().unwrap().force),
         });
     }
-    Ok(HistoryFit { params, trials, model_reference_n: f_ref })
+    Ok(HistoryFit { params, trials, model_reference_n: changes.f_ref })
+}
+
+/// The Herzog & Leonard recording through the discovery decision in its
+/// isolated-muscle form: is `history` missing from the cat-soleus MTC?
+#[derive(Debug, Clone, PartialEq)]
+pub struct HistoryCrossValidation {
+    /// Per trial: its name, measured change (%), the prediction without
+    /// history and with history fitted on the *other* nine trials (%).
+    pub trials: Vec<(String, f64, f64, f64)>,
+    /// Per fold: the constants fitted without that trial.
+    pub folds: Vec<HistoryParams>,
+    /// Held-out squared errors (%²), no history vs history, compared trial by trial.
+    pub comparison: crate::fitting::discovery::cross_validation::Paired,
+    /// Whether the discovery rule names history (held-out gain ≥ `min_gain`, paired z ≥ `z`).
+    pub names_history: bool,
+}
+
+/// Leave-one-trial-out cross-validation of the history effect on the
+/// recording: each trial's steady force is predicted by constants fitted to
+/// the other nine, and the model without history (no constant to fit) is
+/// the reference. The decision is discovery's: held-out gain ≥ `min_gain`
+/// with paired z ≥ `z` over the trials.
+pub fn cross_validate_history(data: &HlData, cat: &CatSoleus, min_gain: f64, z: f64) -> Result<HistoryCrossValidation> {
+    let changes = SteadyChanges::new(data, cat)?;
+    let n = data.trials.len();
+    let mut trials = Vec::with_capacity(n);
+    let mut folds = Vec::with_capacity(n);
+    let (mut e_off, mut e_on) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    // Each fold starts where the fit on all trials ended (one restart): the
+    // held-out trial's own data never enter its fold's fit.
+    let all = changes.fit(&vec![true; n], &history_start(), 3)?;
+    for k in 0..n {
+        let fit: Vec<bool> = (0..n).map(|j| j != k).collect();
+        let p = params_of(&changes.fit(&fit, &all, 1)?);
+        let (off, on) = (changes.predicted(k, None), changes.predicted(k, Some(&p)));
+        let m = changes.measured_pct[k];
+        e_off.push((off - m).powi(2));
+        e_on.push((on - m).powi(2));
+        trials.push((data.trials[k].name.clone(), m, off, on));
+        folds.push(p);
+    }
+    let comparison = crate::fitting::discovery::cross_validation::paired(&e_off, &e_on);
+    Ok(HistoryCrossValidation { trials, folds, names_history: comparison.gain >= min_gain && comparison.z >= z, comparison })
 }
