@@ -8,11 +8,11 @@
 //! - one contraction-model evaluation per call, for every model;
 //! - one calibration objective evaluation (seven replayed trials).
 
-use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 
 use brachium::control::Constant;
 use brachium::model::Model;
-use brachium::muscle::{build_contraction, Contraction, MtcInput, CONTRACTION_MODELS};
+use brachium::muscle::{CONTRACTION_MODELS, Contraction, MtcInput, build_contraction};
 use brachium::protocol::{Dynamometer, DynamometerSettings, Mode};
 use brachium::sim::{SimOptions, Simulation, TrialResult};
 
@@ -44,19 +44,11 @@ fn one_second(c: &mut Criterion) {
     for dt in [1e-3, 0.5e-3] {
         let opts = SimOptions { dt, record_every: (0.005 / dt) as usize, table: table.clone(), ..Default::default() };
         g.bench_function(format!("free run, dt {} ms", dt * 1e3), |b| {
-            b.iter_batched(
-                || setup(&m, &opts, None, 1.0),
-                |(mut sim, mut ctl, mut res)| sim.run(1.0, &mut ctl, &mut res),
-                BatchSize::LargeInput,
-            )
+            b.iter_batched(|| setup(&m, &opts, None, 1.0), |(mut sim, mut ctl, mut res)| sim.run(1.0, &mut ctl, &mut res), BatchSize::LargeInput)
         });
         let mode = Mode::Isokinetic { from_deg: 20.0, to_deg: 120.0, velocity_dps: 120.0, ramp_s: 0.05, preactivate_s: 0.1, free_when_slower: true };
         g.bench_function(format!("isokinetic 120 °/s, dt {} ms", dt * 1e3), |b| {
-            b.iter_batched(
-                || setup(&m, &opts, Some(mode), 20f64.to_radians()),
-                |(mut sim, mut ctl, mut res)| sim.run(1.0, &mut ctl, &mut res),
-                BatchSize::LargeInput,
-            )
+            b.iter_batched(|| setup(&m, &opts, Some(mode), 20f64.to_radians()), |(mut sim, mut ctl, mut res)| sim.run(1.0, &mut ctl, &mut res), BatchSize::LargeInput)
         });
         #[cfg(feature = "rerun")]
         g.bench_function(format!("isokinetic 120 °/s with rerun recording, dt {} ms", dt * 1e3), |b| {
@@ -95,8 +87,8 @@ fn mtc_eval(c: &mut Criterion) {
 }
 
 fn calibration_objective(c: &mut Criterion) {
-    use brachium::fitting::calibration::{prepare, CalibrationConfig, Objective, ParameterSet};
-    use brachium::fitting::synthetic::{calibration_session, write_session, SyntheticSubject};
+    use brachium::fitting::calibration::{CalibrationConfig, Objective, ParameterSet, prepare};
+    use brachium::fitting::synthetic::{SyntheticSubject, calibration_session, write_session};
     let m = model();
     let dir = std::env::temp_dir().join("brachium_bench_session");
     let trials: Vec<_> = calibration_session(&m).into_iter().filter(|t| t.name.starts_with("isometric") || t.name.contains("060")).collect();

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use brachium::model::Model;
 use brachium::protocol::files::ProtocolFile;
-use brachium::session::{peaks, run_trial, TableCache};
+use brachium::session::{TableCache, peaks, run_trial};
 
 fn main() -> brachium::Result<()> {
     let path = Path::new("models/protocols/biodex_modes.toml");

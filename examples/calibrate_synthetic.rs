@@ -4,14 +4,15 @@
 //! seed 003's parameter set is `brachium synth-session` + `brachium calibrate`
 //! (about 45 s). Run: `cargo run --release --example calibrate_synthetic`.
 
-use brachium::fitting::calibration::{calibrate, CalibrationConfig, ParameterSpec};
-use brachium::fitting::synthetic::{calibration_session, write_session, SyntheticSubject};
+use brachium::fitting::calibration::{CalibrationConfig, ParameterSpec, calibrate};
+use brachium::fitting::synthetic::{SyntheticSubject, calibration_session, write_session};
 use brachium::model::{BuchananParams, Model};
 use brachium::protocol::trial::Trial;
 
 fn main() -> brachium::Result<()> {
     let m = Model::load("models/arm26")?;
-    let subject = SyntheticSubject { strength_flexors: 1.2, strength_extensors: 0.85, tendon_slack_flexors: 1.0, tendon_slack_extensors: 1.0, buchanan: BuchananParams::default(), ..Default::default() };
+    let subject =
+        SyntheticSubject { strength_flexors: 1.2, strength_extensors: 0.85, tendon_slack_flexors: 1.0, tendon_slack_extensors: 1.0, buchanan: BuchananParams::default(), ..Default::default() };
     let dir = std::env::temp_dir().join("brachium_example_session");
     let trials: Vec<_> = calibration_session(&m).into_iter().filter(|t| ["isometric_045", "isometric_070", "isometric_095"].contains(&t.name.as_str())).collect();
     let paths = write_session(&m, &subject, &trials, &dir, true)?;

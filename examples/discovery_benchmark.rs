@@ -4,8 +4,8 @@
 //! and timings. `cargo run --release --example discovery_benchmark -- [SEEDS] [EFFECT …]`
 //! (default: seeds 1–3, every effect and control).
 
-use brachium::fitting::benchmark::{confusion_matrix, gap_closed, hidden_effects, oracle_rmse, run_case, Case};
-use brachium::fitting::discovery::{mean_rmse, DiscoveryOptions};
+use brachium::fitting::benchmark::{Case, confusion_matrix, gap_closed, hidden_effects, oracle_rmse, run_case};
+use brachium::fitting::discovery::{DiscoveryOptions, mean_rmse};
 use brachium::model::Model;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -22,7 +22,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let (case, d) = run_case(&model, h, seed, &dir, &options)?;
             if h.name == "none" {
                 let (cal, val) = oracle_rmse(&model, h, seed, &dir)?;
-                println!("floor, seed {seed}: the true subject on its own EMG {cal:.3} / {val:.3} N m (calibration / validation); calibrated baseline {:.3} / {:.3} N m", mean_rmse(&d.baseline, true), mean_rmse(&d.baseline, false));
+                println!(
+                    "floor, seed {seed}: the true subject on its own EMG {cal:.3} / {val:.3} N m (calibration / validation); calibrated baseline {:.3} / {:.3} N m",
+                    mean_rmse(&d.baseline, true),
+                    mean_rmse(&d.baseline, false)
+                );
             }
             let _ = std::fs::remove_dir_all(&dir);
             println!(

@@ -44,7 +44,18 @@ fn main() -> brachium::Result<()> {
     // Hinge dynamics of the forearm for the feed-forward.
     let mut probe = brachium::control::Constant { values: vec![0.0; m.mtcs.len()], as_activation: true };
     let hinge = Simulation::new(&m, SimOptions::default(), None, 1.0, &mut probe)?.hinge().cloned().expect("elbow hinge");
-    let mut ctl = Hold { target: 90f64.to_radians(), kp: 60.0, kd: 6.0, ki: 300.0, integral: 0.0, last_t: 0.0, co_contraction: 0.1, flexor, gain: 1.0 / 60.0, gravity: Box::new(move |q| hinge.gravity_torque(q)) };
+    let mut ctl = Hold {
+        target: 90f64.to_radians(),
+        kp: 60.0,
+        kd: 6.0,
+        ki: 300.0,
+        integral: 0.0,
+        last_t: 0.0,
+        co_contraction: 0.1,
+        flexor,
+        gain: 1.0 / 60.0,
+        gravity: Box::new(move |q| hinge.gravity_torque(q)),
+    };
     let mut sim = Simulation::new(&m, SimOptions::default(), None, 60f64.to_radians(), &mut ctl)?;
     let mut res = TrialResult::new("hold", m.mtcs.iter().map(|x| x.name.clone()).collect());
     sim.run(3.0, &mut ctl, &mut res);

@@ -14,5 +14,5 @@ fn main() {
     sim.run(1.0, &mut ctl, &mut res);
     let t2 = std::time::Instant::now();
     let n = res.len();
-    println!("setup {:?}, 1 s simulated in {:?} ({} steps); torque {:.3}", t1 - t0, t2 - t1, sim.steps, res.torque[n-1]);
+    println!("setup {:?}, 1 s simulated in {:?} ({} steps); torque {:.3}", t1 - t0, t2 - t1, sim.steps, res.torque[n - 1]);
 }

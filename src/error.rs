@@ -70,18 +70,8 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
     /// Shorthand for [`Error::Invalid`].
-    pub fn invalid(
-        file: impl Into<String>,
-        field: impl Into<String>,
-        message: impl Into<String>,
-        fix: impl Into<String>,
-    ) -> Self {
-        Error::Invalid {
-            file: file.into(),
-            field: field.into(),
-            message: message.into(),
-            fix: fix.into(),
-        }
+    pub fn invalid(file: impl Into<String>, field: impl Into<String>, message: impl Into<String>, fix: impl Into<String>) -> Self {
+        Error::Invalid { file: file.into(), field: field.into(), message: message.into(), fix: fix.into() }
     }
 
     /// Shorthand for [`Error::Io`].

@@ -23,10 +23,10 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod control;
 pub mod emg;
 pub mod error;
 pub mod fitting;
-pub mod control;
 pub mod geometry;
 pub mod model;
 pub mod muscle;

@@ -12,10 +12,10 @@ use crate::emg::{self, Chain, Normalisation};
 use crate::error::{Error, Result};
 use crate::geometry::JointTable;
 use crate::model::Model;
-use crate::protocol::files::{Drive, ProtocolFile, SimSection, TrialSpec, PROTOCOL_FORMAT};
+use crate::protocol::files::{Drive, PROTOCOL_FORMAT, ProtocolFile, SimSection, TrialSpec};
 use crate::protocol::trial::Trial;
 use crate::protocol::{Dynamometer, DynamometerSettings, Mode};
-use crate::sim::{SimOptions, Simulation, TrialResult, TABLE_STEP};
+use crate::sim::{SimOptions, Simulation, TABLE_STEP, TrialResult};
 
 /// Which MTCs a spec selects (`GROUP`, MTC names, `all`, comma separated).
 pub fn select(model: &Model, spec: &str, field: &str) -> Result<Vec<bool>> {
@@ -161,7 +161,13 @@ pub fn synthetic_excitation(model: &Model, drive: &Drive, duration: f64) -> Resu
     let mut env_of: BTreeMap<String, emg::Channel> = BTreeMap::new();
     for (ci, ch) in channels.iter().enumerate() {
         let members: Vec<usize> = (0..model.mtcs.len()).filter(|k| &synthetic_channel(model, *k) == ch).collect();
-        let level = if relaxed { 0.0 } else if members.iter().any(|k| ag[*k]) { *effort } else { *co_contraction };
+        let level = if relaxed {
+            0.0
+        } else if members.iter().any(|k| ag[*k]) {
+            *effort
+        } else {
+            *co_contraction
+        };
         let s = seed.wrapping_mul(1000).wrapping_add(ci as u64);
         let mvc_raw = emg::synthetic::emg(ch, &emg::synthetic::Profile { knots: vec![(0.0, 1.0)] }, 3.0, rate, s ^ 0x5eed, 0.0);
         let mvc_env = Chain::preset(chain, Normalisation::Mvc { value: 1.0 })?.apply(&mvc_raw)?;
@@ -251,7 +257,16 @@ pub fn builtin_session(model: &Model, seed: u64) -> ProtocolFile {
                     name: format!("isokinetic_{v:.0}dps_{dir}_{pct}"),
                     duration_s: Some(dur),
                     mode,
-                    drive: Drive::SyntheticEmg { agonists: agonists.into(), effort, co_contraction: 0.05, start_s: 0.05, ramp_s: 0.25, end_s: Some(dur - 0.2), seed: next_seed(), chain: "seed003".into() },
+                    drive: Drive::SyntheticEmg {
+                        agonists: agonists.into(),
+                        effort,
+                        co_contraction: 0.05,
+                        start_s: 0.05,
+                        ramp_s: 0.25,
+                        end_s: Some(dur - 0.2),
+                        seed: next_seed(),
+                        chain: "seed003".into(),
+                    },
                     effort: Some(effort),
                 });
             }
@@ -264,7 +279,14 @@ pub fn builtin_session(model: &Model, seed: u64) -> ProtocolFile {
         drive: Drive::SyntheticEmg { agonists: String::new(), effort: 0.0, co_contraction: 0.0, start_s: 0.2, ramp_s: 0.2, end_s: None, seed: next_seed(), chain: "seed003".into() },
         effort: None,
     });
-    ProtocolFile { format: PROTOCOL_FORMAT.into(), name: "seed003_biodex".into(), model: None, sim: SimSection { dt_s: 0.5e-3, muscle_model: None, exclude: Vec::new(), record_hz: 500.0 }, dynamometer: DynamometerSettings::default(), trials }
+    ProtocolFile {
+        format: PROTOCOL_FORMAT.into(),
+        name: "seed003_biodex".into(),
+        model: None,
+        sim: SimSection { dt_s: 0.5e-3, muscle_model: None, exclude: Vec::new(), record_hz: 500.0 },
+        dynamometer: DynamometerSettings::default(),
+        trials,
+    }
 }
 
 /// Peak torques of a trial for the summary table.

@@ -105,7 +105,9 @@ fn hatze_standard_relation_refuses_m_hat_inside_the_length_range() {
 fn stacked_delays_and_doubled_length_dependence_are_refused() {
     use brachium::model::{ActivationModel, BuchananParams, ContractionParams, DelayParams, EffectsConfig, LengthDependentActivationParams};
     let fx = EffectsConfig { delay: Some(DelayParams { delay_s: 0.03 }), ..Default::default() };
-    let e = brachium::muscle::check_stacking("thelen2003", &ContractionParams::default(), &ActivationModel::Buchanan(BuchananParams::default()), &fx, "model.toml", "mtcs[BIClong]").unwrap_err().to_string();
+    let e = brachium::muscle::check_stacking("thelen2003", &ContractionParams::default(), &ActivationModel::Buchanan(BuchananParams::default()), &fx, "model.toml", "mtcs[BIClong]")
+        .unwrap_err()
+        .to_string();
     println!("{e}");
     assert!(e.contains("effects.delay") && e.contains("delay_s = 0"));
     let no_d = BuchananParams { delay_s: 0.0, ..Default::default() };

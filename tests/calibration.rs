@@ -9,8 +9,8 @@
 mod common;
 use common::root;
 
-use brachium::fitting::calibration::{calibrate, CalibrationConfig};
-use brachium::fitting::synthetic::{calibration_session, write_session, SyntheticSubject};
+use brachium::fitting::calibration::{CalibrationConfig, calibrate};
+use brachium::fitting::synthetic::{SyntheticSubject, calibration_session, write_session};
 use brachium::model::Model;
 use brachium::protocol::trial::Trial;
 

@@ -40,11 +40,7 @@ fn isokinetic_torque_traces_within_three_percent_rms_of_opensim() {
     let rows: Vec<Vec<String>> = text.lines().filter(|l| !l.starts_with('#')).skip(1).map(|l| l.split(',').map(String::from).collect()).collect();
     for v in [60.0, 120.0, 180.0] {
         for (dir, group, from, to) in [("flexion", "flexors", 10.0, 130.0), ("extension", "extensors", 130.0, 10.0)] {
-            let reference: Vec<(f64, f64)> = rows
-                .iter()
-                .filter(|r| r[0].parse::<f64>().unwrap() == v && r[1] == dir)
-                .map(|r| (r[3].parse().unwrap(), r[5].parse().unwrap()))
-                .collect();
+            let reference: Vec<(f64, f64)> = rows.iter().filter(|r| r[0].parse::<f64>().unwrap() == v && r[1] == dir).map(|r| (r[3].parse().unwrap(), r[5].parse().unwrap())).collect();
             let duration: f64 = (to - from as f64).abs() / v;
             let mut o = opts();
             o.initial_speed = (to - from as f64).signum() * v.to_radians();

@@ -12,7 +12,7 @@ use brachium::model::{DeGroote2016Params, Haeufle2014Params, HillParameters, Llo
 use brachium::muscle::contraction::degroote2016::DeGroote2016;
 use brachium::muscle::contraction::haeufle2014::Haeufle2014;
 use brachium::muscle::contraction::lloyd2003::{Lloyd2003, TendonVariant};
-use brachium::muscle::contraction::{integrate, Contraction, MtcInput};
+use brachium::muscle::contraction::{Contraction, MtcInput, integrate};
 
 fn hill(fmax: f64, lopt: f64, lts: f64, penn: f64) -> HillParameters {
     HillParameters { max_isometric_force: fmax, optimal_fiber_length: lopt, tendon_slack_length: lts, pennation_angle_at_optimal: penn, max_contraction_velocity: 10.0 }

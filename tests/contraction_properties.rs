@@ -5,8 +5,8 @@
 //! integration steps.
 
 use brachium::model::{HillParameters, Hof1981Params, Mtc};
-use brachium::muscle::contraction::{integrate, MtcInput};
-use brachium::muscle::{build_contraction, CONTRACTION_MODELS};
+use brachium::muscle::contraction::{MtcInput, integrate};
+use brachium::muscle::{CONTRACTION_MODELS, build_contraction};
 use proptest::prelude::*;
 
 fn mtc_with(hill: HillParameters) -> Mtc {

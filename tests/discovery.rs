@@ -12,7 +12,7 @@
 mod common;
 use common::root;
 
-use brachium::fitting::benchmark::{confusion_matrix, gap_closed, hidden_effects, run_case, Case};
+use brachium::fitting::benchmark::{Case, confusion_matrix, gap_closed, hidden_effects, run_case};
 use brachium::fitting::discovery::{Answer, DiscoveryOptions};
 use brachium::model::Model;
 

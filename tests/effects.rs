@@ -9,9 +9,9 @@ use common::root;
 
 use brachium::model::muscle_file::MuscleFile;
 use brachium::model::{DelayParams, EffectsConfig, FatigueParams, HistoryParams, LengthDependentActivationParams, PotentiationParams};
-use brachium::muscle::effects::{fatigue, history, length_dependent, potentiation, Effects, EffectsState};
+use brachium::muscle::effects::{Effects, EffectsState, fatigue, history, length_dependent, potentiation};
 use brachium::muscle::unit::UnitRef;
-use brachium::muscle::{build_contraction_from, ActivationDynamics, MuscleSpec};
+use brachium::muscle::{ActivationDynamics, MuscleSpec, build_contraction_from};
 use brachium::protocol::ergometer::ErgometerProtocol;
 use brachium::sim::ergometer::run_unit;
 

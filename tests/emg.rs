@@ -2,9 +2,9 @@
 //! envelopes, synthetic EMG, and bad-input errors.
 
 mod common;
-use common::{root, Table};
+use common::{Table, root};
 
-use brachium::emg::{self, filter::Butterworth, Chain, Channel, Normalisation};
+use brachium::emg::{self, Chain, Channel, Normalisation, filter::Butterworth};
 
 #[test]
 fn butterworth_filtfilt_matches_scipy() {

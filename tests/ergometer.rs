@@ -7,7 +7,7 @@ mod common;
 use common::root;
 
 use brachium::model::muscle_file::MuscleFile;
-use brachium::muscle::{build_contraction_from, ActivationDynamics, MuscleSpec};
+use brachium::muscle::{ActivationDynamics, MuscleSpec, build_contraction_from};
 use brachium::protocol::ergometer::ErgometerProtocol;
 use brachium::sim::ergometer::run;
 

@@ -2,9 +2,9 @@
 //! `tools/opensim/geometry_fixtures.py` and `tools/opensim/wrap_test_model.py`).
 
 mod common;
-use common::{root, Table};
+use common::{Table, root};
 
-use brachium::geometry::{sweep, LeverArmScratch, LengthConvention};
+use brachium::geometry::{LengthConvention, LeverArmScratch, sweep};
 use brachium::model::{self, Model};
 
 const ARM26_MTCS: [&str; 7] = ["TRIlong", "TRIlat", "TRImed", "BIClong", "BICshort", "BRA", "BRD"];
@@ -86,10 +86,8 @@ fn opensim_length_differs_from_its_own_path_only_for_trilong_at_90() {
     let t = Table::read("tests/fixtures/opensim/geometry_shoulder90.csv");
     let d = max_diff(t.col("TRIlong_length_m"), t.col("TRIlong_points_length_m"));
     assert!(d > 3e-3 && d < 4e-3, "OpenSim getLength vs its own points: {d}");
-    let d0 = max_diff(
-        Table::read("tests/fixtures/opensim/geometry_shoulder0.csv").col("TRIlong_length_m"),
-        Table::read("tests/fixtures/opensim/geometry_shoulder0.csv").col("TRIlong_points_length_m"),
-    );
+    let d0 =
+        max_diff(Table::read("tests/fixtures/opensim/geometry_shoulder0.csv").col("TRIlong_length_m"), Table::read("tests/fixtures/opensim/geometry_shoulder0.csv").col("TRIlong_points_length_m"));
     assert!(d0 < 1e-7);
 }
 

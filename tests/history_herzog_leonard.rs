@@ -10,7 +10,7 @@ use common::root;
 
 use brachium::fitting::discovery::DiscoveryOptions;
 use brachium::fitting::herzog_leonard::{cross_validate_history, fit_cat_soleus, fit_history};
-use brachium::protocol::herzog_leonard::{load, Direction};
+use brachium::protocol::herzog_leonard::{Direction, load};
 
 #[test]
 fn history_effect_reproduces_force_depression_and_enhancement() {
@@ -23,20 +23,21 @@ fn history_effect_reproduces_force_depression_and_enhancement() {
         assert!((got - want).abs() < 0.006, "{got} vs {want}");
     }
     let cat = fit_cat_soleus(&data).unwrap();
-    println!("cat soleus: F_max {:.2} N, l_CE,opt {:.2} mm, final MTC length {:.2} mm, L_PEE0 {:.3}, F_PEE {:.3}", cat.hill.max_isometric_force, cat.hill.optimal_fiber_length * 1e3, cat.final_length_m * 1e3, cat.params.l_pee0, cat.params.f_pee);
+    println!(
+        "cat soleus: F_max {:.2} N, l_CE,opt {:.2} mm, final MTC length {:.2} mm, L_PEE0 {:.3}, F_PEE {:.3}",
+        cat.hill.max_isometric_force,
+        cat.hill.optimal_fiber_length * 1e3,
+        cat.final_length_m * 1e3,
+        cat.params.l_pee0,
+        cat.params.f_pee
+    );
     for (what, model, measured) in &cat.residuals {
         println!("  {what}: model {model:.2} N, measured {measured:.2} N");
         assert!((model - measured).abs() < 0.5, "{what}: {model} vs {measured}");
     }
     let fit = fit_history(&data, &cat).unwrap();
     let p = fit.params;
-    println!(
-        "history: K_shortening {:.2} 1/m, τ_shortening {:.2} s; K_stretch {:.2} 1/m, τ_stretch {:.2} s",
-        p.k_shortening,
-        p.tau_shortening_s.unwrap(),
-        p.k_stretch,
-        p.tau_stretch_s.unwrap()
-    );
+    println!("history: K_shortening {:.2} 1/m, τ_shortening {:.2} s; K_stretch {:.2} 1/m, τ_stretch {:.2} s", p.k_shortening, p.tau_shortening_s.unwrap(), p.k_stretch, p.tau_stretch_s.unwrap());
     for t in &fit.trials {
         println!("  {} {:?}: measured {:+.2} %, history on {:+.2} %, off {:+.2} %", t.name, t.direction, t.measured_pct, t.with_history_pct, t.without_history_pct);
         assert!((t.with_history_pct - t.measured_pct).abs() < 2.0, "{}: {} vs {}", t.name, t.with_history_pct, t.measured_pct);

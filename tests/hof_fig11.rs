@@ -12,7 +12,7 @@ use brachium::muscle::activation::ActivationDynamics;
 use brachium::muscle::contraction::hof1981::Hof1981;
 use brachium::muscle::effects::Effects;
 use brachium::muscle::unit::UnitRef;
-use brachium::protocol::ergometer::{ErgometerProtocol, LengthProgram, Stimulus, StimulusMeaning, ERGOMETER_FORMAT};
+use brachium::protocol::ergometer::{ERGOMETER_FORMAT, ErgometerProtocol, LengthProgram, Stimulus, StimulusMeaning};
 use brachium::sim::ergometer::run_unit;
 
 /// Active state and torque for 10 ms impulses at `starts` (s), smoothed by Hof's 25 ms filter.

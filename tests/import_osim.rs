@@ -4,8 +4,8 @@
 mod common;
 use common::root;
 
-use brachium::model::{self, Model};
 use brachium::Error;
+use brachium::model::{self, Model};
 
 fn tmp(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("brachium-{name}-{}", std::process::id()));
@@ -59,10 +59,7 @@ fn shipped_model_is_what_the_importer_writes() {
             .collect::<Vec<_>>()
             .join("\n")
     };
-    assert_eq!(
-        strip(std::fs::read_to_string(dir.join("arm26.urdf")).unwrap()),
-        strip(std::fs::read_to_string(root("models/arm26/arm26.urdf")).unwrap())
-    );
+    assert_eq!(strip(std::fs::read_to_string(dir.join("arm26.urdf")).unwrap()), strip(std::fs::read_to_string(root("models/arm26/arm26.urdf")).unwrap()));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -147,12 +144,7 @@ fn unsupported_elements_are_refused_with_their_line() {
     // A MovingPathPoint in BRA's path.
     let open = base.find("<PathPoint name=\"BRA-P2\">").unwrap();
     let close = open + base[open..].find("</PathPoint>").unwrap();
-    let t = format!(
-        "{}<MovingPathPoint name=\"BRA-P2\">{}</MovingPathPoint>{}",
-        &base[..open],
-        &base[open + "<PathPoint name=\"BRA-P2\">".len()..close],
-        &base[close + "</PathPoint>".len()..]
-    );
+    let t = format!("{}<MovingPathPoint name=\"BRA-P2\">{}</MovingPathPoint>{}", &base[..open], &base[open + "<PathPoint name=\"BRA-P2\">".len()..close], &base[close + "</PathPoint>".len()..]);
     let line = line_of("<PathPoint name=\"BRA-P2\">");
     expect_osim_error(t, "moving", &["MovingPathPoint", "BRA-P2", &format!(":{line}:")]);
 
@@ -165,18 +157,13 @@ fn unsupported_elements_are_refused_with_their_line() {
     expect_osim_error(t, "spline", &["SimmSpline", "coupled or nonlinear"]);
 
     // An unsupported wrap surface.
-    let t = base.replace("<WrapCylinder name=\"TRI\">", "<WrapTorus name=\"TRI\">").replace(
-        "<length>0.050000000000000003</length>\n\t\t\t\t\t\t\t</WrapCylinder>",
-        "<length>0.050000000000000003</length>\n\t\t\t\t\t\t\t</WrapTorus>",
-    );
+    let t = base
+        .replace("<WrapCylinder name=\"TRI\">", "<WrapTorus name=\"TRI\">")
+        .replace("<length>0.050000000000000003</length>\n\t\t\t\t\t\t\t</WrapCylinder>", "<length>0.050000000000000003</length>\n\t\t\t\t\t\t\t</WrapTorus>");
     expect_osim_error(t, "torus", &["WrapTorus", "not supported"]);
 
     // An unsupported force.
-    let t = base.replace("<Thelen2003Muscle name=\"BRA\">", "<RigidTendonMuscle name=\"BRA\">").replacen(
-        "</Thelen2003Muscle>\n\t\t\t</objects>",
-        "</RigidTendonMuscle>\n\t\t\t</objects>",
-        1,
-    );
+    let t = base.replace("<Thelen2003Muscle name=\"BRA\">", "<RigidTendonMuscle name=\"BRA\">").replacen("</Thelen2003Muscle>\n\t\t\t</objects>", "</RigidTendonMuscle>\n\t\t\t</objects>", 1);
     expect_osim_error(t, "force", &["RigidTendonMuscle", "not supported"]);
 
     // Not OpenSim 4.

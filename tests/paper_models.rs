@@ -51,7 +51,10 @@ fn van_soest_hill_relation_limits() {
 #[test]
 fn hof_relations_of_the_paper() {
     let p = Hof1981Params::fig11(100.0);
-    let m = Hof1981::new(brachium::model::HillParameters { max_isometric_force: 100.0, optimal_fiber_length: 0.05, tendon_slack_length: 0.2, pennation_angle_at_optimal: 0.0, max_contraction_velocity: 10.0 }, p);
+    let m = Hof1981::new(
+        brachium::model::HillParameters { max_isometric_force: 100.0, optimal_fiber_length: 0.05, tendon_slack_length: 0.2, pennation_angle_at_optimal: 0.0, max_contraction_velocity: 10.0 },
+        p,
+    );
     // Eq 3 (Fig 7: φ₁ = 159°, φ₁ − φ₂ = 31°).
     assert_eq!(m.torque_angle(120f64.to_radians()), 1.0);
     assert!((m.torque_angle(143.5f64.to_radians()) - 0.5).abs() < 1e-12);

@@ -25,7 +25,9 @@ fn recording_reads_back_with_the_trial_values() {
     rec.finish().unwrap();
     let c = record::rerun::read_back(&path).unwrap();
     assert!(c.has_blueprint);
-    for e in ["world/r_ulna_radius_hand", "world/mtc/BIClong", "plots/angle_deg", "plots/torque_nm/simulated", "plots/activation/BRA", "plots/force_n/TRIlong", "plots/fiber_length_m/BRD", "session/trial"] {
+    for e in
+        ["world/r_ulna_radius_hand", "world/mtc/BIClong", "plots/angle_deg", "plots/torque_nm/simulated", "plots/activation/BRA", "plots/force_n/TRIlong", "plots/fiber_length_m/BRD", "session/trial"]
+    {
         assert!(c.rows.contains_key(e), "missing {e}; have {:?}", c.rows.keys().collect::<Vec<_>>());
     }
     assert!(c.rows.keys().any(|k| k.starts_with("world/r_humerus/")), "humerus mesh");

@@ -10,8 +10,8 @@ use brachium::model::{ActivationModel, HatzeCalciumParams, VanSoest1993Params};
 use brachium::muscle::contraction::vansoest1993::VanSoest1993;
 use brachium::muscle::effects::Effects;
 use brachium::muscle::unit::UnitRef;
-use brachium::muscle::{build_activation, ActivationDynamics};
-use brachium::protocol::ergometer::{ErgometerProtocol, LengthProgram, Stimulus, StimulusMeaning, ERGOMETER_FORMAT};
+use brachium::muscle::{ActivationDynamics, build_activation};
+use brachium::protocol::ergometer::{ERGOMETER_FORMAT, ErgometerProtocol, LengthProgram, Stimulus, StimulusMeaning};
 use brachium::sim::ergometer::run_unit;
 
 fn protocol(rate_hz: f64, train_s: f64, duration_s: f64) -> ErgometerProtocol {

@@ -13,11 +13,11 @@
 //! on them, so this check uses F₀ = 1 N and l_m = 10 mm as test inputs
 //! (l_CE,opt = 0.6 l_m, l_SE,0 = 0.4 l_m as Table 1 prescribes).
 
-use brachium::analysis::{state_space, time_constant_632, StateSpaceOptions};
+use brachium::analysis::{StateSpaceOptions, state_space, time_constant_632};
 use brachium::model::{Haeufle2014Params, HillParameters};
-use brachium::muscle::contraction::haeufle2014::Haeufle2014;
 use brachium::muscle::ActivationDynamics;
-use brachium::protocol::ergometer::{ErgometerProtocol, LengthProgram, Stimulus, StimulusMeaning, ERGOMETER_FORMAT};
+use brachium::muscle::contraction::haeufle2014::Haeufle2014;
+use brachium::protocol::ergometer::{ERGOMETER_FORMAT, ErgometerProtocol, LengthProgram, Stimulus, StimulusMeaning};
 use brachium::sim::ergometer::run;
 
 const TAU0: f64 = 0.076;
@@ -35,7 +35,15 @@ fn state_space_recovers_the_activation_time_constants() {
     let q_off = 1.0 - (-(off - on) / TAU0).exp();
     let level: Vec<f64> = times
         .iter()
-        .map(|&t| if t < on { 0.0 } else if t < off { 1.0 - (-(t - on) / TAU0).exp() } else { q_off * (-(t - off) / TAU1).exp() })
+        .map(|&t| {
+            if t < on {
+                0.0
+            } else if t < off {
+                1.0 - (-(t - on) / TAU0).exp()
+            } else {
+                q_off * (-(t - off) / TAU1).exp()
+            }
+        })
         .collect();
     let protocol = ErgometerProtocol {
         format: ERGOMETER_FORMAT.into(),
@@ -55,7 +63,15 @@ fn state_space_recovers_the_activation_time_constants() {
     let e1 = (ss.fall.tau - TAU1).abs() / TAU1;
     println!(
         "state space: τ₀ {:.4} s (generated {TAU0}, {:.1} %, R² {:.4}), τ₁ {:.4} s (generated {TAU1}, {:.1} %, R² {:.4}); t_Δ {:.3} s, t_∇ {:.3} s; peak {:.3} N",
-        ss.rise.tau, 100.0 * e0, ss.rise.r2, ss.fall.tau, 100.0 * e1, ss.fall.r2, ss.t_delta, ss.t_nabla, f.iter().cloned().fold(0.0, f64::max)
+        ss.rise.tau,
+        100.0 * e0,
+        ss.rise.r2,
+        ss.fall.tau,
+        100.0 * e1,
+        ss.fall.r2,
+        ss.t_delta,
+        ss.t_nabla,
+        f.iter().cloned().fold(0.0, f64::max)
     );
     assert!(ss.rise.tau > TAU0, "the SEE can only slow the rise: τ₀ {} vs {TAU0}", ss.rise.tau);
     assert!(e1 < 0.10, "τ₁ {} vs {TAU1}", ss.fall.tau);
@@ -76,7 +92,18 @@ fn state_space_of_an_exponential_is_exact() {
     // Analytic: a first-order rise and decay has a straight state-space line of slope −1/τ.
     let dt = 0.002;
     let t: Vec<f64> = (0..600).map(|i| i as f64 * dt).collect();
-    let f: Vec<f64> = t.iter().map(|&t| if t < 0.1 { 0.0 } else if t < 0.7 { 5.0 * (1.0 - (-(t - 0.1) / 0.05f64).exp()) } else { 5.0 * (1.0 - (-0.6 / 0.05f64).exp()) * (-(t - 0.7) / 0.08f64).exp() }).collect();
+    let f: Vec<f64> = t
+        .iter()
+        .map(|&t| {
+            if t < 0.1 {
+                0.0
+            } else if t < 0.7 {
+                5.0 * (1.0 - (-(t - 0.1) / 0.05f64).exp())
+            } else {
+                5.0 * (1.0 - (-0.6 / 0.05f64).exp()) * (-(t - 0.7) / 0.08f64).exp()
+            }
+        })
+        .collect();
     let ss = state_space(&t, &f, 0.1, 0.7, &StateSpaceOptions::default()).unwrap();
     println!("exponential: τ₀ {:.4}, τ₁ {:.4}", ss.rise.tau, ss.fall.tau);
     assert!((ss.rise.tau - 0.05).abs() < 0.02 * 0.05 && (ss.fall.tau - 0.08).abs() < 0.02 * 0.08);

@@ -90,7 +90,11 @@ fn feldman_reflex_delay_stability_margin() {
     // "stable without delay, unstable with seed 004's 38 ms".
     let lam = Ramp { from: 0.0858, to: 0.0858 - 0.004, duration: 0.1 };
     let diverges = |d: f64| {
-        let m = MassMuscle { elements: elements(PassiveModel::Nonlinear, (0.0, 0.0)), mass: MASS, law: CeLaw::Feldman { params: FeldmanParams { delay: d, ..FeldmanParams::default() }, with_force_velocity: true, with_velocity_term: true } };
+        let m = MassMuscle {
+            elements: elements(PassiveModel::Nonlinear, (0.0, 0.0)),
+            mass: MASS,
+            law: CeLaw::Feldman { params: FeldmanParams { delay: d, ..FeldmanParams::default() }, with_force_velocity: true, with_velocity_term: true },
+        };
         let r = m.simulate(l_mtc(), &lam, 1.0, DT);
         !r.force.iter().all(|f| f.is_finite() && *f < 10.0 * 987.26)
     };

@@ -104,7 +104,9 @@ pub fn state_space(time: &[f64], force: &[f64], stim_on: f64, stim_off: f64, opt
     let tref = &tm;
     let idx = |t0: f64, t1: f64| (0..m).filter(move |&i| tref[i] >= t0 && tref[i] < t1);
     let i_max = idx(stim_on, stim_off).max_by(|&a, &b| dm[a].total_cmp(&dm[b])).ok_or_else(|| Error::invalid(what, "stimulation", "no samples while stimulated", "check the stimulation window"))?;
-    let i_min = idx(stim_off, f64::INFINITY).min_by(|&a, &b| dm[a].total_cmp(&dm[b])).ok_or_else(|| Error::invalid(what, "stimulation", "no samples after the stimulation", "record beyond the end of the stimulation"))?;
+    let i_min = idx(stim_off, f64::INFINITY)
+        .min_by(|&a, &b| dm[a].total_cmp(&dm[b]))
+        .ok_or_else(|| Error::invalid(what, "stimulation", "no samples after the stimulation", "record beyond the end of the stimulation"))?;
     // Rise: from the Ḟ maximum until F covers `fit_until` of its remaining rise (before stim_off).
     let seg = |from: usize, to_time: f64, rising: bool| -> Option<LineFit> {
         let last = (from..m).take_while(|&i| tm[i] < to_time).last()?;

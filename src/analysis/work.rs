@@ -55,7 +55,13 @@ fn trapz(t: &[f64], y: &[f64]) -> f64 {
 }
 
 fn rel(a: f64, b: f64) -> f64 {
-    if b.abs() > 0.0 { (a - b) / b.abs() } else if a == 0.0 { 0.0 } else { f64::INFINITY }
+    if b.abs() > 0.0 {
+        (a - b) / b.abs()
+    } else if a == 0.0 {
+        0.0
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// Hof's measures for torque `sim` against `measured`, both at `time`, with joint velocity `velocity`.

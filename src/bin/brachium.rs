@@ -34,7 +34,18 @@ fn print_csv(header: &[String], rows: impl Iterator<Item = Vec<String>>) -> Resu
 }
 
 /// Write results: CSVs and an optional recording; print the peak-torque table.
-fn write_results(model: &Model, results: &[TrialResult], efforts: &[Option<f64>], csv_dir: Option<&std::path::Path>, csv_file: Option<&std::path::Path>, rrd: Option<&std::path::Path>, dt: f64, shoulder: f64, quiet: bool, force: bool) -> Result<()> {
+fn write_results(
+    model: &Model,
+    results: &[TrialResult],
+    efforts: &[Option<f64>],
+    csv_dir: Option<&std::path::Path>,
+    csv_file: Option<&std::path::Path>,
+    rrd: Option<&std::path::Path>,
+    dt: f64,
+    shoulder: f64,
+    quiet: bool,
+    force: bool,
+) -> Result<()> {
     if let Some(dir) = csv_dir {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         for r in results {
@@ -391,9 +402,9 @@ fn run(cli: Cli) -> Result<()> {
         Command::Simulate { protocol, trial, model, rrd, csv, quiet, force } => {
             let p = ProtocolFile::load(&protocol)?;
             let dir = protocol.parent().unwrap_or(std::path::Path::new(".")).to_path_buf();
-            let model_dir = model.or_else(|| p.model.as_ref().map(|m| dir.join(m))).ok_or_else(|| {
-                Error::invalid(protocol.display().to_string(), "model", "no model given", "set model = \"DIR\" in the protocol or pass --model")
-            })?;
+            let model_dir = model
+                .or_else(|| p.model.as_ref().map(|m| dir.join(m)))
+                .ok_or_else(|| Error::invalid(protocol.display().to_string(), "model", "no model given", "set model = \"DIR\" in the protocol or pass --model"))?;
             let m = Model::load(&model_dir)?;
             let mut cache = session::TableCache::default();
             let (results, efforts): (Vec<TrialResult>, Vec<Option<f64>>) = match trial {
@@ -431,11 +442,14 @@ fn run(cli: Cli) -> Result<()> {
             let rows = session::isometric(&m, &rad, &values, !common.excitation, hold_s, &common.sim(), DynamometerSettings { shoulder_deg: common.shoulder_deg, ..Default::default() })?;
             let mut header = vec!["elbow_deg".to_string(), "mtc_torque_nm".to_string()];
             header.extend(m.mtcs.iter().map(|x| format!("{}_force_n", x.name)));
-            print_csv(&header, rows.iter().map(|r| {
-                let mut v = vec![format!("{:.4}", r.elbow.to_degrees()), format!("{:.6}", r.mtc_torque)];
-                v.extend(r.forces.iter().map(|f| format!("{f:.6}")));
-                v
-            }))
+            print_csv(
+                &header,
+                rows.iter().map(|r| {
+                    let mut v = vec![format!("{:.4}", r.elbow.to_degrees()), format!("{:.6}", r.mtc_torque)];
+                    v.extend(r.forces.iter().map(|f| format!("{f:.6}")));
+                    v
+                }),
+            )
         }
         Command::Isokinetic { common, velocity_dps, from_deg, to_deg, preactivate_s, ramp_s, driven, output_hz } => {
             let m = Model::load(&common.model)?;
@@ -513,7 +527,13 @@ fn run(cli: Cli) -> Result<()> {
             let set = calibration::ParameterSet::new(&m, &cfg);
             let units = set.units(&m, &x, cfg.replay_dt_s)?;
             let measurement = set.measurement(&x);
-            let sims: Vec<(calibration::ReplayTrial, Vec<f64>)> = replays.into_iter().map(|t| { let o = t.run(&units, &measurement).map(|o| o.torque); o.map(|s| (t, s)) }).collect::<Result<_>>()?;
+            let sims: Vec<(calibration::ReplayTrial, Vec<f64>)> = replays
+                .into_iter()
+                .map(|t| {
+                    let o = t.run(&units, &measurement).map(|o| o.torque);
+                    o.map(|s| (t, s))
+                })
+                .collect::<Result<_>>()?;
             calibration::report::write_outputs(&r, &sims, &out, force)?;
             println!("parameter,value,std_error,start,lo,hi");
             for e in &r.estimates {
@@ -548,7 +568,14 @@ fn run(cli: Cli) -> Result<()> {
             let (hidden, value) = parse_hidden_effect(&effect)?;
             let subject = brachium::fitting::synthetic::SyntheticSubject { torque_noise_nm: noise_nm, ..benchmark_subject(&hidden, value, seed)? };
             let paths = write_session(&m, &subject, &discovery_session(&m, seed), &out, force)?;
-            eprintln!("wrote {} trials to {} (hidden: {} = {value}; {}; torque noise {noise_nm} N m; EMG at {} Hz)", paths.len(), out.display(), hidden.name, hidden.value_meaning, subject.emg_rate_hz);
+            eprintln!(
+                "wrote {} trials to {} (hidden: {} = {value}; {}; torque noise {noise_nm} N m; EMG at {} Hz)",
+                paths.len(),
+                out.display(),
+                hidden.name,
+                hidden.value_meaning,
+                subject.emg_rate_hz
+            );
             Ok(())
         }
         Command::Geometry { model, shoulder_deg, elbow_deg, opensim46_lengths } => {

@@ -86,11 +86,6 @@ pub fn read(path: &Path) -> Result<Vec<Channel>> {
     let a = &c3d.analog;
     let rate = a.rate as f64;
     let rows = a.analog.rows();
-    let channels: Vec<Channel> = a
-        .labels
-        .iter()
-        .enumerate()
-        .map(|(c, name)| Channel { name: name.trim().to_string(), rate, samples: (0..rows).map(|r| a.analog[(r, c)]).collect() })
-        .collect();
+    let channels: Vec<Channel> = a.labels.iter().enumerate().map(|(c, name)| Channel { name: name.trim().to_string(), rate, samples: (0..rows).map(|r| a.analog[(r, c)]).collect() }).collect();
     Ok(channels)
 }

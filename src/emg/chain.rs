@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::filter::{hof_average, Butterworth};
 use super::Channel;
+use super::filter::{Butterworth, hof_average};
 use crate::error::{Error, Result};
 
 /// How envelopes are normalised.

@@ -2,9 +2,9 @@
 //! sections) applied forward–backward for zero lag (sci-rs `sosfiltfilt`,
 //! the same padding as scipy), and Hof's third-order averaging filter.
 
-use serde::{Deserialize, Serialize};
-use sci_rs::signal::filter::design::{butter_dyn, DigitalFilter, FilterBandType, FilterOutputType, Sos};
+use sci_rs::signal::filter::design::{DigitalFilter, FilterBandType, FilterOutputType, Sos, butter_dyn};
 use sci_rs::signal::filter::sosfiltfilt_dyn;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
@@ -50,12 +50,7 @@ impl Butterworth {
             return Err(Error::invalid(what, "order", format!("order {order}"), "use an order between 1 and 12"));
         }
         if wn.iter().any(|w| !(*w > 0.0 && *w < nyq)) || (wn.len() == 2 && wn[0] >= wn[1]) {
-            return Err(Error::invalid(
-                what,
-                "cutoff",
-                format!("cut-off {wn:?} Hz is not inside (0, {nyq}) Hz for a {fs} Hz signal"),
-                "choose cut-offs below half the sample rate",
-            ));
+            return Err(Error::invalid(what, "cutoff", format!("cut-off {wn:?} Hz is not inside (0, {nyq}) Hz for a {fs} Hz signal"), "choose cut-offs below half the sample rate"));
         }
         match butter_dyn(order, wn, Some(band), Some(false), Some(FilterOutputType::Sos), Some(fs)) {
             DigitalFilter::Sos(s) => Ok(s.sos),

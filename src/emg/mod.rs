@@ -97,9 +97,7 @@ pub fn read_csv(path: &std::path::Path, time_column: &str) -> Result<Vec<Channel
     let label = path.display().to_string();
     let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).from_path(path).map_err(|e| Error::parse(&label, e))?;
     let headers: Vec<String> = rdr.headers().map_err(|e| Error::parse(&label, e))?.iter().map(|s| s.trim().to_string()).collect();
-    let ti = headers.iter().position(|h| h == time_column).ok_or_else(|| {
-        Error::invalid(&label, time_column, "no such column", format!("columns are: {}", headers.join(", ")))
-    })?;
+    let ti = headers.iter().position(|h| h == time_column).ok_or_else(|| Error::invalid(&label, time_column, "no such column", format!("columns are: {}", headers.join(", "))))?;
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); headers.len()];
     for (row, rec) in rdr.records().enumerate() {
         let rec = rec.map_err(|e| Error::parse(&label, e))?;
@@ -124,8 +122,7 @@ pub fn read_csv(path: &std::path::Path, time_column: &str) -> Result<Vec<Channel
             ));
         }
     }
-    let channels: Vec<Channel> =
-        headers.iter().enumerate().filter(|(i, _)| *i != ti).map(|(i, h)| Channel { name: h.clone(), rate: 1.0 / dt, samples: cols[i].clone() }).collect();
+    let channels: Vec<Channel> = headers.iter().enumerate().filter(|(i, _)| *i != ti).map(|(i, h)| Channel { name: h.clone(), rate: 1.0 / dt, samples: cols[i].clone() }).collect();
     for c in &channels {
         c.validate(&label)?;
     }

@@ -7,8 +7,8 @@
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::filter::Butterworth;
 use super::Channel;
+use super::filter::Butterworth;
 
 /// Piecewise-linear effort profile: (time s, level 0..1) knots; constant beyond the ends.
 #[derive(Debug, Clone, PartialEq)]

@@ -10,8 +10,8 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::calibration::CalibrationConfig;
-use super::discovery::{discover, mean_rmse, Answer, Discovery, DiscoveryOptions};
-use super::synthetic::{benchmark_subject, discovery_session, write_session, HiddenEffect, HIDDEN_EFFECTS};
+use super::discovery::{Answer, Discovery, DiscoveryOptions, discover, mean_rmse};
+use super::synthetic::{HIDDEN_EFFECTS, HiddenEffect, benchmark_subject, discovery_session, write_session};
 use crate::error::Result;
 use crate::model::Model;
 use crate::protocol::trial::Trial;
@@ -67,7 +67,9 @@ pub fn score(hidden: &HiddenEffect, value: f64, seed: u64, d: &Discovery) -> Cas
         Answer::Missing { effects } => !hidden.control && effects.len() == 1 && effects[0] == hidden.name,
         Answer::Ambiguous { .. } => false,
     };
-    let parameter = main_parameter(hidden.name).filter(|_| d.missing.iter().any(|m| m == hidden.name)).and_then(|(label, _)| d.improved.estimates.iter().find(|e| e.label == label || e.label == format!("{label}[all]")).map(|e| (e.label.clone(), e.value, value)));
+    let parameter = main_parameter(hidden.name)
+        .filter(|_| d.missing.iter().any(|m| m == hidden.name))
+        .and_then(|(label, _)| d.improved.estimates.iter().find(|e| e.label == label || e.label == format!("{label}[all]")).map(|e| (e.label.clone(), e.value, value)));
     let parameter_ok = parameter.as_ref().and_then(|(_, v, t)| main_parameter(hidden.name).map(|(_, tol)| (v - t).abs() <= tol(*t)));
     Case {
         hidden: hidden.name.into(),
@@ -136,7 +138,7 @@ pub fn gap_closed(cases: &[Case], case: &Case) -> Option<(f64, f64, f64)> {
 /// EMG — nothing calibrated — over the session in `dir` written for
 /// `hidden` and `seed` by [`run_case`].
 pub fn oracle_rmse(model: &Model, hidden: &HiddenEffect, seed: u64, dir: &Path) -> Result<(f64, f64)> {
-    use super::calibration::{calibrate, ParameterSpec};
+    use super::calibration::{ParameterSpec, calibrate};
     let subject = benchmark_subject(hidden, hidden.default_value, seed)?;
     let truth = super::synthetic::true_model(model, &subject);
     let paths: Vec<_> = std::fs::read_dir(dir).map_err(|e| crate::error::Error::io(dir, e))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();

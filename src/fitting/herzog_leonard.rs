@@ -18,12 +18,12 @@ use super::nelder_mead;
 use crate::error::Result;
 use crate::model::{Haeufle2014Params, HillParameters, HistoryParams};
 use crate::muscle::contraction::haeufle2014::Haeufle2014;
-use crate::muscle::effects::history::REST_ACTIVATION;
 use crate::muscle::effects::Effects;
+use crate::muscle::effects::history::REST_ACTIVATION;
 use crate::muscle::unit::UnitRef;
-use crate::muscle::{ActivationDynamics, Contraction, MtcInput, HATZE_Q0};
-use crate::protocol::herzog_leonard::{protocol, Direction, HlData, HlTrial};
-use crate::sim::ergometer::{run_unit, ErgometerRun};
+use crate::muscle::{ActivationDynamics, Contraction, HATZE_Q0, MtcInput};
+use crate::protocol::herzog_leonard::{Direction, HlData, HlTrial, protocol};
+use crate::sim::ergometer::{ErgometerRun, run_unit};
 
 /// Step of the fitting simulations (s).
 pub const FIT_DT: f64 = 2e-4;

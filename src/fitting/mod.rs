@@ -1,8 +1,8 @@
 //! Fitting and discovery: minimisers behind one small interface, fits of
 //! effect constants to measurements.
 
-pub mod calibration;
 pub mod benchmark;
+pub mod calibration;
 pub mod discovery;
 pub mod herzog_leonard;
 pub mod synthetic;
@@ -34,10 +34,7 @@ pub fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, x0: &[f64], step: &[f64], tol: f64
         simplex.push(p);
     }
     let solver = NelderMead::new(simplex).with_sd_tolerance(tol).map_err(|e| Error::Numerical { context: "Nelder–Mead".into(), message: e.to_string() })?;
-    let res = Executor::new(Cost(f), solver)
-        .configure(|s| s.max_iters(max_iters))
-        .run()
-        .map_err(|e| Error::Numerical { context: "Nelder–Mead".into(), message: e.to_string() })?;
+    let res = Executor::new(Cost(f), solver).configure(|s| s.max_iters(max_iters)).run().map_err(|e| Error::Numerical { context: "Nelder–Mead".into(), message: e.to_string() })?;
     let best = res.state.get_best_param().cloned().ok_or_else(|| Error::Numerical { context: "Nelder–Mead".into(), message: "no best point".into() })?;
     let cost = res.state.get_best_cost();
     Ok((best, cost))

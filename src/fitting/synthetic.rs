@@ -18,10 +18,12 @@ use rand_chacha::ChaCha8Rng;
 use crate::control::emg::EmgPlayback;
 use crate::emg::{self, Chain, Normalisation};
 use crate::error::{Error, Result};
-use crate::model::{ActivationDynamicsParams, ActivationModel, BuchananParams, EffectsConfig, FatigueParams, HistoryParams, LengthDependentActivationParams, MeasurementParams, Model, PotentiationParams};
-use crate::protocol::trial::{Columns, EmgSection, NormSpec, TrialFile, Units, TRIAL_FORMAT};
-use crate::protocol::{DynamometerSettings, Mode};
+use crate::model::{
+    ActivationDynamicsParams, ActivationModel, BuchananParams, EffectsConfig, FatigueParams, HistoryParams, LengthDependentActivationParams, MeasurementParams, Model, PotentiationParams,
+};
 use crate::protocol::Dynamometer;
+use crate::protocol::trial::{Columns, EmgSection, NormSpec, TRIAL_FORMAT, TrialFile, Units};
+use crate::protocol::{DynamometerSettings, Mode};
 use crate::session::synthetic_channel;
 use crate::sim::{SimOptions, Simulation, TrialResult};
 
@@ -210,7 +212,20 @@ pub fn discovery_session(model: &Model, seed: u64) -> Vec<SyntheticTrial> {
                     let (first, second) = if is_flex { (effort, co) } else { (co, effort) };
                     // "As fast and as hard as you can" at 100 % (a 0.1 s rise), a steady 0.25 s rise at 50 %.
                     let rise = if effort >= 1.0 { 0.1 } else { 0.25 };
-                    (ch.to_string(), vec![(0.0, rest_level), (0.3, rest_level), (0.3 + rise, first), (1.6, first), (1.6 + rise, rest_level), (2.3, rest_level), (2.3 + rise, second), (3.6, second), (3.6 + rise, rest_level)])
+                    (
+                        ch.to_string(),
+                        vec![
+                            (0.0, rest_level),
+                            (0.3, rest_level),
+                            (0.3 + rise, first),
+                            (1.6, first),
+                            (1.6 + rise, rest_level),
+                            (2.3, rest_level),
+                            (2.3 + rise, second),
+                            (3.6, second),
+                            (3.6 + rise, rest_level),
+                        ],
+                    )
                 })
                 .collect();
             out.push(SyntheticTrial { name: format!("isometric_{a:03.0}_{pct:03}"), mode: Mode::Isometric { angle_deg: a }, duration_s: 4.2, efforts, rest_before_s: 60.0 });
@@ -244,7 +259,9 @@ pub fn discovery_session(model: &Model, seed: u64) -> Vec<SyntheticTrial> {
         let pct = (effort * 100.0) as u32;
         for (group, flexors_active) in [("flexors", true), ("extensors", false)] {
             // Flexors shorten in flexion; extensors in extension.
-            for (kind, from, to) in [("shortening", if flexors_active { a } else { b }, if flexors_active { b } else { a }), ("stretch", if flexors_active { b } else { a }, if flexors_active { a } else { b })] {
+            for (kind, from, to) in
+                [("shortening", if flexors_active { a } else { b }, if flexors_active { b } else { a }), ("stretch", if flexors_active { b } else { a }, if flexors_active { a } else { b })]
+            {
                 let pre = 0.6;
                 let ramp = (to - from).abs() / 60.0;
                 let dur = pre + ramp + 1.8;
@@ -314,9 +331,10 @@ pub fn parse_hidden_effect(spec: &str) -> Result<(HiddenEffect, f64)> {
         Some((n, v)) => (n.trim(), Some(v.trim())),
         None => (spec.trim(), None),
     };
-    let h = HIDDEN_EFFECTS.iter().find(|h| h.name == name).ok_or_else(|| {
-        Error::invalid("<cli --effect>", name, "unknown effect", format!("use one of: {}", HIDDEN_EFFECTS.iter().map(|h| h.name).collect::<Vec<_>>().join(", ")))
-    })?;
+    let h = HIDDEN_EFFECTS
+        .iter()
+        .find(|h| h.name == name)
+        .ok_or_else(|| Error::invalid("<cli --effect>", name, "unknown effect", format!("use one of: {}", HIDDEN_EFFECTS.iter().map(|h| h.name).collect::<Vec<_>>().join(", "))))?;
     let v = match value {
         None => h.default_value,
         Some(v) => {
@@ -445,7 +463,13 @@ fn fmt(v: f64) -> String {
 /// starting from `carry` (the end states of the previous trial and the rest
 /// since), and return the result, the end states and the weight torque g(q)
 /// at each recorded sample.
-fn simulate_trial(truth: &Model, t: &SyntheticTrial, opts: &SimOptions, ctl: &mut EmgPlayback, carry: Option<(&[crate::muscle::effects::EffectsState], f64)>) -> Result<(TrialResult, Vec<crate::muscle::effects::EffectsState>, Vec<f64>)> {
+fn simulate_trial(
+    truth: &Model,
+    t: &SyntheticTrial,
+    opts: &SimOptions,
+    ctl: &mut EmgPlayback,
+    carry: Option<(&[crate::muscle::effects::EffectsState], f64)>,
+) -> Result<(TrialResult, Vec<crate::muscle::effects::EffectsState>, Vec<f64>)> {
     let elbow = truth.elbow_coordinate();
     let settings = DynamometerSettings::default();
     let dyno = Dynamometer::new(t.mode, settings, truth.coordinates[elbow].range);

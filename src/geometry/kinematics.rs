@@ -39,9 +39,7 @@ impl LinkPoses {
 pub fn joint_transform(origin: Isometry3<f64>, kind: JointKind, q: &[f64]) -> Isometry3<f64> {
     match kind {
         JointKind::Fixed => origin,
-        JointKind::Revolute { axis, coordinate } => {
-            origin * Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_axis_angle(&axis, q[coordinate]))
-        }
+        JointKind::Revolute { axis, coordinate } => origin * Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_axis_angle(&axis, q[coordinate])),
     }
 }
 

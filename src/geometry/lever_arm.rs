@@ -9,7 +9,7 @@
 //! neighbouring poses, which bounds their contribution below 1e-5 m. The
 //! `lever_arm_converges` test checks r(h) against r(h/4).
 
-use super::kinematics::{is_below, LinkPoses};
+use super::kinematics::{LinkPoses, is_below};
 use super::path::PathState;
 use crate::model::{Model, PathDef};
 

@@ -10,7 +10,7 @@ pub mod table;
 pub mod wrap;
 
 pub use kinematics::LinkPoses;
-pub use lever_arm::{crossed_coordinates, force_lever_arm, LeverArmScratch, LEVER_ARM_STEP};
+pub use lever_arm::{LEVER_ARM_STEP, LeverArmScratch, crossed_coordinates, force_lever_arm};
 pub use path::{ActivePoint, LengthConvention, PathState, PointKind};
 pub use table::JointTable;
 
@@ -101,18 +101,12 @@ impl GeometryState {
 /// one `(length, lever_arm)` pair per MTC in model order.
 pub fn sweep(model: &Model, base: &[f64], coord: usize, values: &[f64], convention: LengthConvention) -> Vec<Vec<(f64, f64)>> {
     let mut q = base.to_vec();
-    let mut scratch: Vec<LeverArmScratch> =
-        model.mtcs.iter().map(|m| LeverArmScratch::new(model, &m.path).with_convention(convention)).collect();
+    let mut scratch: Vec<LeverArmScratch> = model.mtcs.iter().map(|m| LeverArmScratch::new(model, &m.path).with_convention(convention)).collect();
     values
         .iter()
         .map(|&v| {
             q[coord] = v;
-            model
-                .mtcs
-                .iter()
-                .zip(scratch.iter_mut())
-                .map(|(m, s)| (s.length_at(model, &m.path, &q), s.lever_arm(model, &m.path, &q, coord)))
-                .collect()
+            model.mtcs.iter().zip(scratch.iter_mut()).map(|(m, s)| (s.length_at(model, &m.path, &q), s.lever_arm(model, &m.path, &q, coord))).collect()
         })
         .collect()
 }

@@ -9,7 +9,7 @@
 use nalgebra::Vector3;
 
 use super::kinematics::LinkPoses;
-use super::wrap::{cylinder, ellipsoid, sphere, WrapCode, WrapOutcome};
+use super::wrap::{WrapCode, WrapOutcome, cylinder, ellipsoid, sphere};
 use crate::model::{Model, PathDef, WrapShape};
 
 /// How the path length treats wrap tangent points.
@@ -81,7 +81,17 @@ pub struct PathState {
 /// Wrap one segment between two active points over wrap object `wo` of path
 /// wrap `wi`, returning tangent points in the wrap object's link frame.
 #[allow(clippy::too_many_arguments)]
-fn wrap_segment(model: &Model, path: &PathDef, wi: usize, a: &ActivePoint, b: &ActivePoint, poses: &LinkPoses, single: bool, previous: Option<(Vector3<f64>, Vector3<f64>)>, convention: LengthConvention) -> WrapOutcome {
+fn wrap_segment(
+    model: &Model,
+    path: &PathDef,
+    wi: usize,
+    a: &ActivePoint,
+    b: &ActivePoint,
+    poses: &LinkPoses,
+    single: bool,
+    previous: Option<(Vector3<f64>, Vector3<f64>)>,
+    convention: LengthConvention,
+) -> WrapOutcome {
     let pw = path.wraps[wi];
     let wo = &model.wrap_objects[pw.object];
     let to_body = poses.world[wo.body].inverse();

@@ -21,7 +21,7 @@
 
 use nalgebra::{Unit, Vector3};
 
-use super::kinematics::{is_below, LinkPoses};
+use super::kinematics::{LinkPoses, is_below};
 use super::lever_arm::LeverArmScratch;
 use super::path::{PathState, PointKind};
 use crate::error::{Error, Result};
@@ -99,12 +99,7 @@ impl JointTable {
                         continue;
                     }
                     if found.is_some() {
-                        return Err(Error::invalid(
-                            "<geometry table>",
-                            format!("mtcs[{}]", model.mtcs[k].name),
-                            "the path crosses the joint more than once",
-                            "use exact geometry for this model",
-                        ));
+                        return Err(Error::invalid("<geometry table>", format!("mtcs[{}]", model.mtcs[k].name), "the path crosses the joint more than once", "use exact geometry for this model"));
                     }
                     let (d, p) = if ab { (a, b) } else { (b, a) };
                     if d.body != joint.child {
@@ -141,7 +136,7 @@ impl JointTable {
                             format!("mtcs[{}]", model.mtcs[k].name),
                             "the joint-crossing segment changes end point within the range",
                             "use exact geometry for this model",
-                        ))
+                        ));
                     }
                 }
             }

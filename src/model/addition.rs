@@ -64,10 +64,7 @@ pub struct AdditionFile {
 impl FrozenFrame {
     /// Pose of the frame in its link.
     pub fn in_link(&self) -> Isometry3<f64> {
-        let joint = Isometry3::from_parts(
-            Translation3::from(Vector3::from(self.translation)),
-            UnitQuaternion::from_rotation_matrix(&rotation_body_fixed_xyz(self.xyz_body_rotation)),
-        );
+        let joint = Isometry3::from_parts(Translation3::from(Vector3::from(self.translation)), UnitQuaternion::from_rotation_matrix(&rotation_body_fixed_xyz(self.xyz_body_rotation)));
         let axis = Unit::new_normalize(Vector3::from(self.axis));
         joint * UnitQuaternion::from_rotation_matrix(&Rotation3::from_axis_angle(&axis, self.angle))
     }
@@ -109,10 +106,7 @@ pub fn apply(model: &mut ModelFile, path: &Path) -> Result<Vec<String>> {
     for w in &add.wrap_objects {
         let mut w = w.clone();
         if let Some((link, x)) = frames.get(&w.body) {
-            let pose = x * Isometry3::from_parts(
-                Translation3::from(Vector3::from(w.translation)),
-                UnitQuaternion::from_rotation_matrix(&rotation_body_fixed_xyz(w.xyz_body_rotation)),
-            );
+            let pose = x * Isometry3::from_parts(Translation3::from(Vector3::from(w.translation)), UnitQuaternion::from_rotation_matrix(&rotation_body_fixed_xyz(w.xyz_body_rotation)));
             let t = pose.translation.vector;
             w.translation = [t.x, t.y, t.z];
             w.xyz_body_rotation = body_fixed_xyz_angles(&pose.rotation.to_rotation_matrix());
@@ -141,9 +135,7 @@ pub fn apply(model: &mut ModelFile, path: &Path) -> Result<Vec<String>> {
     groups.sort();
     for (g, names) in groups {
         for n in names {
-            let m = model.mtcs.iter_mut().find(|m| &m.name == n).ok_or_else(|| {
-                Error::invalid(&label, format!("groups.{g}"), format!("no MTC `{n}`"), "name MTCs of the model or of this file")
-            })?;
+            let m = model.mtcs.iter_mut().find(|m| &m.name == n).ok_or_else(|| Error::invalid(&label, format!("groups.{g}"), format!("no MTC `{n}`"), "name MTCs of the model or of this file"))?;
             if !m.groups.contains(g) {
                 m.groups.push(g.clone());
             }

@@ -6,8 +6,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::params::{
-    ActivationModel, ContractionParams, DeGroote2016Params, EffectsConfig, FirstOrderActivation, MeasurementParams, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params, Millard2012Params,
-    Siebert2008Params, Thelen2003Curves, VanSoest1993Params,
+    ActivationModel, ContractionParams, DeGroote2016Params, EffectsConfig, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params, MeasurementParams,
+    Millard2012Params, Siebert2008Params, Thelen2003Curves, VanSoest1993Params,
 };
 
 /// Version tag written into every model file.

@@ -19,12 +19,13 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
-use crate::error::{read_to_string, Error, Result};
-pub use file::{ModelFile, MODEL_FORMAT};
+use crate::error::{Error, Result, read_to_string};
+pub use file::{MODEL_FORMAT, ModelFile};
 pub use params::{
-    ActivationModel, ActivationSpec, BuchananParams, CalciumRelation, DelayParams, EffectsConfig, FatigueParams, HatzeCalciumParams, HatzeGammaParams, HistoryParams,
-    HofActiveStateParams, LengthDependentActivationParams, PotentiationParams, EFFECT_NAMES, ActivationDynamicsParams, LengthDependenceForm, MeasurementParams, MEASUREMENT_EFFECTS, Arrangement, ContractionParams, CurveTable, DeGroote2016Params, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params,
-    Millard2012Params, PassiveModel, Siebert2008Params, Thelen2003Curves, VanSoest1993Params,
+    ActivationDynamicsParams, ActivationModel, ActivationSpec, Arrangement, BuchananParams, CalciumRelation, ContractionParams, CurveTable, DeGroote2016Params, DelayParams, EFFECT_NAMES,
+    EffectsConfig, FatigueParams, FirstOrderActivation, Haeufle2014Params, HatzeCalciumParams, HatzeGammaParams, HillParameters, HistoryParams, Hof1981Params, HofActiveStateParams,
+    LengthDependenceForm, LengthDependentActivationParams, Lloyd2003Params, MEASUREMENT_EFFECTS, MeasurementParams, Millard2012Params, PassiveModel, PotentiationParams, Siebert2008Params,
+    Thelen2003Curves, VanSoest1993Params,
 };
 
 /// Name of the model file inside a model directory.
@@ -318,17 +319,12 @@ pub struct Model {
 
 /// Rotation from OpenSim body-fixed X-Y-Z Euler angles: R = Rx(a)·Ry(b)·Rz(c).
 pub fn rotation_body_fixed_xyz(a: [f64; 3]) -> Rotation3<f64> {
-    Rotation3::from_axis_angle(&Vector3::x_axis(), a[0])
-        * Rotation3::from_axis_angle(&Vector3::y_axis(), a[1])
-        * Rotation3::from_axis_angle(&Vector3::z_axis(), a[2])
+    Rotation3::from_axis_angle(&Vector3::x_axis(), a[0]) * Rotation3::from_axis_angle(&Vector3::y_axis(), a[1]) * Rotation3::from_axis_angle(&Vector3::z_axis(), a[2])
 }
 
 /// Isometry from a translation and body-fixed X-Y-Z Euler angles.
 pub fn isometry_xyz(translation: [f64; 3], xyz_body_rotation: [f64; 3]) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::new(translation[0], translation[1], translation[2]),
-        UnitQuaternion::from_rotation_matrix(&rotation_body_fixed_xyz(xyz_body_rotation)),
-    )
+    Isometry3::from_parts(Translation3::new(translation[0], translation[1], translation[2]), UnitQuaternion::from_rotation_matrix(&rotation_body_fixed_xyz(xyz_body_rotation)))
 }
 
 impl Model {
@@ -345,18 +341,12 @@ impl Model {
     /// Build a model from a parsed model file whose relative paths start at `base`.
     pub fn from_file(file: ModelFile, base: &Path, file_label: &str) -> Result<Model> {
         if file.format != MODEL_FORMAT {
-            return Err(Error::invalid(
-                file_label,
-                "format",
-                format!("unknown format `{}`", file.format),
-                format!("set `format = \"{MODEL_FORMAT}\"`"),
-            ));
+            return Err(Error::invalid(file_label, "format", format!("unknown format `{}`", file.format), format!("set `format = \"{MODEL_FORMAT}\"`")));
         }
         let urdf_path = base.join(&file.urdf);
         let robot = urdf::read(&urdf_path)?;
         let (links, joints, joint_index) = urdf::links_and_joints(&robot, &urdf_path)?;
-        let link_index: HashMap<String, usize> =
-            links.iter().enumerate().map(|(i, l)| (l.name.clone(), i)).collect();
+        let link_index: HashMap<String, usize> = links.iter().enumerate().map(|(i, l)| (l.name.clone(), i)).collect();
 
         // Coordinates: one per revolute joint, named by the model file where it says so.
         let mut coordinates = Vec::new();
@@ -367,33 +357,18 @@ impl Model {
             }
             let settings = file.coordinates.iter().find(|c| c.joint == j.name);
             let name = settings.map(|c| c.name.clone()).unwrap_or_else(|| j.name.clone());
-            let range = if matches!(j.joint_type, urdf_rs::JointType::Continuous) {
-                [f64::NEG_INFINITY, f64::INFINITY]
-            } else {
-                [j.limit.lower, j.limit.upper]
-            };
+            let range = if matches!(j.joint_type, urdf_rs::JointType::Continuous) { [f64::NEG_INFINITY, f64::INFINITY] } else { [j.limit.lower, j.limit.upper] };
             let jdx = joint_index[&j.name];
             let _ = ji;
             let cidx = coordinates.len();
             if let JointKind::Revolute { coordinate, .. } = &mut joints[jdx].kind {
                 *coordinate = cidx;
             }
-            coordinates.push(Coordinate {
-                name,
-                joint: jdx,
-                range,
-                default_value: settings.map(|c| c.default_value).unwrap_or(0.0),
-                locked: settings.map(|c| c.locked).unwrap_or(false),
-            });
+            coordinates.push(Coordinate { name, joint: jdx, range, default_value: settings.map(|c| c.default_value).unwrap_or(0.0), locked: settings.map(|c| c.locked).unwrap_or(false) });
         }
         for c in &file.coordinates {
             if !joint_index.contains_key(&c.joint) {
-                return Err(Error::invalid(
-                    file_label,
-                    format!("coordinates[{}].joint", c.name),
-                    format!("no joint `{}` in {}", c.joint, urdf_path.display()),
-                    "name a revolute joint of the URDF",
-                ));
+                return Err(Error::invalid(file_label, format!("coordinates[{}].joint", c.name), format!("no joint `{}` in {}", c.joint, urdf_path.display()), "name a revolute joint of the URDF"));
             }
             let coord = coordinates.iter().find(|k| k.name == c.name);
             match coord {
@@ -401,26 +376,15 @@ impl Model {
                     return Err(Error::invalid(
                         file_label,
                         format!("coordinates[{}].default_value", c.name),
-                        format!(
-                            "{} rad lies outside the joint range [{}, {}]",
-                            c.default_value, k.range[0], k.range[1]
-                        ),
+                        format!("{} rad lies outside the joint range [{}, {}]", c.default_value, k.range[0], k.range[1]),
                         "choose a default inside the URDF limits",
-                    ))
+                    ));
                 }
                 Some(_) => {}
-                None => {
-                    return Err(Error::invalid(
-                        file_label,
-                        format!("coordinates[{}]", c.name),
-                        format!("joint `{}` is not revolute", c.joint),
-                        "coordinates can only name revolute joints",
-                    ))
-                }
+                None => return Err(Error::invalid(file_label, format!("coordinates[{}]", c.name), format!("joint `{}` is not revolute", c.joint), "coordinates can only name revolute joints")),
             }
         }
-        let coord_index: HashMap<String, usize> =
-            coordinates.iter().enumerate().map(|(i, c)| (c.name.clone(), i)).collect();
+        let coord_index: HashMap<String, usize> = coordinates.iter().enumerate().map(|(i, c)| (c.name.clone(), i)).collect();
 
         let find_link = |name: &str, field: String| -> Result<usize> {
             link_index.get(name).copied().ok_or_else(|| {
@@ -439,9 +403,7 @@ impl Model {
             let shape = match w.shape {
                 file::WrapShapeFile::Cylinder { radius, length } => WrapShape::Cylinder { radius, length },
                 file::WrapShapeFile::Sphere { radius } => WrapShape::Sphere { radius },
-                file::WrapShapeFile::Ellipsoid { dimensions } => {
-                    WrapShape::Ellipsoid { radii: Vector3::from(dimensions) }
-                }
+                file::WrapShapeFile::Ellipsoid { dimensions } => WrapShape::Ellipsoid { radii: Vector3::from(dimensions) },
             };
             let dims_ok = match shape {
                 WrapShape::Cylinder { radius, length } => radius > 0.0 && length > 0.0,
@@ -449,40 +411,17 @@ impl Model {
                 WrapShape::Ellipsoid { radii } => radii.iter().all(|r| *r > 0.0),
             };
             if !dims_ok || !w.translation.iter().chain(w.xyz_body_rotation.iter()).all(|v| v.is_finite()) {
-                return Err(Error::invalid(
-                    file_label,
-                    format!("wrap_objects[{}].shape", w.name),
-                    "dimensions must be positive and finite, pose finite",
-                    "give positive radii/lengths",
-                ));
+                return Err(Error::invalid(file_label, format!("wrap_objects[{}].shape", w.name), "dimensions must be positive and finite, pose finite", "give positive radii/lengths"));
             }
-            let quadrant = Quadrant::parse(&w.quadrant).ok_or_else(|| {
-                Error::invalid(
-                    file_label,
-                    format!("wrap_objects[{}].quadrant", w.name),
-                    format!("unknown quadrant `{}`", w.quadrant),
-                    "use all, x, -x, y, -y, z or -z",
-                )
-            })?;
-            wrap_objects.push(WrapObject {
-                name: w.name.clone(),
-                body,
-                shape,
-                pose: isometry_xyz(w.translation, w.xyz_body_rotation),
-                quadrant,
-                active: w.active,
-            });
+            let quadrant = Quadrant::parse(&w.quadrant)
+                .ok_or_else(|| Error::invalid(file_label, format!("wrap_objects[{}].quadrant", w.name), format!("unknown quadrant `{}`", w.quadrant), "use all, x, -x, y, -y, z or -z"))?;
+            wrap_objects.push(WrapObject { name: w.name.clone(), body, shape, pose: isometry_xyz(w.translation, w.xyz_body_rotation), quadrant, active: w.active });
         }
-        let wrap_index: HashMap<String, usize> =
-            wrap_objects.iter().enumerate().map(|(i, w)| (w.name.clone(), i)).collect();
+        let wrap_index: HashMap<String, usize> = wrap_objects.iter().enumerate().map(|(i, w)| (w.name.clone(), i)).collect();
 
         let mut markers = Vec::new();
         for m in &file.markers {
-            markers.push(Marker {
-                name: m.name.clone(),
-                body: find_link(&m.body, format!("markers[{}].body", m.name))?,
-                location: Vector3::from(m.location),
-            });
+            markers.push(Marker { name: m.name.clone(), body: find_link(&m.body, format!("markers[{}].body", m.name))?, location: Vector3::from(m.location) });
         }
 
         let mut mtcs = Vec::new();
@@ -523,12 +462,11 @@ impl Model {
             }
             let mut wraps = Vec::new();
             for w in &m.wraps {
-                let object = *wrap_index.get(&w.object).ok_or_else(|| {
-                    Error::invalid(file_label, field(&format!("wraps[{}].object", w.object)), format!("no wrap object `{}`", w.object), "define it under [[wrap_objects]]")
-                })?;
-                let method = WrapMethod::parse(&w.method).ok_or_else(|| {
-                    Error::invalid(file_label, field(&format!("wraps[{}].method", w.object)), format!("unknown method `{}`", w.method), "use hybrid, midpoint or axial")
-                })?;
+                let object = *wrap_index
+                    .get(&w.object)
+                    .ok_or_else(|| Error::invalid(file_label, field(&format!("wraps[{}].object", w.object)), format!("no wrap object `{}`", w.object), "define it under [[wrap_objects]]"))?;
+                let method = WrapMethod::parse(&w.method)
+                    .ok_or_else(|| Error::invalid(file_label, field(&format!("wraps[{}].method", w.object)), format!("unknown method `{}`", w.method), "use hybrid, midpoint or axial"))?;
                 wraps.push(PathWrap { object, method, range: w.range });
             }
             mtcs.push(Mtc {
@@ -550,19 +488,7 @@ impl Model {
         }
         let measurement = file.measurement.unwrap_or_default();
         measurement.check(file_label)?;
-        Ok(Model {
-            name: file.name.clone(),
-            measurement,
-            dir: base.to_path_buf(),
-            gravity: Vector3::from(file.gravity),
-            file,
-            links,
-            joints,
-            coordinates,
-            wrap_objects,
-            markers,
-            mtcs,
-        })
+        Ok(Model { name: file.name.clone(), measurement, dir: base.to_path_buf(), gravity: Vector3::from(file.gravity), file, links, joints, coordinates, wrap_objects, markers, mtcs })
     }
 
     /// Index of a coordinate by name.
@@ -588,10 +514,7 @@ impl Model {
     /// The elbow coordinate: the one named `r_elbow_flex`/`elbow_flexion`, or
     /// else the last revolute coordinate of the chain.
     pub fn elbow_coordinate(&self) -> usize {
-        self.coordinates
-            .iter()
-            .position(|c| c.name.contains("elbow"))
-            .unwrap_or(self.coordinates.len().saturating_sub(1))
+        self.coordinates.iter().position(|c| c.name.contains("elbow")).unwrap_or(self.coordinates.len().saturating_sub(1))
     }
 
     /// The shoulder coordinate, if the model has one.

@@ -8,10 +8,10 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::params::{
-    ActivationModel, ContractionParams, EffectsConfig, DeGroote2016Params, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params, Siebert2008Params,
+    ActivationModel, ContractionParams, DeGroote2016Params, EffectsConfig, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params, Siebert2008Params,
     Thelen2003Curves, VanSoest1993Params,
 };
-use crate::error::{read_to_string, Error, Result};
+use crate::error::{Error, Result, read_to_string};
 
 /// Version tag of isolated-muscle files.
 pub const MUSCLE_FORMAT: &str = "brachium-muscle/1";

@@ -133,11 +133,7 @@ pub fn body_fixed_xyz_angles(r: &Rotation3<f64>) -> [f64; 3] {
     let m = r.matrix();
     // R = Rx(a) Ry(b) Rz(c): m[(0,2)] = sin b.
     let b = m[(0, 2)].clamp(-1.0, 1.0).asin();
-    let (a, c) = if m[(0, 2)].abs() < 1.0 - 1e-12 {
-        ((-m[(1, 2)]).atan2(m[(2, 2)]), (-m[(0, 1)]).atan2(m[(0, 0)]))
-    } else {
-        (m[(2, 1)].atan2(m[(1, 1)]), 0.0)
-    };
+    let (a, c) = if m[(0, 2)].abs() < 1.0 - 1e-12 { ((-m[(1, 2)]).atan2(m[(2, 2)]), (-m[(0, 1)]).atan2(m[(0, 0)])) } else { (m[(2, 1)].atan2(m[(1, 1)]), 0.0) };
     [a, b, c]
 }
 
@@ -171,8 +167,7 @@ pub fn import(path: &Path, mesh_dirs: &[PathBuf]) -> Result<Imported> {
     for c in m.children().filter(|c| c.is_element()) {
         let tag = c.tag_name().name();
         match tag {
-            "Ground" | "gravity" | "credits" | "publications" | "BodySet" | "JointSet" | "ForceSet" | "MarkerSet"
-            | "defaults" | "assembly_accuracy" | "FrameGeometry" | "attached_geometry" => {}
+            "Ground" | "gravity" | "credits" | "publications" | "BodySet" | "JointSet" | "ForceSet" | "MarkerSet" | "defaults" | "assembly_accuracy" | "FrameGeometry" | "attached_geometry" => {}
             "length_units" => {
                 let u = c.text().unwrap_or("").trim();
                 if u != "meters" {
@@ -238,8 +233,7 @@ pub fn import(path: &Path, mesh_dirs: &[PathBuf]) -> Result<Imported> {
         let mut meshes = Vec::new();
         for c in b.children().filter(|c| c.is_element()) {
             match c.tag_name().name() {
-                "mass" | "mass_center" | "inertia" | "FrameGeometry" | "WrapObjectSet" | "components" | "Joint"
-                | "VisibleObject" => {}
+                "mass" | "mass_center" | "inertia" | "FrameGeometry" | "WrapObjectSet" | "components" | "Joint" | "VisibleObject" => {}
                 "attached_geometry" => {
                     for g in c.children().filter(|g| g.is_element()) {
                         if g.has_tag_name("Mesh") {
@@ -247,12 +241,7 @@ pub fn import(path: &Path, mesh_dirs: &[PathBuf]) -> Result<Imported> {
                             let s = ctx.vec3_or(g, "scale_factors", [1.0; 3])?;
                             meshes.push((f, s, ctx.line(g)));
                         } else {
-                            warnings.push(format!(
-                                "{}:{}: <{}> display geometry on body `{name}` is not carried over (only meshes are)",
-                                source_name,
-                                ctx.line(g),
-                                g.tag_name().name()
-                            ));
+                            warnings.push(format!("{}:{}: <{}> display geometry on body `{name}` is not carried over (only meshes are)", source_name, ctx.line(g), g.tag_name().name()));
                         }
                     }
                 }
@@ -283,9 +272,7 @@ pub fn import(path: &Path, mesh_dirs: &[PathBuf]) -> Result<Imported> {
         match parts.as_slice() {
             [g] if *g == ground_name || *g == "ground" => Some(FrameRef { body: 0, in_body: Isometry3::identity() }),
             ["bodyset", b] => body_index.get(*b).map(|&i| FrameRef { body: i, in_body: Isometry3::identity() }),
-            ["bodyset", b, f] | ["bodyset", b, "components", f] => body_index
-                .get(*b)
-                .and_then(|&i| bodies[i].frames.get(*f).map(|pose| FrameRef { body: i, in_body: *pose })),
+            ["bodyset", b, f] | ["bodyset", b, "components", f] => body_index.get(*b).and_then(|&i| bodies[i].frames.get(*f).map(|pose| FrameRef { body: i, in_body: *pose })),
             [name] => {
                 if let Some((parent, pose)) = joint_frames.get(*name) {
                     let parts: Vec<&str> = parent.trim_start_matches('/').split('/').collect();
@@ -396,9 +383,7 @@ pub fn import(path: &Path, mesh_dirs: &[PathBuf]) -> Result<Imported> {
                         let cnames = ctx.text(ta, "coordinates").unwrap_or_default();
                         let cnames: Vec<&str> = cnames.split_ascii_whitespace().collect();
                         let axis = Vector3::from(ctx.vec3_or(ta, "axis", [0.0; 3])?);
-                        let fun = ta
-                            .children()
-                            .find(|c| c.is_element() && !c.has_tag_name("coordinates") && !c.has_tag_name("axis"));
+                        let fun = ta.children().find(|c| c.is_element() && !c.has_tag_name("coordinates") && !c.has_tag_name("axis"));
                         if cnames.is_empty() {
                             match fun {
                                 None => {}
@@ -408,9 +393,7 @@ pub fn import(path: &Path, mesh_dirs: &[PathBuf]) -> Result<Imported> {
                                         return Err(ctx.err(f, format!("constant {taname} offset {v} is not supported; move it into the joint's offset frames")));
                                     }
                                 }
-                                Some(f) => {
-                                    return Err(ctx.err(f, format!("{taname} has a {} without a coordinate; only Constant 0 is supported", f.tag_name().name())))
-                                }
+                                Some(f) => return Err(ctx.err(f, format!("{taname} has a {} without a coordinate; only Constant 0 is supported", f.tag_name().name()))),
                             }
                             continue;
                         }
@@ -421,10 +404,11 @@ pub fn import(path: &Path, mesh_dirs: &[PathBuf]) -> Result<Imported> {
                             return Err(ctx.err(ta, format!("translational axis `{taname}` driven by a coordinate is not supported")));
                         }
                         let f = fun.ok_or_else(|| ctx.err(ta, "TransformAxis without a function"))?;
-                        let linear_ok = f.has_tag_name("LinearFunction")
-                            && ctx.numbers(f, "coefficients")?.map(|c| c.len() == 2 && c[0] == 1.0 && c[1] == 0.0).unwrap_or(false);
+                        let linear_ok = f.has_tag_name("LinearFunction") && ctx.numbers(f, "coefficients")?.map(|c| c.len() == 2 && c[0] == 1.0 && c[1] == 0.0).unwrap_or(false);
                         if !linear_ok {
-                            return Err(ctx.err(f, format!("{taname} maps its coordinate through a {}; only LinearFunction 1·q + 0 is supported (coupled or nonlinear joints are not)", f.tag_name().name())));
+                            return Err(
+                                ctx.err(f, format!("{taname} maps its coordinate through a {}; only LinearFunction 1·q + 0 is supported (coupled or nonlinear joints are not)", f.tag_name().name()))
+                            );
                         }
                         if found.is_some() {
                             return Err(ctx.err(ta, "more than one coordinate-driven axis; brachium supports one rotational coordinate per CustomJoint"));
@@ -432,9 +416,7 @@ pub fn import(path: &Path, mesh_dirs: &[PathBuf]) -> Result<Imported> {
                         if axis.norm() < 1e-12 {
                             return Err(ctx.err(ta, "zero rotation axis"));
                         }
-                        let c = coords.iter().find(|c| c.name == cnames[0]).ok_or_else(|| {
-                            ctx.err(ta, format!("coordinate `{}` is not one of the joint's coordinates", cnames[0]))
-                        })?;
+                        let c = coords.iter().find(|c| c.name == cnames[0]).ok_or_else(|| ctx.err(ta, format!("coordinate `{}` is not one of the joint's coordinates", cnames[0])))?;
                         found = Some((axis, c.clone()));
                     }
                     if found.is_none() && !coords.is_empty() {
@@ -448,8 +430,7 @@ pub fn import(path: &Path, mesh_dirs: &[PathBuf]) -> Result<Imported> {
             };
             for c in j.children().filter(|c| c.is_element()) {
                 match c.tag_name().name() {
-                    "socket_parent_frame" | "socket_child_frame" | "coordinates" | "frames" | "SpatialTransform"
-                    | "reverse" => {}
+                    "socket_parent_frame" | "socket_child_frame" | "coordinates" | "frames" | "SpatialTransform" | "reverse" => {}
                     other => return Err(ctx.err(c, format!("unsupported element <{other}> in a joint"))),
                 }
             }
@@ -494,14 +475,7 @@ pub fn import(path: &Path, mesh_dirs: &[PathBuf]) -> Result<Imported> {
             inertial: urdf_rs::Inertial {
                 origin: urdf_rs::Pose { xyz: urdf_rs::Vec3([com.x, com.y, com.z]), rpy: urdf_rs::Vec3([0.0; 3]) },
                 mass: urdf_rs::Mass { value: b.mass },
-                inertia: urdf_rs::Inertia {
-                    ixx: inertia[(0, 0)],
-                    ixy: inertia[(0, 1)],
-                    ixz: inertia[(0, 2)],
-                    iyy: inertia[(1, 1)],
-                    iyz: inertia[(1, 2)],
-                    izz: inertia[(2, 2)],
-                },
+                inertia: urdf_rs::Inertia { ixx: inertia[(0, 0)], ixy: inertia[(0, 1)], ixz: inertia[(0, 2)], iyy: inertia[(1, 1)], iyz: inertia[(1, 2)], izz: inertia[(2, 2)] },
             },
             visual: Vec::new(),
             collision: Vec::new(),
@@ -544,11 +518,7 @@ pub fn import(path: &Path, mesh_dirs: &[PathBuf]) -> Result<Imported> {
             None => (urdf_rs::JointType::Fixed, [1.0, 0.0, 0.0], urdf_rs::JointLimit::default()),
             Some((a, c)) => {
                 coordinates.push(CoordinateFile { name: c.name.clone(), joint: j.name.clone(), default_value: c.default_value, locked: c.locked });
-                (
-                    urdf_rs::JointType::Revolute,
-                    [a.x, a.y, a.z],
-                    urdf_rs::JointLimit { lower: c.range[0], upper: c.range[1], effort: 0.0, velocity: 0.0, ..Default::default() },
-                )
+                (urdf_rs::JointType::Revolute, [a.x, a.y, a.z], urdf_rs::JointLimit { lower: c.range[0], upper: c.range[1], effort: 0.0, velocity: 0.0, ..Default::default() })
             }
         };
         robot.joints.push(urdf_rs::Joint {
@@ -616,15 +586,7 @@ pub fn import(path: &Path, mesh_dirs: &[PathBuf]) -> Result<Imported> {
             if super::Quadrant::parse(&quadrant).is_none() {
                 return Err(ctx.err(w, format!("unknown quadrant `{quadrant}`")));
             }
-            wrap_objects.push(WrapObjectFile {
-                name,
-                body: bodies[k].name.clone(),
-                shape,
-                translation,
-                xyz_body_rotation,
-                quadrant,
-                active: ctx.bool_or(w, "active", true)?,
-            });
+            wrap_objects.push(WrapObjectFile { name, body: bodies[k].name.clone(), shape, translation, xyz_body_rotation, quadrant, active: ctx.bool_or(w, "active", true)? });
         }
     }
 
@@ -735,22 +697,16 @@ pub fn import(path: &Path, mesh_dirs: &[PathBuf]) -> Result<Imported> {
                     .map(|c| ctx.f64_or(c, "strain_at_one_norm_force", d.tendon_strain_at_one_norm_force))
                     .transpose()?
                     .unwrap_or(d.tendon_strain_at_one_norm_force);
-                let fiber = ctx
-                    .child(f, "FiberForceLengthCurve")
-                    .map(|c| ctx.f64_or(c, "strain_at_one_norm_force", d.fiber_strain_at_one_norm_force))
-                    .transpose()?
-                    .unwrap_or(d.fiber_strain_at_one_norm_force);
+                let fiber =
+                    ctx.child(f, "FiberForceLengthCurve").map(|c| ctx.f64_or(c, "strain_at_one_norm_force", d.fiber_strain_at_one_norm_force)).transpose()?.unwrap_or(d.fiber_strain_at_one_norm_force);
                 let p = Millard2012Params {
                     fiber_damping: ctx.f64_or(f, "fiber_damping", d.fiber_damping)?,
                     minimum_activation: ctx.f64_or(f, "minimum_activation", d.minimum_activation)?,
                     tendon_strain_at_one_norm_force: tendon,
                     fiber_strain_at_one_norm_force: fiber,
                 };
-                let a = FirstOrderActivation {
-                    tau_act: ctx.f64_or(f, "activation_time_constant", 0.010)?,
-                    tau_deact: ctx.f64_or(f, "deactivation_time_constant", 0.040)?,
-                    a_min: p.minimum_activation,
-                };
+                let a =
+                    FirstOrderActivation { tau_act: ctx.f64_or(f, "activation_time_constant", 0.010)?, tau_deact: ctx.f64_or(f, "deactivation_time_constant", 0.040)?, a_min: p.minimum_activation };
                 warnings.push(format!("{source_name}:{}: `{name}` is a Millard2012EquilibriumMuscle; its parameters are kept under [mtcs.millard2012] and it is simulated with degroote2016 (the analytic curves closest to Millard's defaults); choose another with --muscle-model", ctx.line(f)));
                 (None, Some(p), a, "degroote2016")
             };

@@ -18,10 +18,7 @@ pub fn read(path: &Path) -> Result<urdf_rs::Robot> {
 /// Convert a URDF pose to an isometry (rpy: fixed-axis roll, pitch, yaw).
 pub fn pose_to_isometry(p: &urdf_rs::Pose) -> Isometry3<f64> {
     let r = Rotation3::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]);
-    Isometry3::from_parts(
-        Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
-        UnitQuaternion::from_rotation_matrix(&r),
-    )
+    Isometry3::from_parts(Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]), UnitQuaternion::from_rotation_matrix(&r))
 }
 
 /// Convert an isometry to a URDF pose.
@@ -52,10 +49,7 @@ fn resolve_mesh(filename: &str, urdf_path: &Path) -> Result<PathBuf> {
 
 /// Links in topological order (root first) and joints (each after its
 /// parent's), plus a joint-name → index map.
-pub fn links_and_joints(
-    robot: &urdf_rs::Robot,
-    urdf_path: &Path,
-) -> Result<(Vec<Link>, Vec<Joint>, HashMap<String, usize>)> {
+pub fn links_and_joints(robot: &urdf_rs::Robot, urdf_path: &Path) -> Result<(Vec<Link>, Vec<Joint>, HashMap<String, usize>)> {
     let file = urdf_path.display().to_string();
     let mut by_name: HashMap<&str, usize> = HashMap::new();
     for (i, l) in robot.links.iter().enumerate() {
@@ -66,25 +60,14 @@ pub fn links_and_joints(
     let mut parent_of: HashMap<usize, usize> = HashMap::new();
     for (ji, j) in robot.joints.iter().enumerate() {
         let field = format!("joint `{}`", j.name);
-        let child = *by_name.get(j.child.link.as_str()).ok_or_else(|| {
-            Error::invalid(&file, field.clone(), format!("child link `{}` does not exist", j.child.link), "add the link or fix the name")
-        })?;
-        by_name.get(j.parent.link.as_str()).ok_or_else(|| {
-            Error::invalid(&file, field.clone(), format!("parent link `{}` does not exist", j.parent.link), "add the link or fix the name")
-        })?;
+        let child = *by_name.get(j.child.link.as_str()).ok_or_else(|| Error::invalid(&file, field.clone(), format!("child link `{}` does not exist", j.child.link), "add the link or fix the name"))?;
+        by_name.get(j.parent.link.as_str()).ok_or_else(|| Error::invalid(&file, field.clone(), format!("parent link `{}` does not exist", j.parent.link), "add the link or fix the name"))?;
         if parent_of.insert(child, ji).is_some() {
             return Err(Error::invalid(&file, field, format!("link `{}` is the child of two joints", j.child.link), "a URDF must be a tree"));
         }
         match j.joint_type {
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous | urdf_rs::JointType::Fixed => {}
-            ref other => {
-                return Err(Error::invalid(
-                    &file,
-                    format!("joint `{}` type", j.name),
-                    format!("{other:?} joints are not supported"),
-                    "use revolute, continuous or fixed joints",
-                ))
-            }
+            ref other => return Err(Error::invalid(&file, format!("joint `{}` type", j.name), format!("{other:?} joints are not supported"), "use revolute, continuous or fixed joints")),
         }
     }
     let roots: Vec<usize> = (0..robot.links.len()).filter(|i| !parent_of.contains_key(i)).collect();
@@ -92,11 +75,7 @@ pub fn links_and_joints(
         return Err(Error::invalid(
             &file,
             "links",
-            format!(
-                "expected exactly one root link, found {}: {}",
-                roots.len(),
-                roots.iter().map(|i| robot.links[*i].name.as_str()).collect::<Vec<_>>().join(", ")
-            ),
+            format!("expected exactly one root link, found {}: {}", roots.len(), roots.iter().map(|i| robot.links[*i].name.as_str()).collect::<Vec<_>>().join(", ")),
             "connect every link to the tree by a joint",
         ));
     }
@@ -166,13 +145,7 @@ pub fn links_and_joints(
             }
         };
         joint_index.insert(j.name.clone(), joints.len());
-        joints.push(Joint {
-            name: j.name.clone(),
-            parent: new_index[&by_name[j.parent.link.as_str()]],
-            child: new_index[&o],
-            origin: pose_to_isometry(&j.origin),
-            kind,
-        });
+        joints.push(Joint { name: j.name.clone(), parent: new_index[&by_name[j.parent.link.as_str()]], child: new_index[&o], origin: pose_to_isometry(&j.origin), kind });
     }
     Ok((links, joints, joint_index))
 }

@@ -21,11 +21,7 @@ fn numbers<T: std::str::FromStr>(node: roxmltree::Node, file: &str, what: &str) 
             return Err(Error::parse(file, format!("{what}: DataArray format `{fmt}` is not supported (only ascii); re-save the mesh as ASCII VTP")));
         }
     }
-    node.text()
-        .unwrap_or("")
-        .split_ascii_whitespace()
-        .map(|t| t.parse::<T>().map_err(|_| Error::parse(file, format!("{what}: `{t}` is not a number"))))
-        .collect()
+    node.text().unwrap_or("").split_ascii_whitespace().map(|t| t.parse::<T>().map_err(|_| Error::parse(file, format!("{what}: `{t}` is not a number")))).collect()
 }
 
 /// Parse a `.vtp` file into a triangle mesh (polygons are fan-triangulated,
@@ -34,15 +30,8 @@ pub fn read_vtp(path: &Path) -> Result<TriMesh> {
     let file = path.display().to_string();
     let text = crate::error::read_to_string(path)?;
     let doc = roxmltree::Document::parse(&text).map_err(|e| Error::parse(&file, e))?;
-    let piece = doc
-        .descendants()
-        .find(|n| n.has_tag_name("Piece"))
-        .ok_or_else(|| Error::parse(&file, "no <PolyData><Piece> element"))?;
-    let points = piece
-        .children()
-        .find(|n| n.has_tag_name("Points"))
-        .and_then(|p| p.children().find(|n| n.has_tag_name("DataArray")))
-        .ok_or_else(|| Error::parse(&file, "no <Points><DataArray>"))?;
+    let piece = doc.descendants().find(|n| n.has_tag_name("Piece")).ok_or_else(|| Error::parse(&file, "no <PolyData><Piece> element"))?;
+    let points = piece.children().find(|n| n.has_tag_name("Points")).and_then(|p| p.children().find(|n| n.has_tag_name("DataArray"))).ok_or_else(|| Error::parse(&file, "no <Points><DataArray>"))?;
     let coords: Vec<f64> = numbers(points, &file, "Points")?;
     if coords.len() % 3 != 0 {
         return Err(Error::parse(&file, "Points: number of coordinates is not a multiple of 3"));
@@ -142,8 +131,7 @@ impl TriMesh {
                     }
                 }
                 Some("f") => {
-                    let idx: Vec<u32> =
-                        it.filter_map(|t| t.split('/').next().and_then(|i| i.parse::<u32>().ok())).map(|i| i - 1).collect();
+                    let idx: Vec<u32> = it.filter_map(|t| t.split('/').next().and_then(|i| i.parse::<u32>().ok())).map(|i| i - 1).collect();
                     for k in 1..idx.len().saturating_sub(1) {
                         m.triangles.push([idx[0], idx[k], idx[k + 1]]);
                     }

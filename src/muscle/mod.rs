@@ -4,33 +4,22 @@
 pub mod activation;
 pub mod contraction;
 pub mod effects;
-pub mod unit;
 pub mod feldman;
+pub mod unit;
 
 pub use activation::ActivationDynamics;
+pub use contraction::{Contraction, Integrator, MtcInput, MtcOutput, integrate};
 pub use unit::{MtcUnit, UnitState};
-pub use contraction::{integrate, Contraction, Integrator, MtcInput, MtcOutput};
 
 use crate::error::{Error, Result};
-use crate::model::params::{Arrangement, PassiveModel, Siebert2008Params, VanSoest1993Params};
 use crate::model::muscle_file::IsolatedMuscle;
+use crate::model::params::{Arrangement, PassiveModel, Siebert2008Params, VanSoest1993Params};
 use crate::model::{ActivationModel, CalciumRelation, ContractionParams, EffectsConfig, FirstOrderActivation, HillParameters, Model, Mtc, Thelen2003Curves};
 
 /// Names of the contraction models brachium implements, as model files and
 /// `--muscle-model` spell them.
-pub const CONTRACTION_MODELS: &[&str] = &[
-    "thelen2003",
-    "degroote2016",
-    "lloyd2003",
-    "lloyd2003_integrated",
-    "lloyd2003_stiff",
-    "haeufle2014",
-    "vansoest1993",
-    "siebert2008",
-    "siebert2008_cese",
-    "siebert2008_linear",
-    "hof1981",
-];
+pub const CONTRACTION_MODELS: &[&str] =
+    &["thelen2003", "degroote2016", "lloyd2003", "lloyd2003_integrated", "lloyd2003_stiff", "haeufle2014", "vansoest1993", "siebert2008", "siebert2008_cese", "siebert2008_linear", "hof1981"];
 
 /// Hatze's minimum active state q₀ (Hatze 1977; Haeufle 2014 standard set), used
 /// by the models whose activation is Hatze's q.
@@ -86,11 +75,7 @@ pub fn build_contraction_from(mtc: &MuscleSpec<'_>, name: &str, file: &str) -> R
             Box::new(Lloyd2003::new(hill, p.lloyd2003.clone().unwrap_or_default(), variant, file, mtc.name)?)
         }
         "haeufle2014" => Box::new(contraction::haeufle2014::Haeufle2014::new(hill, p.haeufle2014.unwrap_or_default(), HATZE_Q0)),
-        "vansoest1993" => Box::new(contraction::vansoest1993::VanSoest1993::new(
-            hill,
-            p.vansoest1993.unwrap_or_else(|| VanSoest1993Params::from_hill(&hill, &mtc.thelen2003)),
-            HATZE_Q0,
-        )),
+        "vansoest1993" => Box::new(contraction::vansoest1993::VanSoest1993::new(hill, p.vansoest1993.unwrap_or_else(|| VanSoest1993Params::from_hill(&hill, &mtc.thelen2003)), HATZE_Q0)),
         "siebert2008" | "siebert2008_cese" | "siebert2008_linear" => {
             let (arr, passive) = match name {
                 "siebert2008" => (Arrangement::CePe, PassiveModel::Nonlinear),
@@ -119,21 +104,28 @@ pub fn build_contraction_from(mtc: &MuscleSpec<'_>, name: &str, file: &str) -> R
                 )
             })?;
             let field = |f: &str| format!("mtcs[{}].hof1981.{f}", mtc.name);
-            for (f, v) in [("max_active_state", params.max_active_state), ("b", params.b), ("n", params.n), ("beta", params.beta), ("k", params.k), ("m_m", params.m_m), ("moment_arm", params.moment_arm), ("phi1_minus_phi2", params.phi1_minus_phi2)] {
+            for (f, v) in [
+                ("max_active_state", params.max_active_state),
+                ("b", params.b),
+                ("n", params.n),
+                ("beta", params.beta),
+                ("k", params.k),
+                ("m_m", params.m_m),
+                ("moment_arm", params.moment_arm),
+                ("phi1_minus_phi2", params.phi1_minus_phi2),
+            ] {
                 if !(v.is_finite() && v > 0.0) {
-                    return Err(Error::invalid(file, field(f), format!("{v} is not a positive finite number"), "Hof's gain max_active_state is subject-specific (N m at full activation): set it; the other constants are in Fig 11"));
+                    return Err(Error::invalid(
+                        file,
+                        field(f),
+                        format!("{v} is not a positive finite number"),
+                        "Hof's gain max_active_state is subject-specific (N m at full activation): set it; the other constants are in Fig 11",
+                    ));
                 }
             }
             Box::new(contraction::hof1981::Hof1981::new(hill, params))
         }
-        other => {
-            return Err(Error::invalid(
-                file,
-                format!("mtcs[{}].contraction", mtc.name),
-                format!("unknown contraction model `{other}`"),
-                format!("use one of: {}", CONTRACTION_MODELS.join(", ")),
-            ))
-        }
+        other => return Err(Error::invalid(file, format!("mtcs[{}].contraction", mtc.name), format!("unknown contraction model `{other}`"), format!("use one of: {}", CONTRACTION_MODELS.join(", ")))),
     })
 }
 
@@ -153,16 +145,31 @@ pub fn build_activation(model: &ActivationModel, first_order: &FirstOrderActivat
                 // ρ*(m) = (m̂^s − 1)/((m̂/m)^s − 1) (seed 000 eq A4) diverges at m = m̂; m is evaluated on [0.3, 2].
                 CalciumRelation::Standard { q0, rho2, m_hat, s } => {
                     if !(m_hat.is_finite() && m_hat > 2.0) {
-                        return Err(Error::invalid(file, format!("{field}.relation.m_hat"), format!("m̂ = {m_hat}: ρ*(m) divides by zero at m = m̂, inside the CE-length range [0.3, 2] the relation is evaluated on"), "give m̂ > 2 (seed 000 Table A1: 2.90)"));
+                        return Err(Error::invalid(
+                            file,
+                            format!("{field}.relation.m_hat"),
+                            format!("m̂ = {m_hat}: ρ*(m) divides by zero at m = m̂, inside the CE-length range [0.3, 2] the relation is evaluated on"),
+                            "give m̂ > 2 (seed 000 Table A1: 2.90)",
+                        ));
                     }
                     if !(s.is_finite() && s > 0.0 && rho2 >= 1.0 && (0.0..1.0).contains(&q0)) {
-                        return Err(Error::invalid(file, format!("{field}.relation"), format!("s = {s}, ρ₂ = {rho2}, q₀ = {q0}"), "give s > 0, ρ₂ ≥ 1 and q₀ in [0, 1) (seed 000 Table A1: s 1, ρ₂ 1.05, q₀ 0.005)"));
+                        return Err(Error::invalid(
+                            file,
+                            format!("{field}.relation"),
+                            format!("s = {s}, ρ₂ = {rho2}, q₀ = {q0}"),
+                            "give s > 0, ρ₂ ≥ 1 and q₀ in [0, 1) (seed 000 Table A1: s 1, ρ₂ 1.05, q₀ 0.005)",
+                        ));
                     }
                 }
                 // c₀ = b₁ (m − b₂) (eq A6) vanishes at m = b₂.
                 CalciumRelation::Modified { b1, b2, r } => {
                     if !(b1.is_finite() && b1 != 0.0 && b2.is_finite() && b2 > 2.0 && r.is_finite()) {
-                        return Err(Error::invalid(file, format!("{field}.relation"), format!("b₁ = {b1}, b₂ = {b2}, r = {r}: c₀ = b₁(m − b₂) must not vanish on the CE-length range [0.3, 2]"), "give b₁ ≠ 0 and b₂ > 2 (seed 000 Table A1: b₁ −1.07e-6, b₂ 2.34, r −3.04)"));
+                        return Err(Error::invalid(
+                            file,
+                            format!("{field}.relation"),
+                            format!("b₁ = {b1}, b₂ = {b2}, r = {r}: c₀ = b₁(m − b₂) must not vanish on the CE-length range [0.3, 2]"),
+                            "give b₁ ≠ 0 and b₂ > 2 (seed 000 Table A1: b₁ −1.07e-6, b₂ 2.34, r −3.04)",
+                        ));
                     }
                 }
             }

@@ -9,7 +9,7 @@
 //! 5. `history` — the work memory advanced and F_mod added to the force.
 
 use super::activation::{ActivationDynamics, ActivationState};
-use super::contraction::{integrate, Contraction, MtcInput, MtcOutput};
+use super::contraction::{Contraction, MtcInput, MtcOutput, integrate};
 use super::effects::{Effects, EffectsState};
 use crate::error::Result;
 

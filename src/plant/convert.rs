@@ -43,9 +43,5 @@ pub fn pose_from_rapier(p: &Pose) -> Isometry3<f64> {
 
 /// nalgebra matrix → glam matrix.
 pub fn mat_to_glam(m: &Matrix3<f64>) -> DMat3 {
-    DMat3::from_cols(
-        DVec3::new(m[(0, 0)], m[(1, 0)], m[(2, 0)]),
-        DVec3::new(m[(0, 1)], m[(1, 1)], m[(2, 1)]),
-        DVec3::new(m[(0, 2)], m[(1, 2)], m[(2, 2)]),
-    )
+    DMat3::from_cols(DVec3::new(m[(0, 0)], m[(1, 0)], m[(2, 0)]), DVec3::new(m[(0, 1)], m[(1, 1)], m[(2, 1)]), DVec3::new(m[(0, 2)], m[(1, 2)], m[(2, 2)]))
 }

@@ -14,14 +14,12 @@ pub mod convert;
 pub mod mass;
 
 use nalgebra::{Isometry3, Unit, UnitQuaternion, Vector3};
-use rapier3d_f64::dynamics::{
-    GenericJointBuilder, JointAxesMask, MultibodyJointHandle, RigidBodyBuilder, RigidBodyHandle,
-};
 use rapier3d_f64::dynamics::MassProperties;
+use rapier3d_f64::dynamics::{GenericJointBuilder, JointAxesMask, MultibodyJointHandle, RigidBodyBuilder, RigidBodyHandle};
 use rapier3d_f64::pipeline::PhysicsWorld;
 
 use crate::error::{Error, Result};
-use crate::geometry::kinematics::{joint_transform, LinkPoses};
+use crate::geometry::kinematics::{LinkPoses, joint_transform};
 use crate::model::{JointKind, Model};
 use convert::{mat_to_glam, pose_from_rapier, pose_to_rapier, to_glam};
 pub use mass::{HingeDynamics, MassProps};
@@ -181,11 +179,7 @@ impl Plant {
             let pose = pose_to_rapier(&poses.world[*top]);
             let rb = if group_dynamic[g] {
                 let m = &group_mass[g];
-                RigidBodyBuilder::dynamic()
-                    .pose(pose)
-                    .additional_mass_properties(MassProperties::with_inertia_matrix(to_glam(&m.com), m.mass, mat_to_glam(&m.inertia)))
-                    .can_sleep(false)
-                    .build()
+                RigidBodyBuilder::dynamic().pose(pose).additional_mass_properties(MassProperties::with_inertia_matrix(to_glam(&m.com), m.mass, mat_to_glam(&m.inertia))).can_sleep(false).build()
             } else {
                 RigidBodyBuilder::fixed().pose(pose).build()
             };
@@ -202,11 +196,7 @@ impl Plant {
             let arc = UnitQuaternion::rotation_between(&Vector3::x(), &axis).unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI));
             let frame1 = link_in_group[j.parent] * j.origin * Isometry3::from_parts(Default::default(), arc);
             let frame2 = Isometry3::from_parts(Default::default(), arc);
-            let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
-                .local_frame1(pose_to_rapier(&frame1))
-                .local_frame2(pose_to_rapier(&frame2))
-                .contacts_enabled(false)
-                .build();
+            let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES).local_frame1(pose_to_rapier(&frame1)).local_frame2(pose_to_rapier(&frame2)).contacts_enabled(false).build();
             let handle = world
                 .multibody_joints
                 .insert(groups[p.parent_group], groups[p.child_group], joint, true)

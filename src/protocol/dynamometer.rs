@@ -152,9 +152,7 @@ impl Dynamometer {
         let target = match self.mode {
             Mode::Free => None,
             Mode::Isometric { angle_deg } => Some(hold(angle_deg.to_radians())),
-            Mode::Passive { from_deg, to_deg, velocity_dps } => {
-                Some(self.profile(t + dt, q, from_deg.to_radians(), to_deg.to_radians(), velocity_dps.to_radians(), 0.0, 0.0, dt))
-            }
+            Mode::Passive { from_deg, to_deg, velocity_dps } => Some(self.profile(t + dt, q, from_deg.to_radians(), to_deg.to_radians(), velocity_dps.to_radians(), 0.0, 0.0, dt)),
             Mode::Isokinetic { from_deg, to_deg, velocity_dps, ramp_s, preactivate_s, free_when_slower } => {
                 let (from, to) = (from_deg.to_radians(), to_deg.to_radians());
                 let prof = self.profile(t + dt, q, from, to, velocity_dps.to_radians(), ramp_s, preactivate_s, dt);

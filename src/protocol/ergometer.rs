@@ -8,7 +8,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{read_to_string, Error, Result};
+use crate::error::{Error, Result, read_to_string};
 
 /// Version tag of ergometer protocol files.
 pub const ERGOMETER_FORMAT: &str = "brachium-ergometer/1";
@@ -295,7 +295,11 @@ impl ErgometerProtocol {
         match &self.stimulus {
             Stimulus::Constant { level } => *level,
             Stimulus::Step { on_s, off_s, level } => {
-                if t >= *on_s && t < *off_s { *level } else { 0.0 }
+                if t >= *on_s && t < *off_s {
+                    *level
+                } else {
+                    0.0
+                }
             }
             Stimulus::Ramp { on_s, rise_s, off_s, level } => {
                 if t < *on_s || t >= *off_s {

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::dynamometer::{DynamometerSettings, Mode};
-use crate::error::{read_to_string, Error, Result};
+use crate::error::{Error, Result, read_to_string};
 
 /// Version tag of protocol files.
 pub const PROTOCOL_FORMAT: &str = "brachium-protocol/1";

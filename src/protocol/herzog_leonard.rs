@@ -7,8 +7,8 @@
 
 use std::path::Path;
 
-use super::ergometer::{ErgometerProtocol, LengthProgram, Stimulus, StimulusMeaning, ERGOMETER_FORMAT};
-use crate::error::{read_to_string, Error, Result};
+use super::ergometer::{ERGOMETER_FORMAT, ErgometerProtocol, LengthProgram, Stimulus, StimulusMeaning};
+use crate::error::{Error, Result, read_to_string};
 
 /// Direction of the length change.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -108,7 +108,11 @@ pub fn load(dir: &Path) -> Result<HlData> {
             reference = f.first().map(|p| p.1);
             continue;
         }
-        let l = lengths.iter().find(|(n, _)| *n == name).map(|(_, v)| v).ok_or_else(|| Error::invalid(lpath.display().to_string(), &name, "no length block for this series", "keep both digitized files together"))?;
+        let l = lengths
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, v)| v)
+            .ok_or_else(|| Error::invalid(lpath.display().to_string(), &name, "no length block for this series", "keep both digitized files together"))?;
         if l.len() < 3 || f.len() < 5 {
             return Err(Error::invalid(fpath.display().to_string(), &name, "too few points", "use the complete digitized series"));
         }

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::dynamometer::{DynamometerSettings, Mode};
 use crate::emg::{self, Chain, Channel, Normalisation};
-use crate::error::{read_to_string, Error, Result};
+use crate::error::{Error, Result, read_to_string};
 use crate::model::Model;
 
 /// Version tag of trial files.
@@ -266,24 +266,24 @@ impl Trial {
                 )
             })?;
             if (raw.rate - e.sample_rate_hz).abs() > 1e-6 * e.sample_rate_hz {
-                return Err(Error::invalid(
-                    &label,
-                    "emg.sample_rate_hz",
-                    format!("{} Hz declared, channel `{ch}` is sampled at {} Hz", e.sample_rate_hz, raw.rate),
-                    "correct emg.sample_rate_hz",
-                ));
+                return Err(Error::invalid(&label, "emg.sample_rate_hz", format!("{} Hz declared, channel `{ch}` is sampled at {} Hz", e.sample_rate_hz, raw.rate), "correct emg.sample_rate_hz"));
             }
             raw.validate(&format!("{label} (emg channel `{ch}`)"))?;
             let norm = match &e.normalisation {
                 NormSpec::TrialMax => Normalisation::TrialMax,
-                NormSpec::Mvc { values } => Normalisation::Mvc {
-                    value: *values.get(ch).ok_or_else(|| Error::invalid(&label, format!("emg.normalisation.values.{ch}"), "no MVC value for this channel", "add one"))?,
-                },
+                NormSpec::Mvc { values } => {
+                    Normalisation::Mvc { value: *values.get(ch).ok_or_else(|| Error::invalid(&label, format!("emg.normalisation.values.{ch}"), "no MVC value for this channel", "add one"))? }
+                }
             };
             let env = Chain::preset(&e.chain, norm)?.apply(raw)?;
             for m in mtcs {
                 let k = model.mtc_index(m).ok_or_else(|| {
-                    Error::invalid(&label, format!("emg.channels.{ch}"), format!("no MTC `{m}` in the model"), format!("MTCs are: {}", model.mtcs.iter().map(|x| x.name.as_str()).collect::<Vec<_>>().join(", ")))
+                    Error::invalid(
+                        &label,
+                        format!("emg.channels.{ch}"),
+                        format!("no MTC `{m}` in the model"),
+                        format!("MTCs are: {}", model.mtcs.iter().map(|x| x.name.as_str()).collect::<Vec<_>>().join(", ")),
+                    )
                 })?;
                 excitation[k] = Some(env.clone());
             }

@@ -81,9 +81,7 @@ impl Recorder {
         rec.set_duration_secs("sim_time", start);
         rec.log("session/trial", &rerun::TextLog::new(format!("trial {}: {}", self.trials.len() + 1, res.name))).map_err(rr)?;
         let tc = || rerun::TimeColumn::new_duration_secs("sim_time", times.iter().copied());
-        let send = |entity: String, values: Vec<f64>| -> Result<()> {
-            rec.send_columns(entity, [tc()], rerun::Scalars::new(values).columns_of_unit_batches().map_err(rr)?).map_err(rr)
-        };
+        let send = |entity: String, values: Vec<f64>| -> Result<()> { rec.send_columns(entity, [tc()], rerun::Scalars::new(values).columns_of_unit_batches().map_err(rr)?).map_err(rr) };
         let pick = |v: &[f64], f: &dyn Fn(f64) -> f64| -> Vec<f64> { rows.iter().map(|&r| f(v[r])).collect() };
         send("plots/angle_deg".into(), pick(&res.elbow, &|x| x.to_degrees()))?;
         send("plots/velocity_dps".into(), pick(&res.elbow_velocity, &|x| x.to_degrees()))?;
@@ -139,9 +137,7 @@ impl Recorder {
     pub fn finish(self) -> Result<()> {
         use rerun::blueprint::{Blueprint, Horizontal, Spatial3DView, TextLogView, TimeSeriesView, Vertical};
         let layout = Horizontal::new([
-            Vertical::new([Spatial3DView::new("arm").with_origin("world").into(), TextLogView::new("trials").with_origin("session").into()])
-                .with_row_shares([4.0, 1.0])
-                .into(),
+            Vertical::new([Spatial3DView::new("arm").with_origin("world").into(), TextLogView::new("trials").with_origin("session").into()]).with_row_shares([4.0, 1.0]).into(),
             Vertical::new([
                 TimeSeriesView::new("angle (deg) & speed (deg/s)").with_contents(["plots/angle_deg", "plots/velocity_dps"]).into(),
                 TimeSeriesView::new("torque (N m)").with_origin("plots/torque_nm").into(),

@@ -9,7 +9,7 @@
 use crate::error::{Error, Result};
 use crate::muscle::effects::Effects;
 use crate::muscle::unit::{UnitRef, UnitState};
-use crate::muscle::{integrate, ActivationDynamics, Contraction, MtcInput, MtcOutput};
+use crate::muscle::{ActivationDynamics, Contraction, MtcInput, MtcOutput, integrate};
 use crate::protocol::ergometer::{ErgometerProtocol, LengthProgram, StimulusMeaning};
 
 /// Columns of an ergometer run, one entry per recorded step.

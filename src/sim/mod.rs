@@ -177,9 +177,9 @@ impl<'m> Simulation<'m> {
         let units = muscle::build(model, opts.muscle_model.as_deref(), opts.dt)?;
         let mut excluded = vec![false; model.mtcs.len()];
         for name in &opts.exclude {
-            let k = model.mtc_index(name).ok_or_else(|| {
-                Error::invalid("<cli --exclude>", name.clone(), "no such MTC", format!("use one of {}", model.mtcs.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ")))
-            })?;
+            let k = model
+                .mtc_index(name)
+                .ok_or_else(|| Error::invalid("<cli --exclude>", name.clone(), "no such MTC", format!("use one of {}", model.mtcs.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", "))))?;
             excluded[k] = true;
         }
         let need: Vec<bool> = (0..nc).map(|c| plant.is_free(c)).collect();
@@ -256,15 +256,7 @@ impl<'m> Simulation<'m> {
         let model = self.model;
         // 1. excitation
         {
-            let obs = Observation {
-                t: self.t,
-                q: self.plant.q(),
-                qdot: self.plant.qdot(),
-                elbow: self.elbow,
-                activation: &self.act,
-                force: &self.force,
-                mtc_length: &self.length,
-            };
+            let obs = Observation { t: self.t, q: self.plant.q(), qdot: self.plant.qdot(), elbow: self.elbow, activation: &self.act, force: &self.force, mtc_length: &self.length };
             ctl.excitations(&obs, &mut self.u);
         }
         // 3. geometry (before 2: the activation stage only needs u)

@@ -9,7 +9,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{read_to_string, Error, Result};
+use crate::error::{Error, Result, read_to_string};
 use crate::model::{BuchananParams, Model};
 
 /// Version tag of calibration files.
@@ -257,7 +257,12 @@ impl CalibrationConfig {
             }
             if p.name == "gamma1" || p.name == "gamma2" || p.name == "gamma" {
                 if p.range[0] <= -1.0 || p.range[1] >= 1.0 {
-                    return Err(Error::invalid(label, format!("{field}.range"), format!("{:?} allows unstable activation filters (|γ| ≥ 1)", p.range), "keep γ within (−1, 1); CEINMS uses [−0.95, −0.05]"));
+                    return Err(Error::invalid(
+                        label,
+                        format!("{field}.range"),
+                        format!("{:?} allows unstable activation filters (|γ| ≥ 1)", p.range),
+                        "keep γ within (−1, 1); CEINMS uses [−0.95, −0.05]",
+                    ));
                 }
                 if p.range[1] >= 0.0 && (self.replay_dt_s * self.buchanan.sample_rate_hz - 1.0).abs() > 1e-9 {
                     return Err(Error::invalid(label, format!("{field}.range"), "γ ≥ 0 has no equivalent at the replay step", "keep γ in (−1, 0) or set replay_dt_s = 1/buchanan.sample_rate_hz"));

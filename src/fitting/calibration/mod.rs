@@ -18,12 +18,12 @@ pub mod report;
 use rayon::prelude::*;
 use serde::Serialize;
 
-pub use config::{CalibrationConfig, ParameterSpec, CALIBRATION_FORMAT, SHARED_PARAMETERS};
+pub use config::{CALIBRATION_FORMAT, CalibrationConfig, ParameterSpec, SHARED_PARAMETERS};
 pub use replay::ReplayTrial;
 
 use crate::error::{Error, Result};
 use crate::model::{ActivationDynamicsParams, ActivationModel, BuchananParams, EffectsConfig, FatigueParams, HistoryParams, LengthDependentActivationParams, MeasurementParams, Model};
-use crate::muscle::{build_activation, build_contraction_from, effects::Effects, MtcUnit, MuscleSpec};
+use crate::muscle::{MtcUnit, MuscleSpec, build_activation, build_contraction_from, effects::Effects};
 use crate::protocol::trial::Trial;
 
 /// MTCs selected by `group`: `all`, a group name, or an MTC name.
@@ -115,7 +115,14 @@ impl ParameterSet {
                 other => effect_start(other).map(|v| v.clamp(p.range[0], p.range[1])).unwrap_or(1.0),
             });
             let shared = SHARED_PARAMETERS.contains(&p.name.as_str());
-            free.push(FreeParameter { label: if shared { p.name.clone() } else { format!("{}[{}]", p.name, p.group) }, name: p.name.clone(), group: p.group.clone(), bounds: p.range, relative: p.relative, start: start.clamp(p.range[0], p.range[1]) });
+            free.push(FreeParameter {
+                label: if shared { p.name.clone() } else { format!("{}[{}]", p.name, p.group) },
+                name: p.name.clone(),
+                group: p.group.clone(),
+                bounds: p.range,
+                relative: p.relative,
+                start: start.clamp(p.range[0], p.range[1]),
+            });
             masks.push(members(model, &p.group));
         }
         Self { free, masks, base_buchanan: base, base_measurement: meas }
@@ -184,7 +191,13 @@ impl ParameterSet {
                         "tendon_slack_length" => v.hill.tendon_slack_length = scale(m.hill.tendon_slack_length),
                         "optimal_fiber_length" => v.hill.optimal_fiber_length = scale(m.hill.optimal_fiber_length),
                         "history.k_shortening" | "history.k_stretch" => {
-                            let h = v.effects.history.get_or_insert(HistoryParams { k_shortening: 0.0, k_stretch: 0.0, tau_shortening_s: None, tau_stretch_s: None, ignore_stretch_before_shortening: false });
+                            let h = v.effects.history.get_or_insert(HistoryParams {
+                                k_shortening: 0.0,
+                                k_stretch: 0.0,
+                                tau_shortening_s: None,
+                                tau_stretch_s: None,
+                                ignore_stretch_before_shortening: false,
+                            });
                             if p.name.ends_with("shortening") {
                                 h.k_shortening = *val;
                             } else {

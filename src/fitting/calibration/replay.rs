@@ -18,13 +18,13 @@
 use std::sync::Arc;
 
 use crate::control::Constant;
-use crate::geometry::JointTable;
 use crate::emg::Channel;
 use crate::error::{Error, Result};
-use crate::model::{Model, MeasurementParams, PotentiationParams};
+use crate::geometry::JointTable;
+use crate::model::{MeasurementParams, Model, PotentiationParams};
 use crate::muscle::MtcUnit;
-use crate::protocol::trial::Trial;
 use crate::protocol::Dynamometer;
+use crate::protocol::trial::Trial;
 use crate::sim::Simulation;
 
 /// A measured trial prepared for replay on a fixed time grid.
@@ -107,7 +107,11 @@ impl ReplayTrial {
         let measured: Vec<f64> = time.iter().map(|t| sample(measured_torque, rate, *t)).collect();
         // The machine's plant at the trial's shoulder angle: the hinge (arm + lever) and the geometry table.
         let elbow = model.elbow_coordinate();
-        let dyno = Dynamometer::new(crate::protocol::Mode::Isometric { angle_deg: angle[0].to_degrees().clamp(model.coordinates[elbow].range[0].to_degrees(), model.coordinates[elbow].range[1].to_degrees()) }, trial.file.dynamometer, model.coordinates[elbow].range);
+        let dyno = Dynamometer::new(
+            crate::protocol::Mode::Isometric { angle_deg: angle[0].to_degrees().clamp(model.coordinates[elbow].range[0].to_degrees(), model.coordinates[elbow].range[1].to_degrees()) },
+            trial.file.dynamometer,
+            model.coordinates[elbow].range,
+        );
         let mut opts = crate::sim::SimOptions { dt, muscle_model: Some("lloyd2003_stiff".into()), table: Some(table.clone()), ..Default::default() };
         opts.shoulder = Some(trial.file.dynamometer.shoulder_deg.to_radians());
         let mut ctl = Constant { values: vec![0.0; model.mtcs.len()], as_activation: true };

@@ -15,8 +15,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::fitting::calibration::{Objective, ParameterSet};
 use crate::fitting::calibration::ReplayTrial;
+use crate::fitting::calibration::{Objective, ParameterSet};
 use crate::model::Model;
 
 /// Held-out errors of one fitted model.
@@ -173,7 +173,13 @@ pub fn paired(reference: &[f64], other: &[f64]) -> Paired {
         reference: r,
         other: o,
         gain: if r > 0.0 { (r - o) / r } else { 0.0 },
-        z: if sd > 0.0 { mean / (sd / n.sqrt()) } else if mean > 0.0 { f64::INFINITY } else { 0.0 },
+        z: if sd > 0.0 {
+            mean / (sd / n.sqrt())
+        } else if mean > 0.0 {
+            f64::INFINITY
+        } else {
+            0.0
+        },
         better_trials: d.iter().filter(|v| **v > 0.0).count(),
         trials: d.len(),
     }

@@ -35,10 +35,10 @@ pub mod report;
 
 use serde::Serialize;
 
-pub use candidates::{candidates, Candidate};
-use cross_validation::{linearise, paired, Paired};
+pub use candidates::{Candidate, candidates};
+use cross_validation::{Paired, linearise, paired};
 
-use super::calibration::{calibrate_replays, matches, prepare, CalibrationConfig, CalibrationResult, ParameterSet, ParameterSpec, ReplayTrial};
+use super::calibration::{CalibrationConfig, CalibrationResult, ParameterSet, ParameterSpec, ReplayTrial, calibrate_replays, matches, prepare};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::protocol::trial::Trial;
@@ -268,10 +268,16 @@ fn with_candidate(current: &Current, c: &Candidate) -> CalibrationConfig {
 /// than 0.1 % of the range): the fold refits hold the others at their
 /// bound, where the linearisation would step out of the feasible range.
 fn interior(cfg: &CalibrationConfig, x: &[f64]) -> Vec<usize> {
-    cfg.parameters.iter().zip(x).enumerate().filter(|(_, (p, v))| {
-        let m = 1e-3 * (p.range[1] - p.range[0]);
-        **v > p.range[0] + m && **v < p.range[1] - m
-    }).map(|(i, _)| i).collect()
+    cfg.parameters
+        .iter()
+        .zip(x)
+        .enumerate()
+        .filter(|(_, (p, v))| {
+            let m = 1e-3 * (p.range[1] - p.range[0]);
+            **v > p.range[0] + m && **v < p.range[1] - m
+        })
+        .map(|(i, _)| i)
+        .collect()
 }
 
 /// "Off" values of a candidate's parameters for the screening linearisation.
@@ -490,7 +496,11 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
                 });
                 let as_good = t.held_out.is_some_and(|h| h.gain > -options.min_gain);
                 if let (true, Some((other, _)), true) = (clearly_on, absorber, as_good) {
-                    ambiguous = Some(Answer::Ambiguous { effects: [t.effect.clone(), format!("{other} (the baseline's activation filter, slowed)")], discriminating_trial: c.discriminating_trial.into(), z: t.held_out.map(|h| h.z).unwrap_or(f64::NAN) });
+                    ambiguous = Some(Answer::Ambiguous {
+                        effects: [t.effect.clone(), format!("{other} (the baseline's activation filter, slowed)")],
+                        discriminating_trial: c.discriminating_trial.into(),
+                        z: t.held_out.map(|h| h.z).unwrap_or(f64::NAN),
+                    });
                     break;
                 }
             }

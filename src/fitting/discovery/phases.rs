@@ -77,6 +77,11 @@ pub fn by_phase(trials: &[ReplayTrial], before: &[Vec<f64>], after: &[Vec<f64>])
     PHASES
         .iter()
         .zip(acc)
-        .map(|(p, (n, b, a))| PhaseRow { phase: p.to_string(), samples: n, rmse_before: if n > 0 { (b / n as f64).sqrt() } else { f64::NAN }, rmse_after: if n > 0 { (a / n as f64).sqrt() } else { f64::NAN } })
+        .map(|(p, (n, b, a))| PhaseRow {
+            phase: p.to_string(),
+            samples: n,
+            rmse_before: if n > 0 { (b / n as f64).sqrt() } else { f64::NAN },
+            rmse_after: if n > 0 { (a / n as f64).sqrt() } else { f64::NAN },
+        })
         .collect()
 }

@@ -233,25 +233,13 @@ fn wrap_impl(p1: Vector3<f64>, p2: Vector3<f64>, radius: f64, length: f64, quadr
     if (r1.z < -half || r1.z > half) && (r2.z < -half || r2.z > half) {
         return WrapOutcome::none(WrapCode::NoWrap);
     }
-    let len = if exact {
-        geodesic(&p1, &p2, radius, long_wrap, &mut r1, &mut r2)
-    } else {
-        spiral_path(&p1, &p2, long_wrap, single_wrap, radius, &mut r1, &mut r2)
-    };
+    let len = if exact { geodesic(&p1, &p2, radius, long_wrap, &mut r1, &mut r2) } else { spiral_path(&p1, &p2, long_wrap, single_wrap, radius, &mut r1, &mut r2) };
     WrapOutcome { code, r1, r2, length: len, valid: true }
 }
 
 /// Helix length between r1 and r2 (adjusting r1, r2 for tangency unless
 /// `single_wrap`), OpenSim `_make_spiral_path`.
-fn spiral_path(
-    p1: &Vector3<f64>,
-    p2: &Vector3<f64>,
-    far_side_wrap: bool,
-    single_wrap: bool,
-    radius: f64,
-    r1: &mut Vector3<f64>,
-    r2: &mut Vector3<f64>,
-) -> f64 {
+fn spiral_path(p1: &Vector3<f64>, p2: &Vector3<f64>, far_side_wrap: bool, single_wrap: bool, radius: f64, r1: &mut Vector3<f64>, r2: &mut Vector3<f64>) -> f64 {
     let sense = if far_side_wrap { -1.0 } else { 1.0 };
     let mut iterations = 0;
     loop {

@@ -20,7 +20,7 @@
 
 use nalgebra::{Matrix4, Vector3, Vector4};
 
-use super::math::{dsign, ROUNDOFF};
+use super::math::{ROUNDOFF, dsign};
 use super::{WrapCode, WrapOutcome};
 use crate::model::{Quadrant, WrapMethod};
 
@@ -656,8 +656,7 @@ fn wrap_impl(p1: Vector3<f64>, p2: Vector3<f64>, dims: Vector3<f64>, quadrant: Q
         }
     }
     if exact {
-        let mut pts: Vec<Vector3<f64>> =
-            (0..GEODESIC_POINTS).map(|k| section.point(section.span * k as f64 / (GEODESIC_POINTS - 1) as f64)).collect();
+        let mut pts: Vec<Vector3<f64>> = (0..GEODESIC_POINTS).map(|k| section.point(section.span * k as f64 / (GEODESIC_POINTS - 1) as f64)).collect();
         relax_geodesic(&p1, &p2, &a, &mut pts, true);
         let guarded = pts.clone();
         let surface = |p: &[Vector3<f64>]| p.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>();

@@ -40,12 +40,7 @@ pub fn distance_sq_point_to_line(pt: &Vector3<f64>, line_pt: &Vector3<f64>, line
 /// Closest points between the lines p1→p2 and p3→p4: (point on first, its
 /// fraction along p1→p2, point on second, its fraction along p3→p4).
 /// `None` when the lines are parallel.
-pub fn intersect_lines(
-    p1: &Vector3<f64>,
-    p2: &Vector3<f64>,
-    p3: &Vector3<f64>,
-    p4: &Vector3<f64>,
-) -> Option<(Vector3<f64>, f64, Vector3<f64>, f64)> {
+pub fn intersect_lines(p1: &Vector3<f64>, p2: &Vector3<f64>, p3: &Vector3<f64>, p4: &Vector3<f64>) -> Option<(Vector3<f64>, f64, Vector3<f64>, f64)> {
     let d1 = p2 - p1;
     let mag1 = d1.norm();
     let v1 = d1 / mag1;

@@ -20,11 +20,11 @@ pub mod vansoest1993;
 
 pub use activation::{ActivationModel, ActivationSpec, BuchananParams, CalciumRelation, HatzeCalciumParams, HatzeGammaParams, HofActiveStateParams};
 pub use degroote2016::DeGroote2016Params;
-pub use effects::{ActivationDynamicsParams, DelayParams, EffectsConfig, FatigueParams, HistoryParams, LengthDependenceForm, LengthDependentActivationParams, PotentiationParams, EFFECT_NAMES};
-pub use measurement::{MeasurementParams, MEASUREMENT_EFFECTS};
+pub use effects::{ActivationDynamicsParams, DelayParams, EFFECT_NAMES, EffectsConfig, FatigueParams, HistoryParams, LengthDependenceForm, LengthDependentActivationParams, PotentiationParams};
 pub use haeufle2014::Haeufle2014Params;
 pub use hof1981::Hof1981Params;
 pub use lloyd2003::{CurveTable, Lloyd2003Params};
+pub use measurement::{MEASUREMENT_EFFECTS, MeasurementParams};
 pub use siebert2008::{Arrangement, PassiveModel, Siebert2008Params};
 pub use vansoest1993::VanSoest1993Params;
 
@@ -91,14 +91,7 @@ pub struct Thelen2003Curves {
 impl Default for Thelen2003Curves {
     /// OpenSim 4 constructor defaults (`Thelen2003Muscle.cpp`).
     fn default() -> Self {
-        Self {
-            fmax_tendon_strain: 0.04,
-            fmax_muscle_strain: 0.6,
-            kshape_active: 0.45,
-            kshape_passive: 5.0,
-            af: 0.25,
-            flen: 1.4,
-        }
+        Self { fmax_tendon_strain: 0.04, fmax_muscle_strain: 0.6, kshape_active: 0.45, kshape_passive: 5.0, af: 0.25, flen: 1.4 }
     }
 }
 
@@ -120,12 +113,7 @@ pub struct Millard2012Params {
 
 impl Default for Millard2012Params {
     fn default() -> Self {
-        Self {
-            fiber_damping: 0.1,
-            minimum_activation: 0.01,
-            tendon_strain_at_one_norm_force: 0.049,
-            fiber_strain_at_one_norm_force: 0.7,
-        }
+        Self { fiber_damping: 0.1, minimum_activation: 0.01, tendon_strain_at_one_norm_force: 0.049, fiber_strain_at_one_norm_force: 0.7 }
     }
 }
 

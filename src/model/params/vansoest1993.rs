@@ -51,13 +51,7 @@ impl VanSoest1993Params {
             [3.47e6, 2.65e-2, 5.11e5, 1.34e-2, 1.12e-2, 12.28, 0.21, 3.73],
         ];
         let r = T.get(n.checked_sub(1)?)?;
-        let hill = HillParameters {
-            max_isometric_force: r[5],
-            optimal_fiber_length: r[4],
-            tendon_slack_length: r[1],
-            pennation_angle_at_optimal: 0.0,
-            max_contraction_velocity: r[7] / r[6],
-        };
+        let hill = HillParameters { max_isometric_force: r[5], optimal_fiber_length: r[4], tendon_slack_length: r[1], pennation_angle_at_optimal: 0.0, max_contraction_velocity: r[7] / r[6] };
         Some((hill, Self { width: 0.47, a_rel: r[6], b_rel: r[7], fasymp: 1.5, slopfac: 2.0, k_see: r[0], l_see0: r[1], k_pee: r[2], l_pee0: r[3] }))
     }
 

@@ -34,7 +34,12 @@ impl BuchananFilter {
     pub fn new(p: &BuchananParams, dt: f64, file: &str, field: &str) -> Result<Self> {
         for (name, g) in [("gamma1", p.gamma1), ("gamma2", p.gamma2)] {
             if !(g.is_finite() && g.abs() < 1.0) {
-                return Err(Error::invalid(file, format!("{field}.{name}"), format!("{g} makes the recursive filter unstable (a pole at |γ| ≥ 1)"), "use −1 < γ < 1; CEINMS calibrates within [−0.95, −0.05]"));
+                return Err(Error::invalid(
+                    file,
+                    format!("{field}.{name}"),
+                    format!("{g} makes the recursive filter unstable (a pole at |γ| ≥ 1)"),
+                    "use −1 < γ < 1; CEINMS calibrates within [−0.95, −0.05]",
+                ));
             }
         }
         if !(p.shape_factor.is_finite() && (-3.0..=0.0).contains(&p.shape_factor)) {

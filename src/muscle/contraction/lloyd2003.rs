@@ -18,7 +18,7 @@
 use super::{Contraction, Integrator, MtcInput, MtcOutput};
 use crate::error::{Error, Result};
 use crate::model::{HillParameters, Lloyd2003Params};
-use crate::numerics::{falling_root, illinois_root, FmmSpline};
+use crate::numerics::{FmmSpline, falling_root, illinois_root};
 
 /// CEINMS's tendon variant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -61,7 +61,12 @@ impl Lloyd2003 {
             return Err(Error::invalid(file, format!("mtcs[{mtc}].lloyd2003.damping"), format!("{} is negative", params.damping), "use a damping ≥ 0 (CEINMS default 0.1)"));
         }
         if !(params.percentage_change >= 0.0 && params.percentage_change < 1.0) {
-            return Err(Error::invalid(file, format!("mtcs[{mtc}].lloyd2003.percentage_change"), format!("{} is outside [0, 1)", params.percentage_change), "use 0.15 (CEINMS default) or another value in [0, 1)"));
+            return Err(Error::invalid(
+                file,
+                format!("mtcs[{mtc}].lloyd2003.percentage_change"),
+                format!("{} is outside [0, 1)", params.percentage_change),
+                "use 0.15 (CEINMS default) or another value in [0, 1)",
+            ));
         }
         let height = hill.optimal_fiber_length * hill.pennation_angle_at_optimal.sin();
         Ok(Self { hill, params, variant, fa, fp, fv, ft, height })

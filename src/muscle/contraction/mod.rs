@@ -109,11 +109,7 @@ pub trait Contraction: Send + Sync + std::fmt::Debug {
 
 /// Advance state `x` over `dt` with inputs interpolated linearly from `a` to `b`.
 pub fn integrate(model: &dyn Contraction, a: &MtcInput, b: &MtcInput, dt: f64, x: &mut f64) -> MtcOutput {
-    let lerp = |s: f64| MtcInput {
-        length: a.length + s * (b.length - a.length),
-        speed: a.speed + s * (b.speed - a.speed),
-        activation: a.activation + s * (b.activation - a.activation),
-    };
+    let lerp = |s: f64| MtcInput { length: a.length + s * (b.length - a.length), speed: a.speed + s * (b.speed - a.speed), activation: a.activation + s * (b.activation - a.activation) };
     match model.integrator() {
         Integrator::None => model.evaluate(b, *x).1,
         Integrator::Rk4 { substeps } => {

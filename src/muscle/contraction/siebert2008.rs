@@ -69,11 +69,7 @@ impl SiebertElements {
     pub fn force_velocity(&self, v: f64) -> f64 {
         let p = &self.params;
         let vm = -p.v_max;
-        if v < 0.0 {
-            if v <= vm { 0.0 } else { (vm - v) / (vm + v * p.curv) }
-        } else {
-            p.p - (p.p - 1.0) * (vm + v) / (vm - p.curv * self.k_ec * v)
-        }
+        if v < 0.0 { if v <= vm { 0.0 } else { (vm - v) / (vm + v * p.curv) } } else { p.p - (p.p - 1.0) * (vm + v) / (vm - p.curv * self.k_ec * v) }
     }
 
     /// Lengthening velocity at which F_V equals `fv` (inverse of eqs 3–4, linear beyond the singular ends).
