@@ -107,7 +107,7 @@ fn bad_sessions_are_refused_by_name(model: &Model, dir: &std::path::Path, paths:
         .lines()
         .enumerate()
         .map(|(i, l)| {
-            if i == 0 {
+            if i == 0 || l.starts_with('#') || l.starts_with("time_s") {
                 return format!("{l}\n");
             }
             let mut c: Vec<String> = l.split(',').map(|s| s.to_string()).collect();

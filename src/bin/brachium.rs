@@ -45,7 +45,23 @@ fn write_results(
     shoulder: f64,
     quiet: bool,
     force: bool,
+    inputs: &[std::path::PathBuf],
 ) -> Result<()> {
+    // Every output is checked before the first write: never an input, never a file brachium did not write.
+    let mut outputs: Vec<std::path::PathBuf> = Vec::new();
+    if let Some(dir) = csv_dir {
+        outputs.extend(results.iter().map(|r| dir.join(format!("{}.csv", r.name))));
+    }
+    if let Some(f) = csv_file {
+        outputs.push(f.to_path_buf());
+    }
+    if let Some(r) = rrd {
+        outputs.push(r.to_path_buf());
+    }
+    for o in &outputs {
+        model::write::refuse_input(o, inputs)?;
+        model::write::check_overwrite_data(o, force)?;
+    }
     if let Some(dir) = csv_dir {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         for r in results {
@@ -395,7 +411,7 @@ fn run(cli: Cli) -> Result<()> {
             }
             pb.finish_and_clear();
             let efforts: Vec<Option<f64>> = p.trials.iter().map(|t| t.effort).collect();
-            write_results(&m, &results, &efforts, Some(&out), None, Some(&rrd), p.sim.dt_s, p.dynamometer.shoulder_deg.to_radians(), quiet, force)?;
+            write_results(&m, &results, &efforts, Some(&out), None, Some(&rrd), p.sim.dt_s, p.dynamometer.shoulder_deg.to_radians(), quiet, force, &[model.join("model.toml")])?;
             eprintln!("wrote {} and {} CSV files in {}", rrd.display(), results.len(), out.display());
             Ok(())
         }
@@ -407,9 +423,9 @@ fn run(cli: Cli) -> Result<()> {
                 .ok_or_else(|| Error::invalid(protocol.display().to_string(), "model", "no model given", "set model = \"DIR\" in the protocol or pass --model"))?;
             let m = Model::load(&model_dir)?;
             let mut cache = session::TableCache::default();
-            let (results, efforts): (Vec<TrialResult>, Vec<Option<f64>>) = match trial {
+            let (results, efforts): (Vec<TrialResult>, Vec<Option<f64>>) = match &trial {
                 Some(tf) => {
-                    let t = brachium::protocol::trial::Trial::load(&tf, &m)?;
+                    let t = brachium::protocol::trial::Trial::load(tf, &m)?;
                     let shoulder = t.file.dynamometer.shoulder_deg.to_radians();
                     let mut opts = session::sim_options(&p.sim, shoulder);
                     opts.table = Some(cache.get(&m, shoulder)?);
@@ -432,7 +448,18 @@ fn run(cli: Cli) -> Result<()> {
                 Some(c) => (None, Some(c.as_path())),
                 None => (None, None),
             };
-            write_results(&m, &results, &efforts, csv_dir, csv_file, rrd.as_deref(), p.sim.dt_s, p.dynamometer.shoulder_deg.to_radians(), quiet, force)
+            let mut inputs = vec![protocol.clone(), model_dir.join("model.toml")];
+            if let Some(tf) = &trial {
+                inputs.push(tf.clone());
+                if let Ok(t) = brachium::protocol::trial::Trial::load(tf, &m) {
+                    let base = tf.parent().unwrap_or(std::path::Path::new("."));
+                    inputs.push(base.join(&t.file.data));
+                    if let Some(e) = &t.file.emg.file {
+                        inputs.push(base.join(e));
+                    }
+                }
+            }
+            write_results(&m, &results, &efforts, csv_dir, csv_file, rrd.as_deref(), p.sim.dt_s, p.dynamometer.shoulder_deg.to_radians(), quiet, force, &inputs)
         }
         Command::Isometric { common, angles_deg, hold_s } => {
             let m = Model::load(&common.model)?;

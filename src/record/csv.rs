@@ -21,11 +21,13 @@ pub fn header(res: &TrialResult) -> Vec<String> {
     h
 }
 
-/// Write `res` to CSV at `path` (refusing to replace a file brachium did not write).
+/// Write `res` to CSV at `path` (refusing to replace a file brachium did not
+/// write; through a temporary file renamed into place).
 pub fn write(res: &TrialResult, path: &Path, force: bool) -> Result<()> {
     crate::model::write::check_overwrite_data(path, force)?;
-    let f = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
-    write_to(res, std::io::BufWriter::new(f), &path.display().to_string())
+    let mut bytes = Vec::new();
+    write_to(res, &mut bytes, &path.display().to_string())?;
+    crate::model::write::write_atomic(path, &bytes)
 }
 
 /// Write `res` as CSV to any writer (`label` names it in errors).
