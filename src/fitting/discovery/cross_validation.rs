@@ -154,7 +154,7 @@ pub struct Paired {
     pub other: f64,
     /// Relative gain (reference − other)/reference.
     pub gain: f64,
-    /// Mean per-trial gain over its standard error (one-sided test: > 0 favours the other model).
+    /// Mean per-trial log ratio ln(e_ref/e_other) over its standard error (one-sided: > 0 favours the other model).
     pub z: f64,
     /// Trials the other model predicts better.
     pub better_trials: usize,
@@ -163,8 +163,16 @@ pub struct Paired {
 }
 
 /// Compare `other` against `reference` trial by trial.
+///
+/// The gain is on the totals; the z is on the per-trial log ratios
+/// ln(e_ref/e_other), the relative improvement of each trial. Trials differ
+/// in scale by two orders (a passive sweep against a maximal hold, and the
+/// weights by trial variance), so on raw differences one trial dominates
+/// both the mean and the spread and z tends to 1 whatever the evidence; the
+/// log ratio is scale-free and asks whether the trials improve consistently.
 pub fn paired(reference: &[f64], other: &[f64]) -> Paired {
-    let d: Vec<f64> = reference.iter().zip(other).map(|(a, b)| a - b).collect();
+    let tiny = f64::MIN_POSITIVE;
+    let d: Vec<f64> = reference.iter().zip(other).map(|(a, b)| (a.max(tiny) / b.max(tiny)).ln()).collect();
     let n = d.len().max(1) as f64;
     let mean = d.iter().sum::<f64>() / n;
     let sd = (d.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
@@ -180,7 +188,7 @@ pub fn paired(reference: &[f64], other: &[f64]) -> Paired {
         } else {
             0.0
         },
-        better_trials: d.iter().filter(|v| **v > 0.0).count(),
+        better_trials: reference.iter().zip(other).filter(|(a, b)| a > b).count(),
         trials: d.len(),
     }
 }
