@@ -99,6 +99,12 @@ pub struct IsometricRow {
 /// Hold each angle isometrically for `hold_s` with constant `values` (as
 /// activations or excitations) and report the state at the end of the hold.
 pub fn isometric(model: &Model, angles: &[f64], values: &[f64], as_activation: bool, hold_s: f64, opts: &SimOptions, settings: DynamometerSettings) -> Result<Vec<IsometricRow>> {
+    if !(hold_s.is_finite() && hold_s > 0.0 && hold_s <= 600.0) {
+        return Err(Error::invalid("isometric", "hold_s", format!("{hold_s} s"), "hold each angle for (0, 600] s; torque settles within a second"));
+    }
+    if !settings.shoulder_deg.is_finite() {
+        return Err(Error::invalid("isometric", "shoulder_deg", format!("{}", settings.shoulder_deg), "give the shoulder angle in degrees"));
+    }
     let elbow = model.elbow_coordinate();
     let mut cache = TableCache::default();
     let mut opts = opts.clone();

@@ -93,3 +93,26 @@ fn synthetic_emg_is_reproducible_and_follows_its_profile() {
     let at = |t: f64| env.samples[(t * 2000.0) as usize];
     assert!(at(1.4) > 0.6 && at(0.2) < 0.15, "plateau {} rest {}", at(1.4), at(0.2));
 }
+
+/// Issue 11: a truncated C3D (the first 600, 1100, … bytes of a real file)
+/// is a clear error naming the file and the fix, never a panic.
+#[test]
+fn truncated_c3d_files_are_clear_errors() {
+    let full = std::fs::read(root("tests/fixtures/pyomeca/markers_analogs.c3d")).unwrap();
+    let dir = std::env::temp_dir().join(format!("brachium_c3d_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for n in [0, 100, 511, 512, 600, 1100, 2048, 4096, full.len() / 2, full.len() - 1] {
+        let p = dir.join(format!("cut_{n}.c3d"));
+        std::fs::write(&p, &full[..n.min(full.len())]).unwrap();
+        let r = std::panic::catch_unwind(|| emg::c3d::read(&p));
+        let r = r.unwrap_or_else(|_| panic!("{n} bytes: panicked"));
+        match r {
+            Err(e) => {
+                let m = e.to_string();
+                assert!(m.contains(&format!("cut_{n}.c3d")) && m.contains("fix"), "{n} bytes: {m}");
+            }
+            // A cut inside the analog data may still parse; its samples must be finite.
+            Ok(ch) => assert!(ch.iter().all(|c| c.samples.iter().all(|v| v.is_finite())), "{n} bytes"),
+        }
+    }
+}

@@ -82,3 +82,23 @@ fn bad_protocols_name_the_field() {
     let e = run(c.as_ref(), &ActivationDynamics::Direct, &p).unwrap_err().to_string();
     assert!(e.contains("mass_kg"), "{e}");
 }
+
+/// Issue 11: `duration_s = 1e9` tried to allocate 8 TB and aborted. A run
+/// longer than an hour, or one recording more than 5 million rows, is a clear
+/// error naming the file, the field and the fix.
+#[test]
+fn runaway_durations_and_recordings_are_refused() {
+    let text = std::fs::read_to_string(root("models/ergometer/mus01_isometric.toml")).unwrap();
+    let dir = std::env::temp_dir().join(format!("brachium_erg_limits_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, body, field) in [
+        ("long", text.replace("duration_s = 1.0", "duration_s = 1e9"), "duration_s"),
+        ("rows", text.replace("duration_s = 1.0", "duration_s = 3000.0").replace("record_every = 10", "record_every = 1"), "record_every"),
+    ] {
+        let p = dir.join(format!("{name}.toml"));
+        std::fs::write(&p, body).unwrap();
+        let e = ErgometerProtocol::load(&p).unwrap_err().to_string();
+        println!("{e}");
+        assert!(e.contains(&format!("{name}.toml")) && e.contains(field) && e.contains("fix"), "{e}");
+    }
+}

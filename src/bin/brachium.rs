@@ -117,7 +117,7 @@ struct Common {
     #[arg(long, default_value = "models/arm26")]
     model: PathBuf,
     /// Shoulder elevation, locked (degrees).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, value_parser = finite_f64)]
     shoulder_deg: f64,
     /// Contraction model for every MTC (e.g. thelen2003).
     #[arg(long)]
@@ -132,7 +132,7 @@ struct Common {
     #[arg(long)]
     excitation: bool,
     /// Step (s).
-    #[arg(long, default_value_t = 0.5e-3)]
+    #[arg(long, default_value_t = 0.5e-3, value_parser = finite_f64)]
     dt: f64,
 }
 
@@ -233,7 +233,7 @@ enum Command {
         #[arg(long, default_value = "10:130:10")]
         angles_deg: String,
         /// Hold per angle (s).
-        #[arg(long, default_value_t = 0.5)]
+        #[arg(long, default_value_t = 0.5, value_parser = finite_f64)]
         hold_s: f64,
     },
     /// An isokinetic trial (CSV to stdout, one row per output step).
@@ -241,25 +241,25 @@ enum Command {
         #[command(flatten)]
         common: Common,
         /// Set speed (degrees/s).
-        #[arg(long, default_value_t = 120.0)]
+        #[arg(long, default_value_t = 120.0, value_parser = finite_f64)]
         velocity_dps: f64,
         /// Start angle (degrees).
-        #[arg(long, default_value_t = 10.0)]
+        #[arg(long, default_value_t = 10.0, value_parser = finite_f64)]
         from_deg: f64,
         /// End angle (degrees).
-        #[arg(long, default_value_t = 130.0)]
+        #[arg(long, default_value_t = 130.0, value_parser = finite_f64)]
         to_deg: f64,
         /// Isometric hold at the start (s).
-        #[arg(long, default_value_t = 0.3)]
+        #[arg(long, default_value_t = 0.3, value_parser = finite_f64)]
         preactivate_s: f64,
         /// Machine acceleration/deceleration time (s).
-        #[arg(long, default_value_t = 0.0)]
+        #[arg(long, default_value_t = 0.0, value_parser = finite_f64)]
         ramp_s: f64,
         /// Drive the lever along the speed profile even when the subject is slower.
         #[arg(long)]
         driven: bool,
         /// Rows per second written.
-        #[arg(long, default_value_t = 200.0)]
+        #[arg(long, default_value_t = 200.0, value_parser = finite_f64)]
         output_hz: f64,
     },
     /// Import an OpenSim 4 model into brachium model files (URDF + model.toml + OBJ meshes).
@@ -348,7 +348,7 @@ enum Command {
         #[arg(long, default_value = "models/arm26")]
         model: PathBuf,
         /// Shoulder elevation (degrees).
-        #[arg(long, default_value_t = 0.0)]
+        #[arg(long, default_value_t = 0.0, value_parser = finite_f64)]
         shoulder_deg: f64,
         /// Elbow angles FROM:TO:STEP or a single value (degrees).
         #[arg(long, default_value = "0:130:1")]
@@ -393,6 +393,12 @@ fn parse_range_deg(s: &str, what: &str) -> Result<Vec<f64>> {
         }
         _ => Err(bad()),
     }
+}
+
+/// A finite number (clap value parser: `nan` and `inf` are refused with the flag named).
+fn finite_f64(s: &str) -> std::result::Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if v.is_finite() { Ok(v) } else { Err(format!("`{s}` is not finite: give a number")) }
 }
 
 fn run(cli: Cli) -> Result<()> {

@@ -39,16 +39,18 @@ pub fn drop_empty_parameters(bytes: &mut [u8]) -> Result<usize> {
         }
         let off = i16::from_le_bytes([bytes[off_at], bytes[off_at + 1]]);
         let q = off_at + 2;
+        // Every index is checked: a truncated file is an error, never a panic.
+        let at = |i: usize| bytes[..end].get(i).copied().ok_or_else(|| bad("truncated parameter record"));
         let (keep, rec_end) = if gid > 0 {
-            let t = (bytes[q] as i8).unsigned_abs() as usize;
-            let nd = bytes[q + 1] as usize;
-            let dims = &bytes[q + 2..q + 2 + nd];
+            let t = (at(q)? as i8).unsigned_abs() as usize;
+            let nd = at(q + 1)? as usize;
+            let dims = bytes[..end].get(q + 2..q + 2 + nd).ok_or_else(|| bad("truncated parameter dimensions"))?;
             let count: usize = dims.iter().map(|d| *d as usize).product();
             let data_end = q + 2 + nd + t * count;
-            let dl = *bytes.get(data_end).ok_or_else(|| bad("truncated parameter data"))? as usize;
+            let dl = *bytes[..end].get(data_end).ok_or_else(|| bad("truncated parameter data"))? as usize;
             (!(nd > 0 && dims.contains(&0)), data_end + 1 + dl)
         } else {
-            let dl = bytes[q] as usize;
+            let dl = at(q)? as usize;
             (true, q + 1 + dl)
         };
         if rec_end > end {
@@ -81,11 +83,20 @@ pub fn drop_empty_parameters(bytes: &mut [u8]) -> Result<usize> {
 pub fn read(path: &Path) -> Result<Vec<Channel>> {
     let label = path.display().to_string();
     let mut bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    drop_empty_parameters(&mut bytes).map_err(|e| Error::parse(&label, e))?;
-    let c3d = c3dio::C3d::from_bytes(&bytes).map_err(|e| Error::parse(&label, format!("{e:?}")))?;
+    let fix = "check that the file is a complete C3D (export it again from the capture software)";
+    drop_empty_parameters(&mut bytes).map_err(|e| Error::invalid(&label, "c3d", e.to_string(), fix))?;
+    // c3dio is a third-party parser: a panic inside it on a hostile file is reported as an error.
+    let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(&bytes)).map_err(|_| Error::invalid(&label, "c3d", "the C3D parser failed on this file", fix))?;
+    let c3d = parsed.map_err(|e| Error::invalid(&label, "c3d", format!("not a readable C3D file (c3dio: {e:?})"), fix))?;
     let a = &c3d.analog;
     let rate = a.rate as f64;
+    if !(rate.is_finite() && rate > 0.0) {
+        return Err(Error::invalid(&label, "c3d analog rate", format!("{rate} Hz"), fix));
+    }
     let rows = a.analog.rows();
+    if a.labels.len() > a.analog.cols() {
+        return Err(Error::invalid(&label, "c3d analog labels", format!("{} labels for {} analog columns", a.labels.len(), a.analog.cols()), fix));
+    }
     let channels: Vec<Channel> = a.labels.iter().enumerate().map(|(c, name)| Channel { name: name.trim().to_string(), rate, samples: (0..rows).map(|r| a.analog[(r, c)]).collect() }).collect();
     Ok(channels)
 }

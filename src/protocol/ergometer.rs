@@ -10,6 +10,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, read_to_string};
 
+/// Longest ergometer run (s).
+pub const MAX_DURATION_S: f64 = 3600.0;
+/// Most rows an ergometer run records (each a few hundred bytes in memory).
+pub const MAX_RECORDED_ROWS: f64 = 5.0e6;
+
 /// Version tag of ergometer protocol files.
 pub const ERGOMETER_FORMAT: &str = "brachium-ergometer/1";
 
@@ -221,8 +226,20 @@ impl ErgometerProtocol {
         if !(self.dt_s.is_finite() && self.dt_s > 0.0 && self.dt_s <= 0.01) {
             return Err(Error::invalid(label, "dt_s", format!("{} s is not a usable step", self.dt_s), "use a step in (0, 0.01] s; 1e-4 s is the default"));
         }
+        if self.duration_s > MAX_DURATION_S {
+            return Err(Error::invalid(label, "duration_s", format!("{} s", self.duration_s), format!("an ergometer run is at most {MAX_DURATION_S} s (one hour); split longer experiments")));
+        }
         if self.record_every == 0 {
             return Err(Error::invalid(label, "record_every", "0", "record every n ≥ 1 steps"));
+        }
+        let rows = self.duration_s / self.dt_s / self.record_every as f64;
+        if rows > MAX_RECORDED_ROWS {
+            return Err(Error::invalid(
+                label,
+                "record_every",
+                format!("{rows:.0} recorded rows ({} s at {} s steps, every {} steps)", self.duration_s, self.dt_s, self.record_every),
+                format!("record at most {MAX_RECORDED_ROWS:.0} rows: raise record_every to ≥ {:.0}", (self.duration_s / self.dt_s / MAX_RECORDED_ROWS).ceil()),
+            ));
         }
         let positive = |field: &str, v: f64| {
             if v.is_finite() && v > 0.0 { Ok(()) } else { Err(Error::invalid(label, field, format!("{v} is not a positive finite number"), "give a positive value in SI units")) }
