@@ -30,22 +30,47 @@ fn van_soest_hill_relation_limits() {
     let (hill, p) = VanSoest1993Params::van_zandwijk1996_rat(1).unwrap();
     let m = VanSoest1993::new(hill, p, 0.005);
     let f0 = hill.max_isometric_force;
-    let (a, b) = (p.a_rel * f0, p.b_rel * hill.optimal_fiber_length);
+    let ab = m.hill_constants(1.0, hill.optimal_fiber_length);
+    // At full activation and l_opt: a = a_rel F_max, b = b_rel l_opt (to 3e-9).
+    assert!((ab.0 - p.a_rel * f0).abs() < 1e-12 * f0 && (ab.1 / (p.b_rel * hill.optimal_fiber_length) - 1.0).abs() < 1e-8);
+    let (a, b) = ab;
     // (F + a)(v + b) = (F₀ + a) b: zero force at v_max = b F₀/a.
     let vmax = b * f0 / a;
-    assert!(m.ce_force(f0, -vmax).abs() < 1e-9);
-    assert!((m.ce_velocity(f0, 0.0) + vmax).abs() < 1e-12);
+    assert!(m.ce_force(f0, ab, -vmax).abs() < 1e-9);
+    assert!((m.ce_velocity(f0, ab, 0.0) + vmax).abs() < 1e-12);
     // Eccentric: tends to 1.5 F₀ with twice the concentric slope at v = 0 (van Soest & Bobbert 1993).
-    assert!((m.ce_force(f0, 1e3) - 1.5 * f0).abs() < 1e-3 * f0);
+    assert!((m.ce_force(f0, ab, 1e3) - 1.5 * f0).abs() < 1e-3 * f0);
     let h = 1e-7;
-    let conc = (m.ce_force(f0, 0.0) - m.ce_force(f0, -h)) / h;
-    let ecc = (m.ce_force(f0, h) - m.ce_force(f0, 0.0)) / h;
+    let conc = (m.ce_force(f0, ab, 0.0) - m.ce_force(f0, ab, -h)) / h;
+    let ecc = (m.ce_force(f0, ab, h) - m.ce_force(f0, ab, 0.0)) / h;
     assert!((ecc / conc - 2.0).abs() < 1e-4, "slope ratio {}", ecc / conc);
     // The inverse is the inverse.
     for f in [0.1 * f0, 0.7 * f0, 1.2 * f0, 1.4 * f0] {
-        let v = m.ce_velocity(f0, f);
-        assert!((m.ce_force(f0, v) - f).abs() < 1e-9 * f0, "F {f}: v {v}");
+        let v = m.ce_velocity(f0, ab, f);
+        assert!((m.ce_force(f0, ab, v) - f).abs() < 1e-9 * f0, "F {f}: v {v}");
     }
+}
+
+/// Audit defect D4. van Soest & Bobbert 1993 (REFERENCE §4): a = q a_rel
+/// F_max (× F_isom above l_opt) and b = b_rel l_opt/(1 + e^{−22(q − q₀,b)}),
+/// so the zero-force speed b F₀/a does not scale with q, as it did with
+/// a = a_rel F_max (half the speed at q = 0.5). Expected values from those
+/// equations: at q = 0.5, l_opt, v_max = b(0.5)/a_rel; b(q_min) = b_rel l_opt/10;
+/// above l_opt v_max no longer falls with F_isom.
+#[test]
+fn van_soest_maximal_speed_does_not_scale_with_activation() {
+    let (hill, p) = VanSoest1993Params::van_zandwijk1996_rat(1).unwrap();
+    let m = VanSoest1993::new(hill, p, 0.005);
+    let (fmax, lopt) = (hill.max_isometric_force, hill.optimal_fiber_length);
+    let q0b = ((1.0f64 / 0.1 - 1.0).ln() + 22.0 * 0.005) / 22.0;
+    let b_of = |q: f64| p.b_rel * lopt / (1.0 + (-22.0 * (q - q0b)).exp());
+    let vmax = |q: f64, lce: f64| -m.ce_velocity(q * m.f_isom(lce) * fmax, m.hill_constants(q, lce), 0.0);
+    let expected = b_of(0.5) / p.a_rel;
+    println!("v_max at q 0.5: {:.4} m/s (expected {expected:.4}); at q 1: {:.4} m/s", vmax(0.5, lopt), vmax(1.0, lopt));
+    assert!((vmax(0.5, lopt) - expected).abs() < 1e-9 * expected);
+    assert!((m.hill_constants(0.005, lopt).1 - 0.1 * p.b_rel * lopt).abs() < 1e-12);
+    let long = 1.1 * lopt;
+    assert!((vmax(1.0, long) - vmax(1.0, lopt)).abs() < 1e-6 * vmax(1.0, lopt), "above l_opt");
 }
 
 #[test]

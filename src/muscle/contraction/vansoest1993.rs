@@ -1,7 +1,8 @@
 //! van Soest & Bobbert (1993) MTC as used by van Zandwijk et al. (1996, seed
 //! 000 §2.1.1, Fig 2): CE with a parabolic force–length relation
 //! F_isom = 1 − ((l_CE/l_opt − 1)/w)² (Fig 2c), the Hill hyperbola
-//! (F + a)(v + b) = (F₀ + a) b with a = a_rel F_max, b = b_rel l_opt (Fig 2d),
+//! (F + a)(v + b) = (F₀ + a) b with a = q a_rel F_max (× F_isom above l_opt)
+//! and an activation-dependent b (van Soest & Bobbert 1993; [`VanSoest1993::hill_constants`]),
 //! and in lengthening a hyperbola that tends to 1.5 F₀ with twice the
 //! concentric slope at v = 0 (van Soest & Bobbert 1993's `fasymp`, `slopfac`);
 //! quadratic SEE F = k_SEE (l_SEE − l_SEE,0)² (Fig 2a) and PEE
@@ -16,6 +17,9 @@ use super::{Contraction, Integrator, MtcInput, MtcOutput};
 use crate::error::Result;
 use crate::model::{HillParameters, VanSoest1993Params};
 use crate::numerics::falling_root;
+
+/// The relative b at the minimal active state (van Soest-style code's `vfactmin`).
+const VFACT_MIN: f64 = 0.1;
 
 /// The van Soest & Bobbert 1993 MTC.
 #[derive(Debug, Clone)]
@@ -52,16 +56,30 @@ impl VanSoest1993 {
         if d > 0.0 { self.params.k_pee * d * d } else { 0.0 }
     }
 
-    /// CE force at lengthening velocity `v` (the Hill relation and its eccentric branch).
-    pub fn ce_force(&self, f0: f64, v: f64) -> f64 {
+    /// The Hill constants (a, b) at active state `q` and CE length `lce`
+    /// (van Soest & Bobbert 1993, as REFERENCE §4 from van Soest-style code):
+    /// a = q a_rel F_max, times F_isom above l_opt; b = b_rel l_opt/(1 +
+    /// e^{−22(q − q₀,b)}), q₀,b = (ln(1/0.1 − 1) + 22 q_min)/22, so b falls to
+    /// a tenth at the minimal active state. The maximal shortening speed
+    /// b F₀/a then does not scale with q (it did with a = a_rel F_max).
+    pub fn hill_constants(&self, q: f64, lce: f64) -> (f64, f64) {
         let p = &self.params;
-        let a = p.a_rel * self.hill.max_isometric_force;
-        let b = p.b_rel * self.hill.optimal_fiber_length;
+        let la = if lce > self.hill.optimal_fiber_length { self.f_isom(lce) } else { 1.0 };
+        let a = (q * p.a_rel * self.hill.max_isometric_force * la).max(1e-12 * self.hill.max_isometric_force);
+        let q0b = ((1.0 / VFACT_MIN - 1.0).ln() + 22.0 * self.q_min) / 22.0;
+        let b = p.b_rel * self.hill.optimal_fiber_length / (1.0 + (-22.0 * (q - q0b)).exp());
+        (a, b)
+    }
+
+    /// CE force at lengthening velocity `v` and isometric force f0 = q F_isom F_max,
+    /// with the Hill constants (a, b) of [`Self::hill_constants`] (the Hill relation and its eccentric branch).
+    pub fn ce_force(&self, f0: f64, (a, b): (f64, f64), v: f64) -> f64 {
+        let p = &self.params;
         if v <= 0.0 {
             let s = -v;
             ((f0 + a) * b / (s + b) - a).max(-a)
         } else {
-            let be = self.eccentric_b(f0);
+            let be = Self::eccentric_b(p, f0, a, b);
             if be <= 0.0 {
                 return f0 + v * p.slopfac * (f0 + a) / b;
             }
@@ -69,18 +87,13 @@ impl VanSoest1993 {
         }
     }
 
-    fn eccentric_b(&self, f0: f64) -> f64 {
-        let p = &self.params;
-        let a = p.a_rel * self.hill.max_isometric_force;
-        let b = p.b_rel * self.hill.optimal_fiber_length;
+    fn eccentric_b(p: &VanSoest1993Params, f0: f64, a: f64, b: f64) -> f64 {
         f0 * (p.fasymp - 1.0) * b / (p.slopfac * (f0 + a))
     }
 
-    /// CE lengthening velocity that gives CE force `f` at isometric force `f0`.
-    pub fn ce_velocity(&self, f0: f64, f: f64) -> f64 {
+    /// CE lengthening velocity that gives CE force `f` at isometric force `f0`, Hill constants (a, b).
+    pub fn ce_velocity(&self, f0: f64, (a, b): (f64, f64), f: f64) -> f64 {
         let p = &self.params;
-        let a = p.a_rel * self.hill.max_isometric_force;
-        let b = p.b_rel * self.hill.optimal_fiber_length;
         if f <= f0 {
             if f >= 0.0 {
                 // Shortening speed s = b (F₀ − F)/(F + a).
@@ -92,7 +105,7 @@ impl VanSoest1993 {
                 -(s0 - slope * f)
             }
         } else {
-            let be = self.eccentric_b(f0);
+            let be = Self::eccentric_b(p, f0, a, b);
             let fmax = self.hill.max_isometric_force;
             if be <= 1e-9 * b || f0 < 1e-9 * fmax {
                 return (f - f0) * b / (p.slopfac * (f0 + a));
@@ -143,7 +156,7 @@ impl Contraction for VanSoest1993 {
         let fsee = self.f_see(lsee);
         let fpee = self.f_pee(lce);
         let fce = fsee - fpee;
-        let v = self.ce_velocity(f0, fce);
+        let v = self.ce_velocity(f0, self.hill_constants(q, lce), fce);
         let out = MtcOutput {
             force: fsee,
             ce_force: fce,
