@@ -6,6 +6,39 @@ use argmin::solver::brent::BrentRoot;
 
 use crate::error::{Error, Result};
 
+/// Numerical fallbacks: places where a solver found no bracket or no
+/// consistent branch and a documented substitute was used instead (audit
+/// defect D8: they were silent). Each is counted by name, process-wide; the
+/// CLI reports the counts at the end of a run, and they go into reports.
+pub mod fallbacks {
+    use std::collections::BTreeMap;
+    use std::sync::Mutex;
+
+    static COUNTS: Mutex<BTreeMap<&'static str, u64>> = Mutex::new(BTreeMap::new());
+
+    /// Count one fallback of kind `what` (a short fixed description).
+    pub fn note(what: &'static str) {
+        if let Ok(mut c) = COUNTS.lock() {
+            *c.entry(what).or_insert(0) += 1;
+        }
+    }
+
+    /// The counts so far, by kind.
+    pub fn counts() -> BTreeMap<&'static str, u64> {
+        COUNTS.lock().map(|c| c.clone()).unwrap_or_default()
+    }
+
+    /// A one-paragraph summary of the counts (empty when there were none).
+    pub fn summary() -> String {
+        let c = counts();
+        if c.is_empty() {
+            return String::new();
+        }
+        let items: Vec<String> = c.iter().map(|(k, n)| format!("{k}: {n}")).collect();
+        format!("numerical fallbacks used (the results there rest on a substitute, see the docs of each): {}", items.join("; "))
+    }
+}
+
 struct Scalar<'a>(&'a dyn Fn(f64) -> f64);
 
 impl CostFunction for Scalar<'_> {
@@ -68,6 +101,7 @@ pub fn illinois_root(f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64, tol: f64,
         return hi;
     }
     if !(flo.is_finite() && fhi.is_finite()) || flo.signum() == fhi.signum() {
+        fallbacks::note("illinois_root without a bracket: the endpoint with the smaller residual");
         return if flo.abs() < fhi.abs() { lo } else { hi };
     }
     let mut side = 0i8;

@@ -658,7 +658,12 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    let result = run(Cli::parse());
+    let fallbacks = brachium::numerics::fallbacks::summary();
+    if !fallbacks.is_empty() {
+        eprintln!("warning: {fallbacks}");
+    }
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");

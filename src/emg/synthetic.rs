@@ -59,7 +59,11 @@ pub fn emg(name: &str, profile: &Profile, duration: f64, rate: f64, seed: u64, n
     }
     white.truncate(n);
     let band = Butterworth::Bandpass { order: 4, low_hz: 20.0, high_hz: 450.0_f64.min(0.45 * rate) };
-    let mut x = band.filtfilt(&white, rate, "synthetic EMG").unwrap_or(white);
+    let mut x = band.filtfilt(&white, rate, "synthetic EMG").unwrap_or_else(|_| {
+        // Too few samples to band-limit: the noise stays white.
+        crate::numerics::fallbacks::note("synthetic EMG too short to band-limit: white noise");
+        white
+    });
     let rms = (x.iter().map(|v| v * v).sum::<f64>() / n.max(1) as f64).sqrt().max(1e-300);
     for (k, v) in x.iter_mut().enumerate() {
         let t = k as f64 / rate;

@@ -114,6 +114,18 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
+/// Pretty JSON of `v` (an object) with `"generated_by": mark` as its first
+/// key, so the provenance check finds it in the first bytes however large
+/// the report (serde_json sorts keys).
+pub fn json_with_mark(v: &serde_json::Value, mark: &str) -> Result<String> {
+    let body = serde_json::to_string_pretty(v).map_err(|e| Error::parse("JSON report", e))?;
+    let mark = serde_json::to_string(mark).map_err(|e| Error::parse("JSON report", e))?;
+    Ok(match body.strip_prefix("{\n") {
+        Some(rest) => format!("{{\n  \"generated_by\": {mark},\n{rest}"),
+        None => body,
+    })
+}
+
 fn write(path: &Path, text: &str, force: bool) -> Result<()> {
     check_overwrite(path, force)?;
     if let Some(dir) = path.parent() {

@@ -142,9 +142,13 @@ impl MassMuscle {
         let r = |l: f64| e.se_force(l_mtc - l - p.l_se0) - e.pe_force(l - p.l_pe0);
         let hi = l_mtc - p.l_se0;
         if r(hi) >= 0.0 || r(0.2 * e.l_opt) <= 0.0 {
+            crate::numerics::fallbacks::note("feldman passive CE length without a balance: the bracket's end");
             return hi.max(0.2 * e.l_opt);
         }
-        brent_root(&r, 0.2 * e.l_opt, hi, 1e-12, "passive CE length").unwrap_or(hi)
+        brent_root(&r, 0.2 * e.l_opt, hi, 1e-12, "passive CE length").unwrap_or_else(|_| {
+            crate::numerics::fallbacks::note("feldman passive CE length: root finding failed, the longest CE");
+            hi
+        })
     }
 
     /// Simulate `duration` s at MTC length `l_mtc`, step `dt`, from the passive state.

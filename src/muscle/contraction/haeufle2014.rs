@@ -162,7 +162,13 @@ impl Haeufle2014 {
                 let b_e = qf * (1.0 - p.f_ecc) / (qf + a_rel) * b_rel / p.s_ecc;
                 match solve(a_e, b_e) {
                     Some(v) if v >= 0.0 => v,
-                    _ => concentric.map(|v| v.max(0.0)).unwrap_or(0.0),
+                    // Neither branch has a root on its own side (audit defect D7:
+                    // a concentric root evaluated with the eccentric parameters was
+                    // returned): v = 0, where both relations agree.
+                    _ => {
+                        crate::numerics::fallbacks::note("haeufle2014 CE velocity with no root on either branch: v = 0");
+                        0.0
+                    }
                 }
             }
         };

@@ -131,7 +131,10 @@ impl Thelen2003 {
             }
             hi = hi * 2.0 + 1.0;
         }
-        brent_root(&f, lo, hi, 1e-14, "thelen2003 force-velocity inverse").unwrap_or(afl)
+        brent_root(&f, lo, hi, 1e-14, "thelen2003 force-velocity inverse").unwrap_or_else(|_| {
+            crate::numerics::fallbacks::note("thelen2003 force-velocity inverse without a root: a·f_L");
+            afl
+        })
     }
 
     fn pennation(&self, lce: f64) -> f64 {
@@ -199,8 +202,14 @@ impl Contraction for Thelen2003 {
                 // No balance: a slack MTC (the fibre pulls harder than the slack tendon
                 // at every length) keeps the longest fibre with a slack tendon; an
                 // overstretched one the longest fibre searched.
-                None if f(hi) > 0.0 => return Ok(hi),
-                None => return Ok(hi.max(2.0 * h.optimal_fiber_length)),
+                None if f(hi) > 0.0 => {
+                    crate::numerics::fallbacks::note("thelen2003 equilibrium without a balance: the longest fibre at a slack tendon");
+                    return Ok(hi);
+                }
+                None => {
+                    crate::numerics::fallbacks::note("thelen2003 equilibrium without a balance: the longest fibre searched");
+                    return Ok(hi.max(2.0 * h.optimal_fiber_length));
+                }
             }
         };
         brent_root(&f, a, b, 1e-13 * h.optimal_fiber_length, &context)
