@@ -429,9 +429,15 @@ fn run(cli: Cli) -> Result<()> {
                 .ok_or_else(|| Error::invalid(protocol.display().to_string(), "model", "no model given", "set model = \"DIR\" in the protocol or pass --model"))?;
             let m = Model::load(&model_dir)?;
             let mut cache = session::TableCache::default();
+            // What the command reads, which it must never write.
+            let mut inputs = vec![protocol.clone(), model_dir.join("model.toml")];
             let (results, efforts): (Vec<TrialResult>, Vec<Option<f64>>) = match &trial {
                 Some(tf) => {
                     let t = brachium::protocol::trial::Trial::load(tf, &m)?;
+                    let base = tf.parent().unwrap_or(std::path::Path::new("."));
+                    inputs.push(tf.clone());
+                    inputs.push(base.join(&t.file.data));
+                    inputs.extend(t.file.emg.file.as_ref().map(|e| base.join(e)));
                     let shoulder = t.file.dynamometer.shoulder_deg.to_radians();
                     let mut opts = session::sim_options(&p.sim, shoulder);
                     opts.table = Some(cache.get(&m, shoulder)?);
@@ -454,17 +460,6 @@ fn run(cli: Cli) -> Result<()> {
                 Some(c) => (None, Some(c.as_path())),
                 None => (None, None),
             };
-            let mut inputs = vec![protocol.clone(), model_dir.join("model.toml")];
-            if let Some(tf) = &trial {
-                inputs.push(tf.clone());
-                if let Ok(t) = brachium::protocol::trial::Trial::load(tf, &m) {
-                    let base = tf.parent().unwrap_or(std::path::Path::new("."));
-                    inputs.push(base.join(&t.file.data));
-                    if let Some(e) = &t.file.emg.file {
-                        inputs.push(base.join(e));
-                    }
-                }
-            }
             write_results(&m, &results, &efforts, csv_dir, csv_file, rrd.as_deref(), p.sim.dt_s, p.dynamometer.shoulder_deg.to_radians(), quiet, force, &inputs)
         }
         Command::Isometric { common, angles_deg, hold_s } => {
