@@ -314,6 +314,11 @@ enum Command {
     Discover {
         #[command(flatten)]
         args: SessionArgs,
+        /// EMG chain the raw EMG is processed with again for discovery
+        /// (seed003, ceinms, hof1981, sanger2007), or `trial` for each trial
+        /// file's own chain. Default: Sanger's Bayesian amplitude estimate.
+        #[arg(long, default_value = "sanger2007")]
+        envelope: String,
     },
     /// Write a synthetic measured session (trial sidecars, data and raw EMG CSVs)
     /// from a known "true" subject, for trying and checking calibration.
@@ -570,11 +575,21 @@ fn run(cli: Cli) -> Result<()> {
             eprintln!("objective {:.5} → {:.5}; not identifiable: {:?}; wrote {}/model.toml, calibration.json, report.md, plots/", r.objective.0, r.objective.1, r.not_identifiable, out.display());
             Ok(())
         }
-        Command::Discover { args } => {
+        Command::Discover { args, envelope } => {
             use brachium::fitting::discovery;
+            let envelope = match envelope.as_str() {
+                "trial" => None,
+                name => Some(
+                    *brachium::emg::Chain::PRESETS
+                        .iter()
+                        .find(|p| **p == name)
+                        .ok_or_else(|| Error::invalid("<cli>", "--envelope", format!("`{name}`"), format!("use trial or one of {}", brachium::emg::Chain::PRESETS.join(", "))))?,
+                ),
+            };
             let (m, trials, cfg) = args.load()?;
             let SessionArgs { out, quiet, force, .. } = args;
-            let d = discovery::discover(&m, &trials, &cfg, &discovery::DiscoveryOptions::default(), &|s| {
+            let options = discovery::DiscoveryOptions { envelope, ..Default::default() };
+            let d = discovery::discover(&m, &trials, &cfg, &options, &|s| {
                 if !quiet {
                     eprintln!("discover: {s}");
                 }

@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::Channel;
+use super::bayes::BayesEnvelope;
 use super::filter::{Butterworth, hof_average};
 use crate::error::{Error, Result};
 
@@ -40,6 +41,12 @@ pub enum Step {
     HofAverage {
         /// Time constant (s).
         tau_s: f64,
+    },
+    /// Sanger's (2007) Bayesian amplitude estimate of the (high-passed, raw
+    /// or rectified) EMG, in mean-rectified-value units ([`BayesEnvelope`]).
+    BayesEnvelope {
+        /// The estimator's settings.
+        settings: BayesEnvelope,
     },
     /// Bound to [0, 1] (an excitation is neither negative nor above maximal;
     /// removes the small undershoot of zero-lag low-pass filters; CEINMS clamps too).
@@ -105,13 +112,34 @@ impl Chain {
         }
     }
 
-    /// A preset by name (`seed003`, `ceinms`, `hof1981`).
+    /// Sanger 2007: seed 003's 4th-order 6 Hz high-pass, then the Bayesian
+    /// amplitude estimate (jump–diffusion prior, Gaussian samples, smoothed;
+    /// [`BayesEnvelope::default`]) instead of rectify + low-pass, normalise,
+    /// bound to [0, 1]. The estimate is a mean rectified value, so seed 003's
+    /// MVC values normalise it alike.
+    pub fn sanger2007(normalisation: Normalisation) -> Chain {
+        Chain {
+            name: "sanger2007".into(),
+            steps: vec![
+                Step::Filter { filter: Butterworth::Highpass { order: 4, cutoff_hz: 6.0 } },
+                Step::BayesEnvelope { settings: BayesEnvelope::default() },
+                Step::Normalise { normalisation },
+                Step::ClampUnit,
+            ],
+        }
+    }
+
+    /// The preset names [`Chain::preset`] knows.
+    pub const PRESETS: [&'static str; 4] = ["seed003", "ceinms", "hof1981", "sanger2007"];
+
+    /// A preset by name (`seed003`, `ceinms`, `hof1981`, `sanger2007`).
     pub fn preset(name: &str, normalisation: Normalisation) -> Result<Chain> {
         match name {
             "seed003" => Ok(Chain::seed003(normalisation)),
             "ceinms" => Ok(Chain::ceinms(normalisation)),
             "hof1981" => Ok(Chain::hof1981(normalisation)),
-            other => Err(Error::invalid("<emg chain>", "chain", format!("unknown chain `{other}`"), "use seed003, ceinms or hof1981, or give the steps")),
+            "sanger2007" => Ok(Chain::sanger2007(normalisation)),
+            other => Err(Error::invalid("<emg chain>", "chain", format!("unknown chain `{other}`"), format!("use one of {}, or give the steps", Chain::PRESETS.join(", ")))),
         }
     }
 
@@ -135,6 +163,7 @@ impl Chain {
                 Step::Filter { filter } => x = filter.filtfilt(&x, ch.rate, &what)?,
                 Step::Rectify => x.iter_mut().for_each(|v| *v = v.abs()),
                 Step::HofAverage { tau_s } => x = hof_average(&x, ch.rate, *tau_s),
+                Step::BayesEnvelope { settings } => x = settings.estimate(&x, ch.rate, &what)?,
                 Step::ClampUnit => x.iter_mut().for_each(|v| *v = v.clamp(0.0, 1.0)),
                 Step::Normalise { normalisation } => {
                     let scale = match normalisation {

@@ -1,6 +1,7 @@
 //! EMG: reading (CSV, C3D), processing chains (filters, rectification,
 //! normalisation, resampling) and synthetic EMG for demos and tests.
 
+pub mod bayes;
 pub mod c3d;
 pub mod chain;
 pub mod filter;

@@ -89,7 +89,7 @@ pub struct EmgSection {
     pub time_column: Option<String>,
     /// Declared EMG sample rate (Hz), checked against the file.
     pub sample_rate_hz: f64,
-    /// Processing chain preset (`seed003`, `ceinms`, `hof1981`).
+    /// Processing chain preset (`seed003`, `ceinms`, `hof1981`, `sanger2007`).
     #[serde(default = "seed003")]
     pub chain: String,
     /// Normalisation.
@@ -146,6 +146,12 @@ pub struct TrialFile {
     /// trial files without it load, and those effects then see no history.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub session_time_s: Option<f64>,
+    /// The parts of the trial calibration and discovery fit and score, as
+    /// `[start, end]` pairs in seconds from the trial's start (e.g. the
+    /// isokinetic load range, leaving out the lever's acceleration and
+    /// deceleration, as Biodex users do). Default: the whole trial.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub analysis_windows_s: Option<Vec<[f64; 2]>>,
     /// EMG.
     pub emg: EmgSection,
 }
@@ -178,8 +184,25 @@ pub struct Trial {
 impl Trial {
     /// Load a trial sidecar and its data for `model`.
     pub fn load(path: &Path, model: &Model) -> Result<Trial> {
+        Trial::load_with_chain(path, model, None)
+    }
+
+    /// The same trial, its raw EMG processed again with the chain preset
+    /// `chain` instead of the sidecar's (read from its files again).
+    pub fn with_chain(&self, model: &Model, chain: &str) -> Result<Trial> {
+        if self.file.emg.chain == chain {
+            return Ok(self.clone());
+        }
+        Trial::load_with_chain(&self.path, model, Some(chain))
+    }
+
+    /// Load a trial, processing its EMG with `chain` (a preset name) if given, else with the sidecar's `emg.chain`.
+    pub fn load_with_chain(path: &Path, model: &Model, chain: Option<&str>) -> Result<Trial> {
         let label = path.display().to_string();
-        let file: TrialFile = toml::from_str(&read_to_string(path)?).map_err(|e| Error::parse(&label, e))?;
+        let mut file: TrialFile = toml::from_str(&read_to_string(path)?).map_err(|e| Error::parse(&label, e))?;
+        if let Some(c) = chain {
+            file.emg.chain = c.to_string();
+        }
         if file.format != TRIAL_FORMAT {
             return Err(Error::invalid(&label, "format", format!("unknown format `{}`", file.format), format!("set format = \"{TRIAL_FORMAT}\"")));
         }
@@ -292,6 +315,17 @@ impl Trial {
             return Err(Error::invalid(&label, "emg.default_excitation", format!("{}", e.default_excitation), "give a value in [0, 1]"));
         }
         let default_excitation = e.default_excitation;
+        if let Some(ws) = &file.analysis_windows_s {
+            let end = time.last().copied().unwrap_or(0.0);
+            if ws.is_empty() {
+                return Err(Error::invalid(&label, "analysis_windows_s", "an empty list leaves nothing to fit", "give at least one [start, end] window, or remove the field to use the whole trial"));
+            }
+            for (i, w) in ws.iter().enumerate() {
+                if !(w[0].is_finite() && w[1].is_finite() && w[0] >= 0.0 && w[0] < w[1] && w[1] <= end + 1e-9) {
+                    return Err(Error::invalid(&label, format!("analysis_windows_s[{i}]"), format!("[{}, {}] s", w[0], w[1]), format!("give start < end within the trial's 0–{end:.3} s")));
+                }
+            }
+        }
         if let Some(ts) = file.session_time_s {
             if !(ts.is_finite() && (0.0..=86_400.0).contains(&ts)) {
                 return Err(Error::invalid(&label, "session_time_s", format!("{ts}"), "give the trial's start in seconds since the session started, within a day"));
