@@ -2,7 +2,8 @@
 //! seeds, each session written as trial files and discovered blind; prints
 //! each case, the confusion matrix, parameter errors, the held-out gap closed
 //! and timings. `cargo run --release --example discovery_benchmark -- [SEEDS] [EFFECT …]`
-//! (default: seeds 1–3, every effect and control).
+//! (default: seeds 1–3, every effect and control). `BRACHIUM_ENVELOPE=trial`
+//! (or a chain preset) sets discovery's EMG amplitude estimate (default `sanger2007`).
 
 use brachium::fitting::benchmark::{Case, confusion_matrix, gap_closed, hidden_effects, oracle_rmse, run_case};
 use brachium::fitting::discovery::{DiscoveryOptions, mean_rmse};
@@ -15,13 +16,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let model = Model::load("models/arm26")?;
     let effects = hidden_effects(&names);
     let mut cases: Vec<Case> = Vec::new();
-    let options = DiscoveryOptions::default();
+    let mut options = DiscoveryOptions::default();
+    if let Ok(e) = std::env::var("BRACHIUM_ENVELOPE") {
+        options.envelope = if e == "trial" { None } else { brachium::emg::Chain::PRESETS.iter().find(|p| **p == e).copied() };
+    }
+    println!("EMG amplitude for discovery: {}", options.envelope.unwrap_or("each trial file's chain"));
     for seed in 1..=seeds {
         for h in &effects {
             let dir = std::env::temp_dir().join(format!("brachium_bench_{}_{}_{}", std::process::id(), h.name, seed));
             let (case, d) = run_case(&model, h, seed, &dir, &options)?;
             if h.name == "none" {
-                let (cal, val) = oracle_rmse(&model, h, seed, &dir)?;
+                let (cal, val) = oracle_rmse(&model, h, seed, &dir, &options)?;
                 println!(
                     "floor, seed {seed}: the true subject on its own EMG {cal:.3} / {val:.3} N m (calibration / validation); calibrated baseline {:.3} / {:.3} N m",
                     mean_rmse(&d.baseline, true),

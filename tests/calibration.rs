@@ -101,6 +101,16 @@ fn bad_sessions_are_refused_by_name(model: &Model, dir: &std::path::Path, paths:
     let t = Trial::load(&p, model).unwrap();
     let e = brachium::fitting::calibration::prepare(model, &[t], 0.002).unwrap_err().to_string();
     assert!(e.contains("no_emg.toml") && e.contains("EMG"), "{e}");
+    // Analysis windows: only the steps inside [1, 2] s are scored (1 s / 2 ms + 1 = 501 grid points);
+    // a window beyond the trial is refused by its field.
+    let renamed = side.replace("name = \"isometric_020\"", "name = \"windowed\"");
+    let p = bad("windowed", format!("analysis_windows_s = [[1.0, 2.0]]\n{renamed}"));
+    let t = Trial::load(&p, model).unwrap();
+    let r = brachium::fitting::calibration::prepare(model, &[t], 0.002).unwrap();
+    assert_eq!(r[0].scored(), 501);
+    let p = bad("window_outside", format!("analysis_windows_s = [[1.0, 99.0]]\n{renamed}"));
+    let e = Trial::load(&p, model).unwrap_err().to_string();
+    assert!(e.contains("window_outside.toml") && e.contains("analysis_windows_s[0]"), "{e}");
     // Torque sign flipped.
     let data = std::fs::read_to_string(dir.join("isometric_020.csv")).unwrap();
     let flipped: String = data

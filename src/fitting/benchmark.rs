@@ -137,17 +137,18 @@ pub fn gap_closed(cases: &[Case], case: &Case) -> Option<(f64, f64, f64)> {
 /// validation RMSE (N m) of the *true* subject replayed on its own recorded
 /// EMG — nothing calibrated — over the session in `dir` written for
 /// `hidden` and `seed` by [`run_case`].
-pub fn oracle_rmse(model: &Model, hidden: &HiddenEffect, seed: u64, dir: &Path) -> Result<(f64, f64)> {
+/// The EMG is processed with the chain discovery uses (`options.envelope`).
+pub fn oracle_rmse(model: &Model, hidden: &HiddenEffect, seed: u64, dir: &Path, options: &DiscoveryOptions) -> Result<(f64, f64)> {
     use super::calibration::{ParameterSpec, calibrate};
     let subject = benchmark_subject(hidden, hidden.default_value, seed)?;
     let truth = super::synthetic::true_model(model, &subject);
     let paths: Vec<_> = std::fs::read_dir(dir).map_err(|e| crate::error::Error::io(dir, e))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
     let mut paths = paths;
     paths.sort();
-    let trials: Vec<Trial> = paths.iter().map(|p| Trial::load(p, &truth)).collect::<Result<_>>()?;
+    let trials: Vec<Trial> = paths.iter().map(|p| Trial::load_with_chain(p, &truth, options.envelope)).collect::<Result<_>>()?;
     let names: Vec<String> = trials.iter().map(|t| t.file.name.clone()).collect();
     let mut cfg = super::discovery::baseline_config(&CalibrationConfig::default_config(), &names);
-    cfg.replay_dt_s = DiscoveryOptions::default().replay_dt_s;
+    cfg.replay_dt_s = options.replay_dt_s;
     cfg.buchanan = subject.buchanan;
     // One parameter without effect at its only value: the replay at the truth.
     cfg.parameters = vec![ParameterSpec { name: "torque_offset".into(), group: "all".into(), range: [-1e-9, 1e-9], relative: false, start: Some(0.0) }];

@@ -595,6 +595,7 @@ pub fn write_session(model: &Model, subject: &SyntheticSubject, trials: &[Synthe
             dynamometer: DynamometerSettings::default(),
             effort: None,
             session_time_s: Some(trial_start),
+            analysis_windows_s: None,
             emg: EmgSection {
                 file: Some(PathBuf::from(&emg_name)),
                 time_column: Some("time_s".into()),

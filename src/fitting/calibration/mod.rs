@@ -279,9 +279,9 @@ impl<'a> Objective<'a> {
                 if !normalise {
                     return 1.0;
                 }
-                let n = t.measured.len() as f64;
-                let mean = t.measured.iter().sum::<f64>() / n;
-                let var = t.measured.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
+                let n = t.scored().max(1) as f64;
+                let mean = t.measured.iter().zip(&t.weight).map(|(v, w)| v * w).sum::<f64>() / n;
+                let var = t.measured.iter().zip(&t.weight).map(|(v, w)| w * (v - mean).powi(2)).sum::<f64>() / n;
                 1.0 / (var.max(1e-6) * n)
             })
             .collect();
@@ -299,12 +299,7 @@ impl<'a> Objective<'a> {
     /// Objective value at `x` (seed 003 eq 8.13, CEINMS weighting and penalty).
     pub fn value(&self, x: &[f64]) -> f64 {
         match self.simulate(x) {
-            Ok(outs) => outs
-                .iter()
-                .zip(self.trials)
-                .zip(&self.weights)
-                .map(|((o, t), w)| w * o.torque.iter().zip(&t.measured).map(|(a, b)| (a - b).powi(2)).sum::<f64>() + if self.penalty { o.penalty } else { 0.0 })
-                .sum(),
+            Ok(outs) => outs.iter().zip(self.trials).zip(&self.weights).map(|((o, t), w)| w * t.errors(&o.torque).map(|e| e * e).sum::<f64>() + if self.penalty { o.penalty } else { 0.0 }).sum(),
             Err(_) => f64::MAX,
         }
     }
@@ -315,7 +310,7 @@ impl<'a> Objective<'a> {
         let mut r = Vec::new();
         for ((o, t), w) in outs.iter().zip(self.trials).zip(&self.weights) {
             let s = w.sqrt();
-            r.extend(o.torque.iter().zip(&t.measured).map(|(a, b)| s * (a - b)));
+            r.extend(t.errors(&o.torque).map(|e| s * e));
             if self.penalty {
                 r.push(o.penalty.sqrt());
             }
@@ -326,7 +321,7 @@ impl<'a> Objective<'a> {
     /// Unweighted residuals (N m).
     pub fn raw_residuals(&self, x: &[f64]) -> Option<Vec<f64>> {
         let outs = self.simulate(x).ok()?;
-        Some(outs.iter().zip(self.trials).flat_map(|(o, t)| o.torque.iter().zip(&t.measured).map(|(a, b)| a - b).collect::<Vec<_>>()).collect())
+        Some(outs.iter().zip(self.trials).flat_map(|(o, t)| t.errors(&o.torque).collect::<Vec<_>>()).collect())
     }
 }
 

@@ -42,6 +42,9 @@ pub struct ReplayTrial {
     pub velocity: Vec<f64>,
     /// Measured torque (N m).
     pub measured: Vec<f64>,
+    /// Per step: 1 inside the trial's analysis windows (all steps when it
+    /// declares none), 0 outside; errors outside count for nothing.
+    pub weight: Vec<f64>,
     /// Per MTC: excitation at each step.
     pub excitation: Vec<Vec<f64>>,
     /// Per MTC: length at each step (m).
@@ -105,6 +108,10 @@ impl ReplayTrial {
         };
         let accel: Vec<f64> = (0..=n).map(|i| (velocity[(i + 1).min(n)] - velocity[i.saturating_sub(1)]) / (dt * ((i + 1).min(n) - i.saturating_sub(1)).max(1) as f64)).collect();
         let measured: Vec<f64> = time.iter().map(|t| sample(measured_torque, rate, *t)).collect();
+        let weight: Vec<f64> = match &trial.file.analysis_windows_s {
+            None => vec![1.0; time.len()],
+            Some(ws) => time.iter().map(|t| if ws.iter().any(|w| (w[0]..=w[1]).contains(t)) { 1.0 } else { 0.0 }).collect(),
+        };
         // The machine's plant at the trial's shoulder angle: the hinge (arm + lever) and the geometry table.
         let elbow = model.elbow_coordinate();
         let dyno = Dynamometer::new(
@@ -146,6 +153,7 @@ impl ReplayTrial {
             angle,
             velocity,
             measured,
+            weight,
             excitation,
             length,
             speed,
@@ -156,6 +164,16 @@ impl ReplayTrial {
             carry_in: vec![(0.0, 0.0); m],
             table,
         })
+    }
+
+    /// Simulated minus measured torque at each step, zero outside the analysis windows (N m).
+    pub fn errors<'a>(&'a self, simulated: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
+        simulated.iter().zip(&self.measured).zip(&self.weight).map(|((a, b), w)| w * (a - b))
+    }
+
+    /// Steps inside the analysis windows.
+    pub fn scored(&self) -> usize {
+        self.weight.iter().filter(|w| **w > 0.0).count()
     }
 
     /// Number of grid points.

@@ -14,13 +14,14 @@ use crate::error::{Error, Result};
 use crate::model::write::{check_overwrite, check_overwrite_data, model_toml, relative_path};
 use crate::model::{ActivationModel, Model};
 
-/// Metrics of simulated torque `sim` against trial `t`'s measurement.
+/// Metrics of simulated torque `sim` against trial `t`'s measurement: RMSE
+/// and R² inside the trial's analysis windows, Hof's measures over the whole trial.
 pub fn metrics(t: &ReplayTrial, sim: &[f64], calibration: bool) -> TrialMetrics {
     let m = &t.measured;
-    let n = m.len() as f64;
-    let mean = m.iter().sum::<f64>() / n;
-    let ss_res: f64 = sim.iter().zip(m).map(|(a, b)| (a - b).powi(2)).sum();
-    let ss_tot: f64 = m.iter().map(|b| (b - mean).powi(2)).sum();
+    let n = t.scored().max(1) as f64;
+    let mean = m.iter().zip(&t.weight).map(|(b, w)| w * b).sum::<f64>() / n;
+    let ss_res: f64 = t.errors(sim).map(|e| e * e).sum();
+    let ss_tot: f64 = m.iter().zip(&t.weight).map(|(b, w)| w * (b - mean).powi(2)).sum();
     let hof = hof_accuracy(&t.time, sim, m, &t.velocity);
     TrialMetrics {
         name: t.name.clone(),

@@ -60,6 +60,9 @@ pub struct DiscoveryOptions {
     pub baseline_annealing_evals: usize,
     /// Step of the kinematic replay (s); replaces the calibration file's.
     pub replay_dt_s: f64,
+    /// EMG chain preset the raw EMG is processed with again before discovery
+    /// (`None`: each trial file's own chain).
+    pub envelope: Option<&'static str>,
 }
 
 impl Default for DiscoveryOptions {
@@ -67,9 +70,12 @@ impl Default for DiscoveryOptions {
     /// of what the EMG floor leaves and do so on most trials; six candidates per round; two effects at most;
     /// 150 refinement and 1 annealing evaluations (the baseline is refined
     /// from the model's own values); a 4 ms replay (the EMG envelope is
-    /// band-limited to 6 Hz).
+    /// band-limited to 6 Hz); the EMG amplitude re-estimated with Sanger's
+    /// Bayesian filter (`sanger2007`): a 6 Hz envelope's plateau fluctuation
+    /// is an error in the model's input that slowed activation poles smooth
+    /// away, which lets them absorb a delay (errors in variables).
     fn default() -> Self {
-        Self { z_threshold: 2.0, min_gain: 0.15, screened: 6, max_effects: 2, refine_evals: 150, baseline_annealing_evals: 1, replay_dt_s: 0.004 }
+        Self { z_threshold: 2.0, min_gain: 0.15, screened: 6, max_effects: 2, refine_evals: 150, baseline_annealing_evals: 1, replay_dt_s: 0.004, envelope: Some("sanger2007") }
     }
 }
 
@@ -296,6 +302,15 @@ fn off_values(c: &Candidate) -> Vec<f64> {
 pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, options: &DiscoveryOptions, progress: &dyn Fn(&str)) -> Result<Discovery> {
     let t_start = std::time::Instant::now();
     let config = &CalibrationConfig { replay_dt_s: options.replay_dt_s, ..config.clone() };
+    let reprocessed: Vec<Trial>;
+    let trials = match options.envelope {
+        Some(chain) => {
+            progress(&format!("EMG amplitude: {chain}"));
+            reprocessed = trials.iter().map(|t| t.with_chain(model, chain)).collect::<Result<_>>()?;
+            &reprocessed[..]
+        }
+        None => trials,
+    };
     let replays = prepare(model, trials, config.replay_dt_s)?;
     let prepare_s = t_start.elapsed().as_secs_f64();
     let names: Vec<String> = replays.iter().map(|t| t.name.clone()).collect();
@@ -587,8 +602,8 @@ fn simulate_all(model: &Model, replays: &[ReplayTrial], cfg: &CalibrationConfig,
 fn compare_fits(model: &Model, replays: &[ReplayTrial], cfg0: &CalibrationConfig, x0: &[f64], cfg1: &CalibrationConfig, x1: &[f64]) -> Result<(Vec<TrialSeries>, Vec<phases::PhaseRow>)> {
     let before = simulate_all(model, replays, cfg0, x0)?;
     let after = simulate_all(model, replays, cfg1, x1)?;
-    let rmse = |a: &[f64], m: &[f64]| (a.iter().zip(m).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / m.len().max(1) as f64).sqrt();
-    let mut order: Vec<(usize, f64)> = replays.iter().enumerate().map(|(i, t)| (i, rmse(&before[i], &t.measured) - rmse(&after[i], &t.measured))).collect();
+    let rmse = |t: &ReplayTrial, a: &[f64]| (t.errors(a).map(|e| e * e).sum::<f64>() / t.scored().max(1) as f64).sqrt();
+    let mut order: Vec<(usize, f64)> = replays.iter().enumerate().map(|(i, t)| (i, rmse(t, &before[i]) - rmse(t, &after[i]))).collect();
     order.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
     let series = order
         .iter()

@@ -68,6 +68,9 @@ pub fn by_phase(trials: &[ReplayTrial], before: &[Vec<f64>], after: &[Vec<f64>])
     let mut acc = vec![(0usize, 0.0f64, 0.0f64); PHASES.len()];
     for (k, t) in trials.iter().enumerate() {
         for (i, ph) in classify(t).into_iter().enumerate() {
+            if t.weight[i] == 0.0 {
+                continue;
+            }
             let a = &mut acc[ph];
             a.0 += 1;
             a.1 += (before[k][i] - t.measured[i]).powi(2);
