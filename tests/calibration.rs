@@ -111,6 +111,21 @@ fn bad_sessions_are_refused_by_name(model: &Model, dir: &std::path::Path, paths:
     let p = bad("window_outside", format!("analysis_windows_s = [[1.0, 99.0]]\n{renamed}"));
     let e = Trial::load(&p, model).unwrap_err().to_string();
     assert!(e.contains("window_outside.toml") && e.contains("analysis_windows_s[0]"), "{e}");
+    // EMG shorter than the data is refused (it was held at its last value), naming the channel.
+    let emg = std::fs::read_to_string(dir.join("isometric_020_emg.csv")).unwrap();
+    let lines: Vec<&str> = emg.lines().collect();
+    std::fs::write(dir.join("short_emg.csv"), lines[..lines.len() / 2].join("\n") + "\n").unwrap();
+    let p = bad("short_emg", renamed.replace("isometric_020_emg.csv", "short_emg.csv"));
+    let e = Trial::load(&p, model).unwrap_err().to_string();
+    assert!(e.contains("short_emg.toml") && e.contains("emg.channels.") && e.contains("EMG ends"), "{e}");
+    // A calibration that could not search, and validation patterns that hold nothing out, are refused by field.
+    let cfg: CalibrationConfig = toml::from_str("format = \"brachium-calibration/1\"\n[annealing]\nmax_evals = 0\n").unwrap();
+    let e = cfg.check("calib.toml", model).unwrap_err().to_string();
+    assert!(e.contains("calib.toml") && e.contains("annealing.max_evals"), "{e}");
+    let t = Trial::load(&paths[0], model).unwrap();
+    let cfg = CalibrationConfig { validate: vec!["no_such_trial*".into()], ..CalibrationConfig::default_config() };
+    let e = calibrate(model, &[t], &cfg, &|_, _| {}).unwrap_err().to_string();
+    assert!(e.contains("validate") && e.contains("no_such_trial"), "{e}");
     // Torque sign flipped.
     let data = std::fs::read_to_string(dir.join("isometric_020.csv")).unwrap();
     let flipped: String = data

@@ -117,7 +117,7 @@ struct Common {
     #[arg(long, default_value = "models/arm26")]
     model: PathBuf,
     /// Shoulder elevation, locked (degrees).
-    #[arg(long, default_value_t = 0.0, value_parser = finite_f64)]
+    #[arg(long, default_value_t = 0.0, value_parser = finite_f64, allow_negative_numbers = true)]
     shoulder_deg: f64,
     /// Contraction model for every MTC (e.g. thelen2003).
     #[arg(long)]
@@ -132,7 +132,7 @@ struct Common {
     #[arg(long)]
     excitation: bool,
     /// Step (s).
-    #[arg(long, default_value_t = 0.5e-3, value_parser = finite_f64)]
+    #[arg(long, default_value_t = 0.5e-3, value_parser = finite_f64, allow_negative_numbers = true)]
     dt: f64,
 }
 
@@ -230,10 +230,10 @@ enum Command {
         #[command(flatten)]
         common: Common,
         /// Angles FROM:TO:STEP or a single value (degrees).
-        #[arg(long, default_value = "10:130:10")]
+        #[arg(long, default_value = "10:130:10", allow_hyphen_values = true)]
         angles_deg: String,
         /// Hold per angle (s).
-        #[arg(long, default_value_t = 0.5, value_parser = finite_f64)]
+        #[arg(long, default_value_t = 0.5, value_parser = finite_f64, allow_negative_numbers = true)]
         hold_s: f64,
     },
     /// An isokinetic trial (CSV to stdout, one row per output step).
@@ -241,25 +241,25 @@ enum Command {
         #[command(flatten)]
         common: Common,
         /// Set speed (degrees/s).
-        #[arg(long, default_value_t = 120.0, value_parser = finite_f64)]
+        #[arg(long, default_value_t = 120.0, value_parser = finite_f64, allow_negative_numbers = true)]
         velocity_dps: f64,
         /// Start angle (degrees).
-        #[arg(long, default_value_t = 10.0, value_parser = finite_f64)]
+        #[arg(long, default_value_t = 10.0, value_parser = finite_f64, allow_negative_numbers = true)]
         from_deg: f64,
         /// End angle (degrees).
-        #[arg(long, default_value_t = 130.0, value_parser = finite_f64)]
+        #[arg(long, default_value_t = 130.0, value_parser = finite_f64, allow_negative_numbers = true)]
         to_deg: f64,
         /// Isometric hold at the start (s).
-        #[arg(long, default_value_t = 0.3, value_parser = finite_f64)]
+        #[arg(long, default_value_t = 0.3, value_parser = finite_f64, allow_negative_numbers = true)]
         preactivate_s: f64,
         /// Machine acceleration/deceleration time (s).
-        #[arg(long, default_value_t = 0.0, value_parser = finite_f64)]
+        #[arg(long, default_value_t = 0.0, value_parser = finite_f64, allow_negative_numbers = true)]
         ramp_s: f64,
         /// Drive the lever along the speed profile even when the subject is slower.
         #[arg(long)]
         driven: bool,
         /// Rows per second written.
-        #[arg(long, default_value_t = 200.0, value_parser = finite_f64)]
+        #[arg(long, default_value_t = 200.0, value_parser = finite_f64, allow_negative_numbers = true)]
         output_hz: f64,
     },
     /// Import an OpenSim 4 model into brachium model files (URDF + model.toml + OBJ meshes).
@@ -353,10 +353,10 @@ enum Command {
         #[arg(long, default_value = "models/arm26")]
         model: PathBuf,
         /// Shoulder elevation (degrees).
-        #[arg(long, default_value_t = 0.0, value_parser = finite_f64)]
+        #[arg(long, default_value_t = 0.0, value_parser = finite_f64, allow_negative_numbers = true)]
         shoulder_deg: f64,
         /// Elbow angles FROM:TO:STEP or a single value (degrees).
-        #[arg(long, default_value = "0:130:1")]
+        #[arg(long, default_value = "0:130:1", allow_hyphen_values = true)]
         elbow_deg: String,
         /// Reproduce OpenSim 4.6's path lengths for paths with several wraps
         /// (it measures them with wrap points cached from the first wrap iteration).

@@ -292,6 +292,16 @@ impl Trial {
                 return Err(Error::invalid(&label, "emg.sample_rate_hz", format!("{} Hz declared, channel `{ch}` is sampled at {} Hz", e.sample_rate_hz, raw.rate), "correct emg.sample_rate_hz"));
             }
             raw.validate(&format!("{label} (emg channel `{ch}`)"))?;
+            let emg_end = (raw.samples.len() - 1) as f64 / raw.rate;
+            let data_end = time.last().copied().unwrap_or(0.0);
+            if emg_end + 0.01 < data_end {
+                return Err(Error::invalid(
+                    &label,
+                    format!("emg.channels.{ch}"),
+                    format!("the EMG ends at {emg_end:.3} s, the data at {data_end:.3} s"),
+                    "give EMG for the whole trial, or cut the data to the EMG's length (brachium does not extrapolate EMG)",
+                ));
+            }
             let norm = match &e.normalisation {
                 NormSpec::TrialMax => Normalisation::TrialMax,
                 NormSpec::Mvc { values } => {

@@ -241,6 +241,12 @@ impl CalibrationConfig {
         if !(self.replay_dt_s > 0.0 && self.replay_dt_s <= 0.01) {
             return Err(Error::invalid(label, "replay_dt_s", format!("{}", self.replay_dt_s), "use a step in (0, 0.01] s"));
         }
+        if self.annealing.max_evals == 0 {
+            return Err(Error::invalid(label, "annealing.max_evals", "0 evaluations calibrate nothing", "give at least 1 (1 evaluates the start only; the default searches)"));
+        }
+        if self.refine.enabled && self.refine.max_evals == 0 {
+            return Err(Error::invalid(label, "refine.max_evals", "0 evaluations with refine.enabled = true", "give at least 1, or set refine.enabled = false"));
+        }
         if self.parameters.is_empty() {
             return Err(Error::invalid(label, "parameters", "no free parameter", "free at least one parameter, or omit `parameters` for the defaults"));
         }

@@ -458,6 +458,14 @@ pub fn calibrate_replays(model: &Model, replays: &[ReplayTrial], config: &Calibr
     let pick = |patterns: &[String]| -> Vec<ReplayTrial> { replays.iter().filter(|t| patterns.iter().any(|p| matches(p, &t.name))).cloned().collect() };
     let cal = pick(&config.calibrate);
     let val: Vec<ReplayTrial> = pick(&config.validate).into_iter().filter(|t| !cal.iter().any(|c| c.name == t.name)).collect();
+    if !config.validate.is_empty() && val.is_empty() {
+        return Err(Error::invalid(
+            "calibration",
+            "validate",
+            format!("no trial outside the calibration set matches {:?}: nothing would be held out", config.validate),
+            format!("name the trials to hold out, or set validate = [] to validate on none; trials are: {}", replays.iter().map(|t| t.name.as_str()).collect::<Vec<_>>().join(", ")),
+        ));
+    }
     if cal.is_empty() {
         return Err(Error::invalid(
             "calibration",
