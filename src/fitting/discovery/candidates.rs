@@ -29,6 +29,18 @@ pub struct Candidate {
     pub discriminating_trial: &'static str,
 }
 
+impl Candidate {
+    /// The model component the candidate sets: `fatigue` and
+    /// `session_fatigue` are both the 3CC fatigue block (within a trial, or
+    /// carried across trials), so at most one of them can be on.
+    pub fn slot(&self) -> &'static str {
+        match self.effect {
+            "fatigue" | "session_fatigue" => "fatigue",
+            e => e,
+        }
+    }
+}
+
 fn spec(name: &str, group: &str, range: [f64; 2], start: f64) -> ParameterSpec {
     ParameterSpec { name: name.into(), group: group.into(), range, relative: false, start: Some(start) }
 }

@@ -73,7 +73,8 @@ impl Default for DiscoveryOptions {
     /// band-limited to 6 Hz); the EMG amplitude re-estimated with Sanger's
     /// Bayesian filter (`sanger2007`): a 6 Hz envelope's plateau fluctuation
     /// is an error in the model's input that slowed activation poles smooth
-    /// away, which lets them absorb a delay (errors in variables).
+    /// away (errors in variables); the Bayesian estimate carries less of it
+    /// (the seed-1 clean control's EMG floor: 2.05 → 1.47 N m).
     fn default() -> Self {
         Self { z_threshold: 2.0, min_gain: 0.15, screened: 6, max_effects: 2, refine_evals: 150, baseline_annealing_evals: 1, replay_dt_s: 0.004, envelope: Some("sanger2007") }
     }
@@ -346,32 +347,45 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
     let mut named: Vec<String> = Vec::new();
     let mut ambiguous: Option<Answer> = None;
     for round in 0..options.max_effects {
-        let pool: Vec<&Candidate> = all.iter().filter(|c| !named.iter().any(|n| n == c.effect) && (has_session_time || !c.needs_session_time)).collect();
+        // A candidate whose slot a named effect already holds cannot be added on top of it.
+        let held_slots: Vec<&str> = named.iter().filter_map(|n| all.iter().find(|c| c.effect == n.as_str())).map(|c| c.slot()).collect();
+        let pool: Vec<&Candidate> = all.iter().filter(|c| !held_slots.contains(&c.slot()) && (has_session_time || !c.needs_session_time)).collect();
         if pool.is_empty() {
             break;
         }
-        // Screening: one linearisation with every candidate's parameters at "off".
+        // Screening: one linearisation with every candidate's parameters at
+        // "off" — one per layer of candidates that set the same model slot
+        // (within-trial and session fatigue are both the 3CC block: screened
+        // together, the later would overwrite the earlier's column).
         progress(&format!("round {}: screening {} candidates", round + 1, pool.len()));
-        let mut cfg_all = current.config.clone();
-        let mut x_all = current.x.clone();
-        let mut ranges = Vec::new();
-        for c in &pool {
-            let start = x_all.len();
-            cfg_all.parameters.extend(c.parameters.iter().cloned());
-            x_all.extend(off_values(c));
-            ranges.push(start..x_all.len());
-        }
-        let ps_all = ParameterSet::new(model, &cfg_all);
-        let lin = linearise(model, &ps_all, &replays, &x_all).ok_or_else(|| Error::Numerical { context: "discovery".into(), message: "a replay failed while screening".into() })?;
         let nb = current.x.len();
-        let base_held = lin.held_out(&interior(&current.config, &current.x), &fitted).errors;
-        // Each candidate's screening comparison and the start of its
-        // recalibration: the linearised full-data refit, kept inside the bounds.
-        let mut screened: Vec<(usize, Paired, Vec<f64>)> = pool
-            .iter()
-            .enumerate()
-            .map(|(i, _)| {
-                let subset: Vec<usize> = interior(&current.config, &current.x).into_iter().chain(ranges[i].clone()).collect();
+        let base_subset = interior(&current.config, &current.x);
+        let mut layers: Vec<Vec<usize>> = Vec::new();
+        for (i, c) in pool.iter().enumerate() {
+            match layers.iter_mut().find(|l| l.iter().all(|&j| pool[j].slot() != c.slot())) {
+                Some(l) => l.push(i),
+                None => layers.push(vec![i]),
+            }
+        }
+        let mut base_held: Option<Vec<f64>> = None;
+        let mut screened: Vec<(usize, Paired, Vec<f64>)> = Vec::new();
+        for layer in &layers {
+            let mut cfg_all = current.config.clone();
+            let mut x_all = current.x.clone();
+            let mut ranges = Vec::new();
+            for &i in layer {
+                let start = x_all.len();
+                cfg_all.parameters.extend(pool[i].parameters.iter().cloned());
+                x_all.extend(off_values(pool[i]));
+                ranges.push(start..x_all.len());
+            }
+            let ps_all = ParameterSet::new(model, &cfg_all);
+            let lin = linearise(model, &ps_all, &replays, &x_all).ok_or_else(|| Error::Numerical { context: "discovery".into(), message: "a replay failed while screening".into() })?;
+            let base = base_held.get_or_insert_with(|| lin.held_out(&base_subset, &fitted).errors).clone();
+            // Each candidate's screening comparison and the start of its
+            // recalibration: the linearised full-data refit, kept inside the bounds.
+            for (k, &i) in layer.iter().enumerate() {
+                let subset: Vec<usize> = base_subset.iter().copied().chain(ranges[k].clone()).collect();
                 let ho = lin.held_out(&subset, &fitted);
                 let mut start = x_all.clone();
                 for (s, &j) in subset.iter().enumerate() {
@@ -379,10 +393,10 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
                     let m = 0.02 * (r[1] - r[0]);
                     start[j] = (start[j] + ho.full_step[s]).clamp(r[0] + m, r[1] - m);
                 }
-                let start: Vec<f64> = start[..nb].iter().chain(&start[ranges[i].clone()]).copied().collect();
-                (i, paired(&base_held, &ho.errors), start)
-            })
-            .collect();
+                let start: Vec<f64> = start[..nb].iter().chain(&start[ranges[k].clone()]).copied().collect();
+                screened.push((i, paired(&base, &ho.errors), start));
+            }
+        }
         screened.sort_by(|a, b| b.1.gain.total_cmp(&a.1.gain).then(a.0.cmp(&b.0)));
         // Tests: recalibrate the most promising.
         let mut round_tests: Vec<(CandidateTest, CalibrationConfig, CalibrationResult, Vec<f64>)> = Vec::new();

@@ -55,6 +55,10 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
         100.0 * d.options.min_gain,
         d.options.z_threshold
     ));
+    s.push_str(&match d.options.envelope {
+        Some(chain) => format!("EMG amplitude: every trial's raw EMG processed again with the `{chain}` chain (`--envelope trial` keeps each file's own).\n\n"),
+        None => "EMG amplitude: each trial file's own chain.\n\n".to_string(),
+    });
     s.push_str("## Candidates\n\n| round | effect | screened gain | recalibrated | held-out gain | z | better trials | calibration RMSE | validation RMSE | parameters (± 1.96 jackknife SE) | absorbed by the baseline | passes |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for t in &d.tests {
         let (gain, z, better) = match &t.held_out {
