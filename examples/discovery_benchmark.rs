@@ -2,7 +2,7 @@
 //! seeds, each session written as trial files and discovered blind; prints
 //! each case, the confusion matrix, parameter errors, the held-out gap closed
 //! and timings. `cargo run --release --example discovery_benchmark -- [SEEDS] [EFFECT …]`
-//! (default: seeds 1–3, every effect and control). `BRACHIUM_ENVELOPE=trial`
+//! (SEEDS: N for seeds 1–N, or FIRST:LAST; default: seeds 1–3, every effect and control). `BRACHIUM_ENVELOPE=trial`
 //! (or a chain preset) sets discovery's EMG amplitude estimate (default `sanger2007`).
 
 use brachium::fitting::benchmark::{Case, confusion_matrix, gap_closed, hidden_effects, oracle_rmse, run_case};
@@ -11,7 +11,11 @@ use brachium::model::Model;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let seeds: u64 = args.first().and_then(|s| s.parse().ok()).unwrap_or(3);
+    // SEEDS: N (seeds 1..=N) or FIRST:LAST.
+    let seeds: std::ops::RangeInclusive<u64> = match args.first().map(|s| s.split_once(':')) {
+        Some(Some((a, b))) => a.parse().unwrap_or(1)..=b.parse().unwrap_or(3),
+        _ => 1..=args.first().and_then(|s| s.parse().ok()).unwrap_or(3),
+    };
     let names: Vec<&str> = args.iter().skip(1).map(|s| s.as_str()).collect();
     let model = Model::load("models/arm26")?;
     let effects = hidden_effects(&names);
@@ -21,7 +25,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         options.envelope = if e == "trial" { None } else { brachium::emg::Chain::PRESETS.iter().find(|p| **p == e).copied() };
     }
     println!("EMG amplitude for discovery: {}", options.envelope.unwrap_or("each trial file's chain"));
-    for seed in 1..=seeds {
+    for seed in seeds.clone() {
         for h in &effects {
             let dir = std::env::temp_dir().join(format!("brachium_bench_{}_{}_{}", std::process::id(), h.name, seed));
             let (case, d) = run_case(&model, h, seed, &dir, &options)?;
