@@ -523,7 +523,12 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
                     let other = if t.parameters.iter().any(|p| &p.label == a) { b } else { a };
                     c.absorbed_by.contains(&other.as_str()).then(|| (other.clone(), *r))
                 });
-                let as_good = t.held_out.is_some_and(|h| h.gain > -options.min_gain);
+                // It must also predict the held-out trials at least a little
+                // better, on most of them (gain > 0, z ≥ 1): with "as good" alone,
+                // first-order activation dynamics — whose τ is never exactly
+                // "off" and trades with γ — turned the seed-2 clean control into
+                // "activation_dynamics or gamma" (held-out gain −1.1 %, z −0.9).
+                let as_good = t.held_out.is_some_and(|h| h.gain > 0.0 && h.z >= 1.0);
                 if let (true, Some((other, _)), true) = (clearly_on, absorber, as_good) {
                     ambiguous = Some(Answer::Ambiguous {
                         effects: [t.effect.clone(), format!("{other} (the baseline's activation filter, slowed)")],
