@@ -22,7 +22,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut cases: Vec<Case> = Vec::new();
     let mut options = DiscoveryOptions::default();
     if let Ok(e) = std::env::var("BRACHIUM_ENVELOPE") {
-        options.envelope = if e == "trial" { None } else { brachium::emg::Chain::PRESETS.iter().find(|p| **p == e).copied() };
+        options.envelope = if e == "trial" { None } else { brachium::emg::Chain::preset_name(&e) };
     }
     println!("EMG amplitude for discovery: {}", options.envelope.unwrap_or("each trial file's chain"));
     for seed in seeds.clone() {

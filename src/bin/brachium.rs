@@ -167,9 +167,14 @@ struct SessionArgs {
 impl SessionArgs {
     /// The model, the session's trials and the calibration configuration.
     fn load(&self) -> Result<(Model, Vec<brachium::protocol::trial::Trial>, brachium::fitting::calibration::CalibrationConfig)> {
+        self.load_with_chain(None)
+    }
+
+    /// As [`SessionArgs::load`], the EMG processed with `chain` (a preset) instead of each file's own.
+    fn load_with_chain(&self, chain: Option<&str>) -> Result<(Model, Vec<brachium::protocol::trial::Trial>, brachium::fitting::calibration::CalibrationConfig)> {
         use brachium::fitting::calibration::CalibrationConfig;
         let m = Model::load(&self.model)?;
-        let trials = load_session(&self.session, &m)?;
+        let trials = load_session(&self.session, &m, chain)?;
         let cfg = self.config.as_deref().map(|p| CalibrationConfig::load(p, &m)).transpose()?.unwrap_or_else(CalibrationConfig::default_config);
         Ok((m, trials, cfg))
     }
@@ -366,7 +371,7 @@ enum Command {
 }
 
 /// Load the trial sidecars of a session (directories are searched for `*.toml`).
-fn load_session(session: &[PathBuf], m: &Model) -> Result<Vec<brachium::protocol::trial::Trial>> {
+fn load_session(session: &[PathBuf], m: &Model, chain: Option<&str>) -> Result<Vec<brachium::protocol::trial::Trial>> {
     let mut sidecars = Vec::new();
     for p in session {
         if p.is_dir() {
@@ -380,7 +385,7 @@ fn load_session(session: &[PathBuf], m: &Model) -> Result<Vec<brachium::protocol
     if sidecars.is_empty() {
         return Err(Error::invalid("<cli>", "session", "no trial sidecar (*.toml) found", "give a directory of brachium-trial/1 sidecars or the files"));
     }
-    sidecars.iter().map(|p| brachium::protocol::trial::Trial::load(p, m)).collect()
+    sidecars.iter().map(|p| brachium::protocol::trial::Trial::load_with_chain(p, m, chain)).collect()
 }
 
 /// Parse `FROM:TO:STEP` (inclusive) or a single number, in degrees.
@@ -580,13 +585,12 @@ fn run(cli: Cli) -> Result<()> {
             let envelope = match envelope.as_str() {
                 "trial" => None,
                 name => Some(
-                    *brachium::emg::Chain::PRESETS
-                        .iter()
-                        .find(|p| **p == name)
+                    brachium::emg::Chain::preset_name(name)
                         .ok_or_else(|| Error::invalid("<cli>", "--envelope", format!("`{name}`"), format!("use trial or one of {}", brachium::emg::Chain::PRESETS.join(", "))))?,
                 ),
             };
-            let (m, trials, cfg) = args.load()?;
+            // Loaded once, with the chain discovery uses: discover then has nothing to re-process.
+            let (m, trials, cfg) = args.load_with_chain(envelope)?;
             let SessionArgs { out, quiet, force, .. } = args;
             let options = discovery::DiscoveryOptions { envelope, ..Default::default() };
             let d = discovery::discover(&m, &trials, &cfg, &options, &|s| {

@@ -132,6 +132,11 @@ impl Chain {
     /// The preset names [`Chain::preset`] knows.
     pub const PRESETS: [&'static str; 4] = ["seed003", "ceinms", "hof1981", "sanger2007"];
 
+    /// The preset called `name`, as a `'static` name, if there is one.
+    pub fn preset_name(name: &str) -> Option<&'static str> {
+        Chain::PRESETS.iter().find(|p| **p == name).copied()
+    }
+
     /// A preset by name (`seed003`, `ceinms`, `hof1981`, `sanger2007`).
     pub fn preset(name: &str, normalisation: Normalisation) -> Result<Chain> {
         match name {
