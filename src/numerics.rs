@@ -268,3 +268,139 @@ pub fn falling_root(r: &dyn Fn(f64) -> f64, lo: f64, hi: f64, tol: f64, context:
     let (a, b) = if rlo.signum() != rhi.signum() { (lo, hi) } else { scan_bracket(r, lo, hi, 400).unwrap_or((lo, hi)) };
     brent_root(r, a, b, tol, context)
 }
+
+/// A symmetric band matrix of half-bandwidth `bw` (entries with |i − j| ≤ bw),
+/// its lower band stored row by row: the Newton systems of chain-structured
+/// problems (a discrete geodesic's points couple only to their neighbours),
+/// factored and solved in O(n·bw²) instead of a dense O(n³).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SymmetricBand {
+    n: usize,
+    bw: usize,
+    lower: Vec<f64>,
+}
+
+impl SymmetricBand {
+    /// The n × n zero matrix of half-bandwidth `bw`.
+    pub fn zeros(n: usize, bw: usize) -> Self {
+        Self { n, bw, lower: vec![0.0; n * (bw + 1)] }
+    }
+
+    /// Dimension.
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+
+    /// Add `v` to entries (i, j) and (j, i); |i − j| must be within the band.
+    pub fn add(&mut self, i: usize, j: usize, v: f64) {
+        let (i, j) = if i >= j { (i, j) } else { (j, i) };
+        assert!(i - j <= self.bw && i < self.n, "entry ({i}, {j}) outside the band");
+        self.lower[i * (self.bw + 1) + (i - j)] += v;
+    }
+
+    /// Entry (i, j) (zero outside the band).
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        let (i, j) = if i >= j { (i, j) } else { (j, i) };
+        if i - j > self.bw { 0.0 } else { self.lower[i * (self.bw + 1) + (i - j)] }
+    }
+
+    /// Add `v` to every diagonal entry.
+    pub fn add_diagonal(&mut self, v: f64) {
+        for i in 0..self.n {
+            self.lower[i * (self.bw + 1)] += v;
+        }
+    }
+
+    /// Cholesky factor L Lᵀ (L keeps the band); `None` unless positive definite.
+    pub fn cholesky(&self) -> Option<BandCholesky> {
+        let (n, bw) = (self.n, self.bw);
+        let w = bw + 1;
+        let mut l = vec![0.0; n * w];
+        for i in 0..n {
+            for j in i.saturating_sub(bw)..=i {
+                let mut s = self.lower[i * w + (i - j)];
+                for k in i.saturating_sub(bw)..j {
+                    s -= l[i * w + (i - k)] * l[j * w + (j - k)];
+                }
+                if i == j {
+                    if !(s > 0.0 && s.is_finite()) {
+                        return None;
+                    }
+                    l[i * w] = s.sqrt();
+                } else {
+                    l[i * w + (i - j)] = s / l[j * w];
+                }
+            }
+        }
+        Some(BandCholesky { n, bw, l })
+    }
+}
+
+/// The Cholesky factor of a [`SymmetricBand`] matrix.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BandCholesky {
+    n: usize,
+    bw: usize,
+    l: Vec<f64>,
+}
+
+impl BandCholesky {
+    /// Solve A x = b.
+    pub fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let (n, bw, w) = (self.n, self.bw, self.bw + 1);
+        let l = &self.l;
+        let mut y = b.to_vec();
+        for i in 0..n {
+            let mut s = y[i];
+            for k in i.saturating_sub(bw)..i {
+                s -= l[i * w + (i - k)] * y[k];
+            }
+            y[i] = s / l[i * w];
+        }
+        for i in (0..n).rev() {
+            let mut s = y[i];
+            for k in i + 1..n.min(i + bw + 1) {
+                s -= l[k * w + (k - i)] * y[k];
+            }
+            y[i] = s / l[i * w];
+        }
+        y
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SymmetricBand;
+    use nalgebra::{DMatrix, DVector};
+
+    /// The band solve against nalgebra's dense Cholesky on the same matrix
+    /// (an independent implementation): agreement to round-off.
+    #[test]
+    fn band_cholesky_matches_dense() {
+        let (n, bw) = (23, 3);
+        let mut band = SymmetricBand::zeros(n, bw);
+        // A deterministic, diagonally dominant band matrix.
+        let mut v = 0.37f64;
+        let mut next = || {
+            v = (v * 9301.0 + 0.49297).fract();
+            v - 0.5
+        };
+        for i in 0..n {
+            band.add(i, i, 4.0 + next());
+            for j in i.saturating_sub(bw)..i {
+                band.add(i, j, next());
+            }
+        }
+        let dense = DMatrix::from_fn(n, n, |i, j| band.get(i, j));
+        let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
+        let x = band.cholesky().expect("positive definite").solve(&b);
+        let xd = dense.cholesky().unwrap().solve(&DVector::from_vec(b));
+        let err = x.iter().zip(xd.iter()).map(|(a, c)| (a - c).abs()).fold(0.0, f64::max);
+        assert!(err < 1e-13, "band vs dense: {err:e}");
+        // Indefinite: refused, as the dense factorisation refuses it.
+        let mut bad = band.clone();
+        bad.add(5, 5, -10.0);
+        assert!(bad.cholesky().is_none());
+        assert!(DMatrix::from_fn(n, n, |i, j| bad.get(i, j)).cholesky().is_none());
+    }
+}

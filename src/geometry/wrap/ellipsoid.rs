@@ -330,9 +330,12 @@ pub fn wrap_exact(p1: Vector3<f64>, p2: Vector3<f64>, dims: Vector3<f64>, quadra
 /// constraint the minimum is robust but not exactly stationary for the free
 /// problem; a second pass without it, started there, converges to the nearby
 /// free minimum (whose length is then stationary in every point). Newton's
-/// method on the constraint manifold with a backtracking line search.
+/// method on the constraint manifold with a backtracking line search; each
+/// Newton system is a band (points couple to their neighbours) less a rank-one
+/// term, solved in O(n) by a band Cholesky and Sherman–Morrison.
 fn relax_geodesic(p1: &Vector3<f64>, p2: &Vector3<f64>, a: &Vector3<f64>, x: &mut [Vector3<f64>], tangency: bool) {
-    use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Vector2};
+    use crate::numerics::SymmetricBand;
+    use nalgebra::{Matrix2, Matrix3, Vector2};
     let n = x.len();
     let m = (n - 1) as f64;
     let inv_a2 = Vector3::new(1.0 / (a.x * a.x), 1.0 / (a.y * a.y), 1.0 / (a.z * a.z));
@@ -361,52 +364,52 @@ fn relax_geodesic(p1: &Vector3<f64>, p2: &Vector3<f64>, a: &Vector3<f64>, x: &mu
         (x[0] - p1).norm() + (p2 - x[n - 1]).norm() + (m * s).sqrt()
     };
     let mut current = objective(x);
-    let dim = 3 * n;
-    let reduced = if tangency { 2 * n - 2 } else { 2 * n };
+    // Reduced coordinates: two tangent directions per point, one at a
+    // tangency-constrained end; point k's first coordinate is offset[k].
+    let dims_of = |k: usize| if ends(k) { 1 } else { 2 };
+    let offset: Vec<usize> = (0..n)
+        .scan(0, |o, k| {
+            let at = *o;
+            *o += dims_of(k);
+            Some(at)
+        })
+        .collect();
+    let reduced = offset[n - 1] + dims_of(n - 1);
     for _ in 0..60 {
         let s: f64 = x.windows(2).map(|w| (w[1] - w[0]).norm_squared()).sum();
         let w = (m * s).sqrt();
-        let mut g = DVector::<f64>::zeros(dim);
-        let mut h = DMatrix::<f64>::zeros(dim, dim);
-        let mut gs = DVector::<f64>::zeros(dim);
-        for k in 0..n {
-            let mut v = Vector3::zeros();
-            if k > 0 {
-                v += 2.0 * (x[k] - x[k - 1]);
-            }
-            if k + 1 < n {
-                v += 2.0 * (x[k] - x[k + 1]);
-            }
-            gs.fixed_rows_mut::<3>(3 * k).copy_from(&v);
-        }
-        let c = m / (2.0 * w);
-        g += &gs * c;
-        for k in 0..n {
-            let deg = (k > 0) as usize + (k + 1 < n) as usize;
-            for i in 0..3 {
-                h[(3 * k + i, 3 * k + i)] += c * 2.0 * deg as f64;
-                if k + 1 < n {
-                    h[(3 * k + i, 3 * (k + 1) + i)] -= c * 2.0;
-                    h[(3 * (k + 1) + i, 3 * k + i)] -= c * 2.0;
+        // Gradient of Σ|x_{k+1} − x_k|² (gs) and of the objective (g).
+        let gs: Vec<Vector3<f64>> = (0..n)
+            .map(|k| {
+                let mut v = Vector3::zeros();
+                if k > 0 {
+                    v += 2.0 * (x[k] - x[k - 1]);
                 }
-            }
-        }
-        h -= (&gs * gs.transpose()) * (m * m / (4.0 * w * w * w));
+                if k + 1 < n {
+                    v += 2.0 * (x[k] - x[k + 1]);
+                }
+                v
+            })
+            .collect();
+        let c = m / (2.0 * w);
+        let mut g: Vec<Vector3<f64>> = gs.iter().map(|v| v * c).collect();
+        // The Hessian is block tridiagonal (point k couples to k ± 1 only)
+        // minus the rank-one term β gs gsᵀ of the square root: its diagonal
+        // blocks here, the off-diagonal ones −2c I.
+        let mut diag: Vec<Matrix3<f64>> = (0..n).map(|k| Matrix3::identity() * (c * 2.0 * ((k > 0) as usize + (k + 1 < n) as usize) as f64)).collect();
+        let beta = m * m / (4.0 * w * w * w);
         for (k, p, sign) in [(0usize, p1, 1.0f64), (n - 1, p2, -1.0)] {
             let d = if sign > 0.0 { x[k] - p } else { p - x[k] };
             let l = d.norm();
             let u = d / l;
-            let mut gk = g.fixed_rows_mut::<3>(3 * k);
-            gk += u * sign;
-            let mut blk = h.fixed_view_mut::<3, 3>(3 * k, 3 * k);
-            blk += (Matrix3::identity() - u * u.transpose()) / l;
+            g[k] += u * sign;
+            diag[k] += (Matrix3::identity() - u * u.transpose()) / l;
         }
         // Multipliers (surface curvature enters the Hessian) and tangent bases.
-        let mut t = DMatrix::<f64>::zeros(dim, reduced);
-        let mut col = 0;
+        let mut basis: Vec<[Vector3<f64>; 2]> = Vec::with_capacity(n);
         for k in 0..n {
             let normal = 2.0 * x[k].component_mul(&inv_a2);
-            let gk: Vector3<f64> = g.fixed_rows::<3>(3 * k).into();
+            let gk = g[k];
             let lambda = if ends(k) {
                 let wp = if k == 0 { w1 } else { w2 };
                 // ∇L + λ ∇g + μ w = 0 in the least-squares sense.
@@ -417,50 +420,74 @@ fn relax_geodesic(p1: &Vector3<f64>, p2: &Vector3<f64>, a: &Vector3<f64>, x: &mu
                 -gk.dot(&normal) / normal.dot(&normal)
             };
             for i in 0..3 {
-                h[(3 * k + i, 3 * k + i)] += 2.0 * lambda * inv_a2[i];
+                diag[k][(i, i)] += 2.0 * lambda * inv_a2[i];
             }
             let nu = normal.normalize();
-            if ends(k) {
+            basis.push(if ends(k) {
                 let wp = if k == 0 { w1 } else { w2 };
-                let tt = nu.cross(&wp).normalize();
-                t.view_mut((3 * k, col), (3, 1)).copy_from(&tt);
-                col += 1;
+                [nu.cross(&wp).normalize(), Vector3::zeros()]
             } else {
                 let t1 = (if nu.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() }).cross(&nu).normalize();
-                let t2 = nu.cross(&t1);
-                t.view_mut((3 * k, col), (3, 1)).copy_from(&t1);
-                t.view_mut((3 * k, col + 1), (3, 1)).copy_from(&t2);
-                col += 2;
+                [t1, nu.cross(&t1)]
+            });
+        }
+        // Reduced gradient Tᵀg, rank-one vector Tᵀgs and band Tᵀ H T
+        // (half-bandwidth 3: two coordinates per point, neighbours only).
+        let mut gr = vec![0.0; reduced];
+        let mut v = vec![0.0; reduced];
+        let mut band = SymmetricBand::zeros(reduced, 3);
+        for k in 0..n {
+            for a in 0..dims_of(k) {
+                let ta = basis[k][a];
+                gr[offset[k] + a] = ta.dot(&g[k]);
+                v[offset[k] + a] = ta.dot(&gs[k]);
+                for b in 0..=a {
+                    band.add(offset[k] + a, offset[k] + b, ta.dot(&(diag[k] * basis[k][b])));
+                }
+                if k + 1 < n {
+                    for b in 0..dims_of(k + 1) {
+                        band.add(offset[k] + a, offset[k + 1] + b, -2.0 * c * ta.dot(&basis[k + 1][b]));
+                    }
+                }
             }
         }
-        let gr = t.transpose() * &g;
-        if gr.amax() < 1e-12 {
+        if gr.iter().fold(0.0f64, |acc, v| acc.max(v.abs())) < 1e-12 {
             return;
         }
-        let hr = t.transpose() * &h * &t;
+        // Levenberg–Marquardt shift μ until (B + μI − β v vᵀ) is positive
+        // definite: B + μI by its band Cholesky, the rank-one downdate by
+        // Sherman–Morrison (positive definite iff 1 − β vᵀ(B + μI)⁻¹v > 0).
+        let rhs: Vec<f64> = gr.iter().map(|v| -v).collect();
+        let diag_max = (0..reduced).map(|i| (band.get(i, i) - beta * v[i] * v[i]).abs()).fold(0.0, f64::max);
         let mut mu = 0.0;
         let delta = loop {
-            let mut hm = hr.clone();
-            for i in 0..reduced {
-                hm[(i, i)] += mu;
-            }
-            match hm.cholesky() {
-                Some(ch) => break ch.solve(&(-&gr)),
+            let mut shifted = band.clone();
+            shifted.add_diagonal(mu);
+            let solved = shifted.cholesky().and_then(|ch| {
+                let y = ch.solve(&rhs);
+                let z = ch.solve(&v);
+                let vz: f64 = v.iter().zip(&z).map(|(a, b)| a * b).sum();
+                let vy: f64 = v.iter().zip(&y).map(|(a, b)| a * b).sum();
+                let denom = 1.0 - beta * vz;
+                (denom > 0.0).then(|| y.iter().zip(&z).map(|(yi, zi)| yi + beta * zi * vy / denom).collect::<Vec<f64>>())
+            });
+            match solved {
+                Some(d) => break d,
                 None => {
-                    mu = if mu == 0.0 { 1e-6 * hr.diagonal().amax() } else { mu * 10.0 };
+                    mu = if mu == 0.0 { 1e-6 * diag_max } else { mu * 10.0 };
                     if mu > 1e12 {
                         return;
                     }
                 }
             }
         };
-        let step3 = &t * &delta;
+        let step3: Vec<Vector3<f64>> = (0..n).map(|k| (0..dims_of(k)).map(|a| basis[k][a] * delta[offset[k] + a]).sum()).collect();
         let mut step = 1.0;
         let mut accepted = false;
         for _ in 0..30 {
             let trial: Vec<Vector3<f64>> = (0..n)
                 .map(|k| {
-                    let v = x[k] + step3.fixed_rows::<3>(3 * k) * step;
+                    let v = x[k] + step3[k] * step;
                     if ends(k) && k == 0 {
                         onto_section(v, &w1, &c1)
                     } else if ends(k) {
