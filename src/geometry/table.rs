@@ -24,6 +24,8 @@ use nalgebra::{Unit, Vector3};
 use super::kinematics::{LinkPoses, is_below};
 use super::lever_arm::LeverArmScratch;
 use super::path::{PathState, PointKind};
+use rayon::prelude::*;
+
 use crate::error::{Error, Result};
 use crate::model::{JointKind, Model};
 
@@ -66,6 +68,72 @@ pub struct JointTable {
     child: usize,
 }
 
+/// Length, slope and line of action of MTC `k` at the `n` nodes q0 + i·step
+/// of `coordinate` (the others at `base`).
+fn tabulate_mtc(model: &Model, base: &[f64], coordinate: usize, q0: f64, step: f64, n: usize, k: usize) -> Result<MtcTable> {
+    let joint = &model.joints[model.coordinates[coordinate].joint];
+    let jdx = model.coordinates[coordinate].joint;
+    let mtc = &model.mtcs[k];
+    let mut q = base.to_vec();
+    let mut poses = LinkPoses::new(model);
+    let mut scratch = LeverArmScratch::new(model, &mtc.path);
+    let mut path = PathState::new(&mtc.path);
+    let (mut length, mut slope) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let mut line: Option<ForceLine> = None;
+    for i in 0..n {
+        q[coordinate] = q0 + i as f64 * step;
+        length.push(scratch.length_at(model, &mtc.path, &q));
+        slope.push(-scratch.lever_arm(model, &mtc.path, &q, coordinate));
+        poses.update(model, &q);
+        path.compute(model, &mtc.path, &q, &poses);
+        // The (single) segment crossing the joint.
+        let mut found = None;
+        for s in 1..path.points.len() {
+            let (a, b) = (&path.points[s - 1], &path.points[s]);
+            let (ab, bb) = (is_below(model, jdx, a.body), is_below(model, jdx, b.body));
+            if ab == bb {
+                continue;
+            }
+            if found.is_some() {
+                return Err(Error::invalid("<geometry table>", format!("mtcs[{}]", model.mtcs[k].name), "the path crosses the joint more than once", "use exact geometry for this model"));
+            }
+            let (d, p) = if ab { (a, b) } else { (b, a) };
+            if d.body != joint.child {
+                return Err(Error::invalid(
+                    "<geometry table>",
+                    format!("mtcs[{}]", model.mtcs[k].name),
+                    "the path's distal end at the joint is not on the joint's child link",
+                    "use exact geometry for this model",
+                ));
+            }
+            if !matches!(d.kind, PointKind::Fixed(_)) {
+                return Err(Error::invalid("<geometry table>", format!("mtcs[{}]", model.mtcs[k].name), "the path's distal end at the joint is a wrap point", "use exact geometry for this model"));
+            }
+            let inv = poses.world[d.body].inverse();
+            let dir = inv.rotation * (p.world - d.world).normalize();
+            found = Some((d.body, p.body, d.local, dir));
+        }
+        match (found, line.as_mut()) {
+            (None, None) => {}
+            (Some((db, pb, pt, dir)), None) if i == 0 => {
+                let mut dirs = Vec::with_capacity(n);
+                dirs.push(dir);
+                line = Some(ForceLine { distal: db, proximal: pb, point: pt, dirs });
+            }
+            (Some((db, _, pt, dir)), Some(l)) if db == l.distal && (pt - l.point).norm() < 1e-12 => l.dirs.push(dir),
+            _ => {
+                return Err(Error::invalid(
+                    "<geometry table>",
+                    format!("mtcs[{}]", model.mtcs[k].name),
+                    "the joint-crossing segment changes end point within the range",
+                    "use exact geometry for this model",
+                ));
+            }
+        }
+    }
+    Ok(MtcTable { length, slope, line })
+}
+
 impl JointTable {
     /// Build over `range` (rad, widened by two nodes each side) with node spacing `step`.
     pub fn build(model: &Model, base: &[f64], coordinate: usize, range: [f64; 2], step: f64) -> Result<JointTable> {
@@ -75,73 +143,9 @@ impl JointTable {
         };
         let q0 = range[0] - 2.0 * step;
         let n = ((range[1] + 2.0 * step - q0) / step).ceil() as usize + 1;
-        let mut q = base.to_vec();
-        let mut poses = LinkPoses::new(model);
-        let mut mtcs = Vec::new();
-        let jdx = model.coordinates[coordinate].joint;
-        for (k, mtc) in model.mtcs.iter().enumerate() {
-            let mut scratch = LeverArmScratch::new(model, &mtc.path);
-            let mut path = PathState::new(&mtc.path);
-            let (mut length, mut slope) = (Vec::with_capacity(n), Vec::with_capacity(n));
-            let mut line: Option<ForceLine> = None;
-            for i in 0..n {
-                q[coordinate] = q0 + i as f64 * step;
-                length.push(scratch.length_at(model, &mtc.path, &q));
-                slope.push(-scratch.lever_arm(model, &mtc.path, &q, coordinate));
-                poses.update(model, &q);
-                path.compute(model, &mtc.path, &q, &poses);
-                // The (single) segment crossing the joint.
-                let mut found = None;
-                for s in 1..path.points.len() {
-                    let (a, b) = (&path.points[s - 1], &path.points[s]);
-                    let (ab, bb) = (is_below(model, jdx, a.body), is_below(model, jdx, b.body));
-                    if ab == bb {
-                        continue;
-                    }
-                    if found.is_some() {
-                        return Err(Error::invalid("<geometry table>", format!("mtcs[{}]", model.mtcs[k].name), "the path crosses the joint more than once", "use exact geometry for this model"));
-                    }
-                    let (d, p) = if ab { (a, b) } else { (b, a) };
-                    if d.body != joint.child {
-                        return Err(Error::invalid(
-                            "<geometry table>",
-                            format!("mtcs[{}]", model.mtcs[k].name),
-                            "the path's distal end at the joint is not on the joint's child link",
-                            "use exact geometry for this model",
-                        ));
-                    }
-                    if !matches!(d.kind, PointKind::Fixed(_)) {
-                        return Err(Error::invalid(
-                            "<geometry table>",
-                            format!("mtcs[{}]", model.mtcs[k].name),
-                            "the path's distal end at the joint is a wrap point",
-                            "use exact geometry for this model",
-                        ));
-                    }
-                    let inv = poses.world[d.body].inverse();
-                    let dir = inv.rotation * (p.world - d.world).normalize();
-                    found = Some((d.body, p.body, d.local, dir));
-                }
-                match (found, line.as_mut()) {
-                    (None, None) => {}
-                    (Some((db, pb, pt, dir)), None) if i == 0 => {
-                        let mut dirs = Vec::with_capacity(n);
-                        dirs.push(dir);
-                        line = Some(ForceLine { distal: db, proximal: pb, point: pt, dirs });
-                    }
-                    (Some((db, _, pt, dir)), Some(l)) if db == l.distal && (pt - l.point).norm() < 1e-12 => l.dirs.push(dir),
-                    _ => {
-                        return Err(Error::invalid(
-                            "<geometry table>",
-                            format!("mtcs[{}]", model.mtcs[k].name),
-                            "the joint-crossing segment changes end point within the range",
-                            "use exact geometry for this model",
-                        ));
-                    }
-                }
-            }
-            mtcs.push(MtcTable { length, slope, line });
-        }
+        // The MTCs are independent: tabulated in parallel, each its own scratch
+        // (the result does not depend on the thread count).
+        let mtcs = (0..model.mtcs.len()).into_par_iter().map(|k| tabulate_mtc(model, base, coordinate, q0, step, n, k)).collect::<Result<Vec<_>>>()?;
         Ok(JointTable { coordinate, base: base.to_vec(), q0, step, mtcs, axis_child: axis, child: joint.child })
     }
 
