@@ -17,8 +17,9 @@
 //!    with the current model's: blocked cross-validation by trial, not an
 //!    information criterion on ~10⁵ autocorrelated samples (DISCOVERY.md §2).
 //! 4. **Decision.** The best candidate is named missing when it predicts the
-//!    held-out trials better by at least `min_gain` and the paired test over
-//!    trials gives z ≥ `z_threshold`; when the runner-up passes too and the
+//!    held-out trials better by at least `min_gain`, the paired test over
+//!    trials gives z ≥ `z_threshold` and the never-fitted validation trials
+//!    are predicted no worse (mean RMSE); when the runner-up passes too and the
 //!    two cannot be told apart (paired z < 1 between them), the answer is
 //!    "X or Y" with the trial that would separate them. Forward selection
 //!    then tries the remaining candidates on the improved model, up to
@@ -485,7 +486,16 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
                 let m = 1e-3 * (p.range[1] - p.range[0]);
                 (e.value - o).abs() <= m || (p.name == "shape_factor" && e.value >= p.range[1] - m)
             });
-            let passes = converged && !all_off && cmp.gain >= options.min_gain && cmp.z >= options.z_threshold;
+            // The validation trials were never fitted: an effect that predicts
+            // them worse is not named, whatever the folds say (the seed-2
+            // wrong-strength control named a gravity-correction error with
+            // held-out gain 33 %, z 2.3, while its validation RMSE rose
+            // 1.452 → 1.468 N m; every right answer of the benchmark lowered
+            // it, by 5–61 %). Refitting the baseline from that candidate's
+            // values did not lower the baseline's objective: not a
+            // convergence failure but a fit to the EMG floor.
+            let validation_ok = !(mean_rmse(&r, false) > mean_rmse(&current.result, false));
+            let passes = converged && !all_off && validation_ok && cmp.gain >= options.min_gain && cmp.z >= options.z_threshold;
             let test = CandidateTest {
                 effect: c.effect.into(),
                 round,
