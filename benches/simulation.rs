@@ -6,7 +6,9 @@
 //!   (0.077° against a 0.05 ms reference, see `examples/step_convergence.rs`)
 //!   and at the 0.5 ms default; with and without writing a rerun recording;
 //! - one contraction-model evaluation per call, for every model;
-//! - one calibration objective evaluation (seven replayed trials).
+//! - one calibration objective evaluation (seven replayed trials);
+//! - start-up: loading the arm26 model, and building its geometry table
+//!   (exact paths with the ellipsoid geodesic, every 0.5°).
 
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 
@@ -105,5 +107,18 @@ fn calibration_objective(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, one_second, mtc_eval, calibration_objective);
+fn start_up(c: &mut Criterion) {
+    let m = model();
+    let mut g = c.benchmark_group("start-up");
+    g.sample_size(10);
+    g.bench_function("load models/arm26", |b| b.iter(|| std::hint::black_box(model())));
+    let e = m.coordinates.iter().position(|c| c.name.contains("elbow")).unwrap_or(1);
+    let q = vec![0.0; m.coordinates.len()];
+    g.bench_function("geometry table, elbow range every 0.5°", |b| {
+        b.iter(|| std::hint::black_box(brachium::geometry::JointTable::build(&m, &q, e, m.coordinates[e].range, brachium::sim::TABLE_STEP).unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, one_second, mtc_eval, calibration_objective, start_up);
 criterion_main!(benches);

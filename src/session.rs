@@ -71,7 +71,7 @@ impl TableCache {
         if let Some(s) = model.shoulder_coordinate() {
             q[s] = shoulder;
         }
-        let t = Arc::new(JointTable::build(model, &q, e, model.coordinates[e].range, TABLE_STEP)?);
+        let t = Arc::new(crate::geometry::table_cache::build_cached(model, &q, e, model.coordinates[e].range, TABLE_STEP)?);
         self.tables.insert(shoulder.to_bits(), t.clone());
         Ok(t)
     }

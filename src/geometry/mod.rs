@@ -7,6 +7,7 @@ pub mod kinematics;
 pub mod lever_arm;
 pub mod path;
 pub mod table;
+pub mod table_cache;
 pub mod wrap;
 
 pub use kinematics::LinkPoses;

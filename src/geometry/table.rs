@@ -42,6 +42,18 @@ pub struct ForceLine {
     dirs: Vec<Vector3<f64>>,
 }
 
+impl ForceLine {
+    /// From its parts (as [`super::table_cache`] reads them).
+    pub(super) fn from_parts(distal: usize, proximal: usize, point: Vector3<f64>, dirs: Vec<Vector3<f64>>) -> Self {
+        Self { distal, proximal, point, dirs }
+    }
+
+    /// Unit direction towards the proximal end at each node (distal link frame).
+    pub fn dirs(&self) -> &[Vector3<f64>] {
+        &self.dirs
+    }
+}
+
 /// Tabulated geometry of one MTC.
 #[derive(Debug, Clone)]
 pub struct MtcTable {
@@ -49,6 +61,23 @@ pub struct MtcTable {
     slope: Vec<f64>,
     /// Line of action, if the path crosses the joint.
     pub line: Option<ForceLine>,
+}
+
+impl MtcTable {
+    /// From its parts (as [`super::table_cache`] reads them).
+    pub(super) fn from_parts(length: Vec<f64>, slope: Vec<f64>, line: Option<ForceLine>) -> Self {
+        Self { length, slope, line }
+    }
+
+    /// Length at each node (m).
+    pub fn lengths(&self) -> &[f64] {
+        &self.length
+    }
+
+    /// dL/dq at each node (m/rad).
+    pub fn slopes(&self) -> &[f64] {
+        &self.slope
+    }
 }
 
 /// Tabulated geometry of every MTC over one coordinate.
@@ -147,6 +176,19 @@ impl JointTable {
         // (the result does not depend on the thread count).
         let mtcs = (0..model.mtcs.len()).into_par_iter().map(|k| tabulate_mtc(model, base, coordinate, q0, step, n, k)).collect::<Result<Vec<_>>>()?;
         Ok(JointTable { coordinate, base: base.to_vec(), q0, step, mtcs, axis_child: axis, child: joint.child })
+    }
+
+    /// From its parts (as [`super::table_cache`] reads them); `None` unless
+    /// every MTC has the same number (≥ 2) of nodes in every series.
+    pub(super) fn from_parts(coordinate: usize, base: Vec<f64>, q0: f64, step: f64, mtcs: Vec<MtcTable>, axis_child: Unit<Vector3<f64>>, child: usize) -> Option<JointTable> {
+        let n = mtcs.first().map(|m| m.length.len()).unwrap_or(2);
+        let consistent = n >= 2 && mtcs.iter().all(|m| m.length.len() == n && m.slope.len() == n && m.line.as_ref().is_none_or(|l| l.dirs.len() == n));
+        (consistent && step > 0.0 && q0.is_finite()).then_some(JointTable { coordinate, base, q0, step, mtcs, axis_child, child })
+    }
+
+    /// The joint axis in the child link's frame.
+    pub fn axis_child(&self) -> Unit<Vector3<f64>> {
+        self.axis_child
     }
 
     fn locate(&self, q: f64) -> (usize, f64) {

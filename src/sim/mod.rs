@@ -193,7 +193,7 @@ impl<'m> Simulation<'m> {
                 Some(t) => geometry.table = Some(t.clone()),
                 None => {
                     // Paths the table cannot represent use the exact geometry.
-                    if let Ok(t) = crate::geometry::JointTable::build(model, plant.q(), elbow, range, TABLE_STEP) {
+                    if let Ok(t) = crate::geometry::table_cache::build_cached(model, plant.q(), elbow, range, TABLE_STEP) {
                         geometry.table = Some(std::sync::Arc::new(t));
                     }
                 }
