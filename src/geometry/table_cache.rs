@@ -15,7 +15,8 @@
 //!
 //! Location: `$BRACHIUM_CACHE_DIR`, else the user's cache directory
 //! (`~/.cache/brachium/tables` on Linux); `BRACHIUM_NO_CACHE=1` turns it off.
-//! The cache is brachium's own: nothing the user wrote lives there.
+//! The cache is brachium's own: nothing the user wrote lives there; it
+//! keeps the 64 most recently written tables.
 
 use std::path::{Path, PathBuf};
 
@@ -81,12 +82,32 @@ pub fn build_cached_in(dir: &Path, model: &Model, base: &[f64], coordinate: usiz
     }
     let table = JointTable::build(model, base, coordinate, range, step)?;
     if std::fs::create_dir_all(dir).is_ok() {
-        let tmp = dir.join(format!("{hex}.{}.tmp", std::process::id()));
+        static WRITER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let n = WRITER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let tmp = dir.join(format!("{hex}.{}-{n}.tmp", std::process::id()));
         if std::fs::write(&tmp, encode(&table, &k)).is_ok() && std::fs::rename(&tmp, &path).is_err() {
             let _ = std::fs::remove_file(&tmp);
         }
+        prune(dir, MAX_ENTRIES);
     }
     Ok(table)
+}
+
+/// Entries kept: each rebuilt executable keys new ones, so the oldest go.
+const MAX_ENTRIES: usize = 64;
+
+/// Remove the least recently written `.table` files beyond `keep`.
+fn prune(dir: &Path, keep: usize) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let mut tables: Vec<(std::time::SystemTime, PathBuf)> =
+        entries.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.extension().is_some_and(|x| x == "table")).filter_map(|p| Some((std::fs::metadata(&p).ok()?.modified().ok()?, p))).collect();
+    if tables.len() <= keep {
+        return;
+    }
+    tables.sort();
+    for (_, p) in &tables[..tables.len() - keep] {
+        let _ = std::fs::remove_file(p);
+    }
 }
 
 fn put_f64s(out: &mut Vec<u8>, v: &[f64]) {
