@@ -11,6 +11,7 @@
 
 pub mod annealing;
 pub mod config;
+pub mod error_model;
 pub mod refine;
 pub mod replay;
 pub mod report;
@@ -19,6 +20,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 pub use config::{CALIBRATION_FORMAT, CalibrationConfig, ParameterSpec, SHARED_PARAMETERS};
+pub use error_model::ErrorModel;
 pub use replay::ReplayTrial;
 
 use crate::error::{Error, Result};
@@ -280,6 +282,11 @@ impl<'a> Objective<'a> {
                     return 1.0;
                 }
                 let n = t.scored().max(1) as f64;
+                // Errors already standardised by an error model: each trial's
+                // mean squared standardised error, every trial alike.
+                if t.precision.is_some() {
+                    return 1.0 / n;
+                }
                 let mean = t.measured.iter().zip(&t.weight).map(|(v, w)| v * w).sum::<f64>() / n;
                 let var = t.measured.iter().zip(&t.weight).map(|(v, w)| w * (v - mean).powi(2)).sum::<f64>() / n;
                 1.0 / (var.max(1e-6) * n)
@@ -299,7 +306,7 @@ impl<'a> Objective<'a> {
     /// Objective value at `x` (seed 003 eq 8.13, CEINMS weighting and penalty).
     pub fn value(&self, x: &[f64]) -> f64 {
         match self.simulate(x) {
-            Ok(outs) => outs.iter().zip(self.trials).zip(&self.weights).map(|((o, t), w)| w * t.errors(&o.torque).map(|e| e * e).sum::<f64>() + if self.penalty { o.penalty } else { 0.0 }).sum(),
+            Ok(outs) => outs.iter().zip(self.trials).zip(&self.weights).map(|((o, t), w)| w * t.fit_errors(&o.torque).map(|e| e * e).sum::<f64>() + if self.penalty { o.penalty } else { 0.0 }).sum(),
             Err(_) => f64::MAX,
         }
     }
@@ -310,7 +317,7 @@ impl<'a> Objective<'a> {
         let mut r = Vec::new();
         for ((o, t), w) in outs.iter().zip(self.trials).zip(&self.weights) {
             let s = w.sqrt();
-            r.extend(t.errors(&o.torque).map(|e| s * e));
+            r.extend(t.fit_errors(&o.torque).map(|e| s * e));
             if self.penalty {
                 r.push(o.penalty.sqrt());
             }

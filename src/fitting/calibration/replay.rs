@@ -45,6 +45,10 @@ pub struct ReplayTrial {
     /// Per step: 1 inside the trial's analysis windows (all steps when it
     /// declares none), 0 outside; errors outside count for nothing.
     pub weight: Vec<f64>,
+    /// Per step: 1/σ of the torque error expected there (N m⁻¹), when the
+    /// fit weights samples by an error model ([`ErrorModel`]); `None`: every
+    /// sample alike.
+    pub precision: Option<Vec<f64>>,
     /// Per MTC: excitation at each step.
     pub excitation: Vec<Vec<f64>>,
     /// Per MTC: length at each step (m).
@@ -154,6 +158,7 @@ impl ReplayTrial {
             velocity,
             measured,
             weight,
+            precision: None,
             excitation,
             length,
             speed,
@@ -169,6 +174,17 @@ impl ReplayTrial {
     /// Simulated minus measured torque at each step, zero outside the analysis windows (N m).
     pub fn errors<'a>(&'a self, simulated: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
         simulated.iter().zip(&self.measured).zip(&self.weight).map(|((a, b), w)| w * (a - b))
+    }
+
+    /// The errors the fit minimises: [`Self::errors`] scaled by the
+    /// precision of each step when an error model is set (dimensionless
+    /// then), else in N m.
+    pub fn fit_errors<'a>(&'a self, simulated: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
+        let p = self.precision.as_deref();
+        self.errors(simulated).enumerate().map(move |(i, e)| match p {
+            Some(p) => e * p[i],
+            None => e,
+        })
     }
 
     /// Steps inside the analysis windows.

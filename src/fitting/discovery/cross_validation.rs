@@ -41,7 +41,7 @@ fn blocks(objective: &Objective, x: &[f64]) -> Option<Vec<Vec<f64>>> {
             .zip(&objective.weights)
             .map(|((o, t), w)| {
                 let s = w.sqrt();
-                t.errors(&o.torque).map(|e| s * e).collect()
+                t.fit_errors(&o.torque).map(|e| s * e).collect()
             })
             .collect(),
     )

@@ -6,7 +6,12 @@
 //!    effect constants; with the default file, strength, tendon slack and
 //!    optimal fibre length per group and the Buchanan poles γ₁, γ₂), with no
 //!    electromechanical delay. Trials the file names for validation are held
-//!    out; every other trial calibrates.
+//!    out; every other trial calibrates. Then the torque error model
+//!    σ² = a + b τ̂² ([`ErrorModel`]) is fitted to the baseline's residuals —
+//!    the EMG amplitude's relative error reaches the torque multiplied by the
+//!    active force (DISCOVERY.md §5) — every step is weighted by 1/σ, every
+//!    trial alike, and the baseline refitted; all later fits and held-out
+//!    errors use these weights (`error_model`, off by default).
 //! 2. **Screening.** One Jacobian of the residuals in the baseline and every
 //!    candidate's parameters at "off" gives, for each candidate, the held-out
 //!    error of its linearised refit ([`cross_validation`]); the most promising
@@ -39,7 +44,7 @@ use serde::Serialize;
 pub use candidates::{Candidate, candidates};
 use cross_validation::{Paired, linearise, paired};
 
-use super::calibration::{CalibrationConfig, CalibrationResult, ParameterSet, ParameterSpec, ReplayTrial, calibrate_replays, matches, prepare};
+use super::calibration::{CalibrationConfig, CalibrationResult, ErrorModel, ParameterSet, ParameterSpec, ReplayTrial, calibrate_replays, matches, prepare};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::protocol::trial::Trial;
@@ -64,6 +69,12 @@ pub struct DiscoveryOptions {
     /// EMG chain preset the raw EMG is processed with again before discovery
     /// (`None`: each trial file's own chain).
     pub envelope: Option<&'static str>,
+    /// Weight every step by a combined additive and proportional torque
+    /// error model fitted to the baseline's residuals ([`ErrorModel`]).
+    /// Off by default: on seed 1 of the benchmark it found the delay the
+    /// unweighted fits miss but lost the gravity-correction error they find
+    /// (see the README), so it is not yet better on balance.
+    pub error_model: bool,
 }
 
 impl Default for DiscoveryOptions {
@@ -77,7 +88,7 @@ impl Default for DiscoveryOptions {
     /// away (errors in variables); the Bayesian estimate carries less of it
     /// (the seed-1 clean control's EMG floor: 2.05 → 1.47 N m).
     fn default() -> Self {
-        Self { z_threshold: 2.0, min_gain: 0.15, screened: 6, max_effects: 2, refine_evals: 150, baseline_annealing_evals: 1, replay_dt_s: 0.004, envelope: Some("sanger2007") }
+        Self { z_threshold: 2.0, min_gain: 0.15, screened: 6, max_effects: 2, refine_evals: 150, baseline_annealing_evals: 1, replay_dt_s: 0.004, envelope: Some("sanger2007"), error_model: false }
     }
 }
 
@@ -208,6 +219,8 @@ pub struct Discovery {
     pub phases: Vec<phases::PhaseRow>,
     /// An effect forward selection added and the backward pass dropped again.
     pub dropped: Option<String>,
+    /// The torque error model the fits were weighted by (`None`: unweighted).
+    pub error_model: Option<ErrorModel>,
     /// Timings.
     pub timings: Timings,
     /// The configuration of the improved calibration.
@@ -313,7 +326,7 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
         }
         None => trials,
     };
-    let replays = prepare(model, trials, config.replay_dt_s)?;
+    let mut replays = prepare(model, trials, config.replay_dt_s)?;
     let prepare_s = t_start.elapsed().as_secs_f64();
     let names: Vec<String> = replays.iter().map(|t| t.name.clone()).collect();
     let base_cfg = {
@@ -330,7 +343,30 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
     }
     progress("baseline calibration");
     let t_base = std::time::Instant::now();
-    let baseline = calibrate_replays(model, &replays, &base_cfg, &|_, _| {})?;
+    let mut baseline = calibrate_replays(model, &replays, &base_cfg, &|_, _| {})?;
+    // The error model (DISCOVERY.md §5, the EMG floor): fitted to the
+    // baseline's residuals on the calibration trials, then every step
+    // weighted by it and the baseline refitted from where it ended.
+    let mut error_model = None;
+    if options.error_model {
+        let sims = simulate_all(model, &replays, &base_cfg, &x_of(&baseline))?;
+        let series: Vec<Vec<(f64, f64)>> = replays.iter().zip(&sims).zip(&fitted).filter(|(_, f)| **f).map(|((t, s), _)| ErrorModel::samples(t, s).collect()).collect();
+        if let Some(em) = ErrorModel::fit_with_noise(&series) {
+            progress(&format!("error model: σ = √({:.3}² + ({:.4}·τ)²) N m; baseline again, weighted", em.additive_nm, em.proportional));
+            for (t, s) in replays.iter_mut().zip(&sims) {
+                em.apply(t, s);
+            }
+            let mut cfg = base_cfg.clone();
+            for (p, e) in cfg.parameters.iter_mut().zip(&baseline.estimates) {
+                p.start = Some(e.value.clamp(p.range[0], p.range[1]));
+            }
+            cfg.annealing.max_evals = 1;
+            baseline = calibrate_replays(model, &replays, &cfg, &|_, _| {})?;
+            error_model = Some(em);
+        }
+    }
+    let replays = replays;
+    let baseline = baseline;
     let baseline_s = t_base.elapsed().as_secs_f64();
     let t_tests = std::time::Instant::now();
     let held = |cfg: &CalibrationConfig, x: &[f64]| -> Result<Vec<f64>> {
@@ -613,6 +649,7 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
         improved: current.result,
         phases: phase_rows,
         dropped,
+        error_model,
         timings: Timings { prepare_s, baseline_s, tests_s, total_s: t_start.elapsed().as_secs_f64() },
         improved_config: current.config,
         series,
