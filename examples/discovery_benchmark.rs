@@ -4,7 +4,7 @@
 //! and timings. `cargo run --release --example discovery_benchmark -- [SEEDS] [EFFECT …]`
 //! (SEEDS: N for seeds 1–N, or FIRST:LAST; default: seeds 1–3, every effect and control). `BRACHIUM_ENVELOPE=trial`
 //! (or a chain preset) sets discovery's EMG amplitude estimate (default `sanger2007`);
-//! `BRACHIUM_WEIGHTED=1` weights the fits by the torque error model (`discover --weighted`).
+//! `BRACHIUM_UNWEIGHTED=1` fits without the torque error model (`discover --unweighted`).
 
 use brachium::fitting::benchmark::{Case, confusion_matrix, gap_closed, hidden_effects, oracle_rmse, run_case};
 use brachium::fitting::discovery::{DiscoveryOptions, mean_rmse};
@@ -25,7 +25,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Ok(e) = std::env::var("BRACHIUM_ENVELOPE") {
         options.envelope = if e == "trial" { None } else { brachium::emg::Chain::preset_name(&e) };
     }
-    options.error_model = std::env::var("BRACHIUM_WEIGHTED").is_ok_and(|v| v == "1");
+    options.error_model = !std::env::var("BRACHIUM_UNWEIGHTED").is_ok_and(|v| v == "1");
     println!("EMG amplitude for discovery: {}; error model: {}", options.envelope.unwrap_or("each trial file's chain"), if options.error_model { "combined" } else { "none" });
     for seed in seeds.clone() {
         for h in &effects {

@@ -324,13 +324,13 @@ enum Command {
         /// file's own chain. Default: Sanger's Bayesian amplitude estimate.
         #[arg(long, default_value = "sanger2007")]
         envelope: String,
-        /// Weight every fit's torque errors by a combined additive and
-        /// proportional error model, σ² = a + b τ² (a from the torque's
-        /// successive differences, b from the baseline's residuals), every
-        /// trial alike; default: unweighted within a trial, trials weighted
-        /// by 1/(variance × steps).
+        /// Fit without the torque error model: errors unweighted within a
+        /// trial, trials weighted by 1/(variance × steps) (CEINMS's
+        /// objective). Default: every step weighted by 1/σ, σ² = a + b τ²
+        /// (a from the torque's successive differences, b from the
+        /// baseline's residuals), every trial alike.
         #[arg(long)]
-        weighted: bool,
+        unweighted: bool,
     },
     /// Write a synthetic measured session (trial sidecars, data and raw EMG CSVs)
     /// from a known "true" subject, for trying and checking calibration.
@@ -587,7 +587,7 @@ fn run(cli: Cli) -> Result<()> {
             eprintln!("objective {:.5} → {:.5}; not identifiable: {:?}; wrote {}/model.toml, calibration.json, report.md, plots/", r.objective.0, r.objective.1, r.not_identifiable, out.display());
             Ok(())
         }
-        Command::Discover { args, envelope, weighted } => {
+        Command::Discover { args, envelope, unweighted } => {
             use brachium::fitting::discovery;
             let envelope = match envelope.as_str() {
                 "trial" => None,
@@ -599,7 +599,7 @@ fn run(cli: Cli) -> Result<()> {
             // Loaded once, with the chain discovery uses: discover then has nothing to re-process.
             let (m, trials, cfg) = args.load_with_chain(envelope)?;
             let SessionArgs { out, quiet, force, .. } = args;
-            let options = discovery::DiscoveryOptions { envelope, error_model: weighted, ..Default::default() };
+            let options = discovery::DiscoveryOptions { envelope, error_model: !unweighted, ..Default::default() };
             let d = discovery::discover(&m, &trials, &cfg, &options, &|s| {
                 if !quiet {
                     eprintln!("discover: {s}");

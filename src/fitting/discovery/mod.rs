@@ -11,7 +11,7 @@
 //!    the EMG amplitude's relative error reaches the torque multiplied by the
 //!    active force (DISCOVERY.md §5) — every step is weighted by 1/σ, every
 //!    trial alike, and the baseline refitted; all later fits and held-out
-//!    errors use these weights (`error_model`, off by default).
+//!    errors use these weights (`error_model`, on by default).
 //! 2. **Screening.** One Jacobian of the residuals in the baseline and every
 //!    candidate's parameters at "off" gives, for each candidate, the held-out
 //!    error of its linearised refit ([`cross_validation`]); the most promising
@@ -71,9 +71,9 @@ pub struct DiscoveryOptions {
     pub envelope: Option<&'static str>,
     /// Weight every step by a combined additive and proportional torque
     /// error model fitted to the baseline's residuals ([`ErrorModel`]).
-    /// Off by default: on seed 1 of the benchmark it found the delay the
-    /// unweighted fits miss but lost the gravity-correction error they find
-    /// (see the README), so it is not yet better on balance.
+    /// On by default: on seed 1 of the benchmark it names the delay the
+    /// unweighted fits read as slowed filter poles, and keeps every other
+    /// answer (see the README).
     pub error_model: bool,
 }
 
@@ -88,7 +88,7 @@ impl Default for DiscoveryOptions {
     /// away (errors in variables); the Bayesian estimate carries less of it
     /// (the seed-1 clean control's EMG floor: 2.05 → 1.47 N m).
     fn default() -> Self {
-        Self { z_threshold: 2.0, min_gain: 0.15, screened: 6, max_effects: 2, refine_evals: 150, baseline_annealing_evals: 1, replay_dt_s: 0.004, envelope: Some("sanger2007"), error_model: false }
+        Self { z_threshold: 2.0, min_gain: 0.15, screened: 6, max_effects: 2, refine_evals: 150, baseline_annealing_evals: 1, replay_dt_s: 0.004, envelope: Some("sanger2007"), error_model: true }
     }
 }
 

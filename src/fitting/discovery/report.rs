@@ -57,10 +57,10 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
     ));
     s.push_str(&match &d.error_model {
         Some(e) => format!(
-            "Torque error model: σ = √({:.3}² + ({:.4}·τ)²) N m, a from the torque's successive differences, b from the baseline's residuals (`--weighted`); every fit weights its errors by 1/σ, each trial by its number of steps. RMSEs below are unweighted.\n\n",
+            "Torque error model: σ = √({:.3}² + ({:.4}·τ)²) N m, a from the torque's successive differences, b from the baseline's residuals (`--unweighted` turns it off); every fit weights its errors by 1/σ, each trial by its number of steps. RMSEs below are unweighted.\n\n",
             e.additive_nm, e.proportional
         ),
-        None => "Torque errors unweighted within a trial; trials weighted by 1/(variance × steps) (`--weighted` weights by an error model).\n\n".to_string(),
+        None => "Torque errors unweighted within a trial; trials weighted by 1/(variance × steps) (`--unweighted`).\n\n".to_string(),
     });
     s.push_str(&match d.options.envelope {
         Some(chain) => format!("EMG amplitude: every trial's raw EMG processed again with the `{chain}` chain (`--envelope trial` keeps each file's own).\n\n"),
