@@ -55,6 +55,9 @@ impl ErrorModel {
         let noise = diffs[diffs.len() / 2] / (0.6745 * std::f64::consts::SQRT_2);
         let ms = all.iter().map(|(e, _)| e * e).sum::<f64>() / all.len() as f64;
         let a = (noise * noise).max(0.01 * ms);
+        if !(a > 0.0 && a.is_finite()) {
+            return None; // a perfect fit: nothing to weight by
+        }
         let (sxx, sxy) = all.drain(..).fold((0.0, 0.0), |(sxx, sxy), (e, m)| {
             let x = m * m;
             (sxx + x * x, sxy + x * (e * e - a))

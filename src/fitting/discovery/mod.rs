@@ -7,7 +7,8 @@
 //!    optimal fibre length per group and the Buchanan poles γ₁, γ₂), with no
 //!    electromechanical delay. Trials the file names for validation are held
 //!    out; every other trial calibrates. Then the torque error model
-//!    σ² = a + b τ̂² ([`ErrorModel`]) is fitted to the baseline's residuals —
+//!    σ² = a + b τ̂² ([`ErrorModel`]) is fitted (a from the torque's
+//!    successive differences, b from the baseline's residuals) —
 //!    the EMG amplitude's relative error reaches the torque multiplied by the
 //!    active force (DISCOVERY.md §5) — every step is weighted by 1/σ, every
 //!    trial alike, and the baseline refitted; all later fits and held-out
@@ -70,7 +71,7 @@ pub struct DiscoveryOptions {
     /// (`None`: each trial file's own chain).
     pub envelope: Option<&'static str>,
     /// Weight every step by a combined additive and proportional torque
-    /// error model fitted to the baseline's residuals ([`ErrorModel`]).
+    /// error model ([`ErrorModel::fit_with_noise`] on the baseline's residuals).
     /// On by default: on seed 1 of the benchmark it names the delay the
     /// unweighted fits read as slowed filter poles, and keeps every other
     /// answer (see the README).
@@ -344,8 +345,8 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
     progress("baseline calibration");
     let t_base = std::time::Instant::now();
     let mut baseline = calibrate_replays(model, &replays, &base_cfg, &|_, _| {})?;
-    // The error model (DISCOVERY.md §5, the EMG floor): fitted to the
-    // baseline's residuals on the calibration trials, then every step
+    // The error model (DISCOVERY.md §5, the EMG floor): from the baseline's
+    // residuals on the calibration trials, then every step
     // weighted by it and the baseline refitted from where it ended.
     let mut error_model = None;
     if options.error_model {
