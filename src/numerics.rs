@@ -286,11 +286,6 @@ impl SymmetricBand {
         Self { n, bw, lower: vec![0.0; n * (bw + 1)] }
     }
 
-    /// Dimension.
-    pub fn dim(&self) -> usize {
-        self.n
-    }
-
     /// Add `v` to entries (i, j) and (j, i); |i − j| must be within the band.
     pub fn add(&mut self, i: usize, j: usize, v: f64) {
         let (i, j) = if i >= j { (i, j) } else { (j, i) };
