@@ -258,7 +258,7 @@ pub fn builtin_session(model: &Model, seed: u64) -> ProtocolFile {
             for (dir, agonists, from, to) in [("flexion", "flexors", lo.max(10.0), hi), ("extension", "extensors", hi, lo.max(10.0))] {
                 let pre = 0.4;
                 let mode = Mode::Isokinetic { from_deg: from, to_deg: to, velocity_dps: v, ramp_s: 0.05, preactivate_s: pre, free_when_slower: true };
-                let dur = pre + (to - from as f64).abs() / v + 0.4;
+                let dur = pre + (to - from).abs() / v + 0.4;
                 trials.push(TrialSpec {
                     name: format!("isokinetic_{v:.0}dps_{dir}_{pct}"),
                     duration_s: Some(dur),

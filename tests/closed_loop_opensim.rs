@@ -39,11 +39,11 @@ fn isokinetic_torque_traces_within_three_percent_rms_of_opensim() {
     let text = std::fs::read_to_string(root("tests/fixtures/opensim/isokinetic_torque.csv")).unwrap();
     let rows: Vec<Vec<String>> = text.lines().filter(|l| !l.starts_with('#')).skip(1).map(|l| l.split(',').map(String::from).collect()).collect();
     for v in [60.0, 120.0, 180.0] {
-        for (dir, group, from, to) in [("flexion", "flexors", 10.0, 130.0), ("extension", "extensors", 130.0, 10.0)] {
+        for (dir, group, from, to) in [("flexion", "flexors", 10.0_f64, 130.0_f64), ("extension", "extensors", 130.0, 10.0)] {
             let reference: Vec<(f64, f64)> = rows.iter().filter(|r| r[0].parse::<f64>().unwrap() == v && r[1] == dir).map(|r| (r[3].parse().unwrap(), r[5].parse().unwrap())).collect();
-            let duration: f64 = (to - from as f64).abs() / v;
+            let duration: f64 = (to - from).abs() / v;
             let mut o = opts();
-            o.initial_speed = (to - from as f64).signum() * v.to_radians();
+            o.initial_speed = (to - from).signum() * v.to_radians();
             let mut ctl = Constant { values: session::levels(&m, &format!("{group}=1"), 0.0).unwrap(), as_activation: false };
             let mode = Mode::Isokinetic { from_deg: from, to_deg: to, velocity_dps: v, ramp_s: 0.0, preactivate_s: 0.0, free_when_slower: false };
             let res = session::trial(&m, "isokinetic", mode, DynamometerSettings::default(), duration, &o, &mut ctl).unwrap();

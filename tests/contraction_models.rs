@@ -214,6 +214,6 @@ fn degroote_contractile_element_never_pushes_at_fast_shortening() {
         let (_, out) = m.evaluate(&input, ft);
         println!("f̃_T {ft}: fibre velocity {:.3} m/s, CE force {:.2} N", out.fiber_velocity, out.ce_force);
         assert!(out.ce_force >= -2e-3 * h.max_isometric_force, "CE force {} N", out.ce_force);
-        assert!(out.fiber_velocity >= -1.0 * h.max_contraction_velocity * h.optimal_fiber_length - 1e-12);
+        assert!(out.fiber_velocity >= -h.max_contraction_velocity * h.optimal_fiber_length - 1e-12);
     }
 }

@@ -35,7 +35,7 @@ fn generalised_force_from_point_forces_equals_sum_of_lever_arm_times_force() {
             opts.gravity = false;
             opts.stops = None;
             opts.locked[sh] = Some(q[sh]);
-            let mut plant = Plant::new(&m, &opts, &q, &vec![0.0; 2]).unwrap();
+            let mut plant = Plant::new(&m, &opts, &q, &[0.0; 2]).unwrap();
             let mut geo = GeometryState::new(&m);
             geo.update(&m, plant.q(), plant.qdot(), &[]);
             let forces: Vec<f64> = (0..m.mtcs.len()).map(|j| 50.0 + 37.0 * j as f64).collect();

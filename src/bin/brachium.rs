@@ -33,20 +33,32 @@ fn print_csv(header: &[String], rows: impl Iterator<Item = Vec<String>>) -> Resu
     w.flush().map_err(|e| Error::io("<stdout>", e))
 }
 
-/// Write results: CSVs and an optional recording; print the peak-torque table.
-fn write_results(
-    model: &Model,
-    results: &[TrialResult],
-    efforts: &[Option<f64>],
-    csv_dir: Option<&std::path::Path>,
-    csv_file: Option<&std::path::Path>,
-    rrd: Option<&std::path::Path>,
+/// Where a command's trial results go, and what it must never overwrite.
+struct Outputs<'a> {
+    /// A CSV per trial in this directory.
+    csv_dir: Option<&'a std::path::Path>,
+    /// The first trial's CSV to this file.
+    csv_file: Option<&'a std::path::Path>,
+    /// A rerun recording.
+    rrd: Option<&'a std::path::Path>,
+    /// Files the command read.
+    inputs: &'a [std::path::PathBuf],
+    /// Overwrite files brachium did not write.
+    force: bool,
+    /// No progress bar.
+    quiet: bool,
+}
+
+/// What the recording needs besides the results: the step (s) and the locked shoulder angle (rad).
+struct RecordingPose {
     dt: f64,
     shoulder: f64,
-    quiet: bool,
-    force: bool,
-    inputs: &[std::path::PathBuf],
-) -> Result<()> {
+}
+
+/// Write results: CSVs and an optional recording; print the peak-torque table.
+fn write_results(model: &Model, results: &[TrialResult], efforts: &[Option<f64>], pose: RecordingPose, o: &Outputs) -> Result<()> {
+    let Outputs { csv_dir, csv_file, rrd, inputs, force, quiet } = *o;
+    let RecordingPose { dt, shoulder } = pose;
     // Every output is checked before the first write: never an input, never a file brachium did not write.
     let mut outputs: Vec<std::path::PathBuf> = Vec::new();
     if let Some(dir) = csv_dir {
@@ -68,10 +80,10 @@ fn write_results(
             record::csv::write(r, &dir.join(format!("{}.csv", r.name)), force)?;
         }
     }
-    if let Some(f) = csv_file {
-        if let Some(r) = results.first() {
-            record::csv::write(r, f, force)?;
-        }
+    if let Some(f) = csv_file
+        && let Some(r) = results.first()
+    {
+        record::csv::write(r, f, force)?;
     }
     if let Some(path) = rrd {
         #[cfg(feature = "rerun")]
@@ -184,197 +196,244 @@ impl SessionArgs {
 enum Command {
     /// Run the built-in Biodex session (seed 003) on a model: writes an .rrd recording,
     /// a CSV per trial and prints the peak torques.
-    Session {
-        /// Model directory.
-        #[arg(long, default_value = "models/arm26")]
-        model: PathBuf,
-        /// Output directory for the CSVs.
-        #[arg(long, default_value = "session")]
-        out: PathBuf,
-        /// rerun recording to write.
-        #[arg(long, default_value = "session.rrd")]
-        rrd: PathBuf,
-        /// Seed of the synthetic EMG.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Contraction model for every MTC.
-        #[arg(long)]
-        muscle_model: Option<String>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-        /// Overwrite outputs that brachium did not write.
-        #[arg(long)]
-        force: bool,
-    },
+    Session(BuiltinSessionArgs),
     /// Simulate the trials of a protocol file.
-    Simulate {
-        /// Protocol file (brachium-protocol/1).
-        protocol: PathBuf,
-        /// A measured trial (brachium-trial/1) to simulate instead of the protocol's trials.
-        #[arg(long)]
-        trial: Option<PathBuf>,
-        /// Model directory (default: the protocol's).
-        #[arg(long)]
-        model: Option<PathBuf>,
-        /// rerun recording to write.
-        #[arg(long)]
-        rrd: Option<PathBuf>,
-        /// CSV to write (one trial) or directory (several).
-        #[arg(long)]
-        csv: Option<PathBuf>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-        /// Overwrite outputs that brachium did not write.
-        #[arg(long)]
-        force: bool,
-    },
+    Simulate(SimulateArgs),
     /// Steady isometric torque at a set of angles (CSV to stdout).
-    Isometric {
-        #[command(flatten)]
-        common: Common,
-        /// Angles FROM:TO:STEP or a single value (degrees).
-        #[arg(long, default_value = "10:130:10", allow_hyphen_values = true)]
-        angles_deg: String,
-        /// Hold per angle (s).
-        #[arg(long, default_value_t = 0.5, value_parser = finite_f64, allow_negative_numbers = true)]
-        hold_s: f64,
-    },
+    Isometric(IsometricArgs),
     /// An isokinetic trial (CSV to stdout, one row per output step).
-    Isokinetic {
-        #[command(flatten)]
-        common: Common,
-        /// Set speed (degrees/s).
-        #[arg(long, default_value_t = 120.0, value_parser = finite_f64, allow_negative_numbers = true)]
-        velocity_dps: f64,
-        /// Start angle (degrees).
-        #[arg(long, default_value_t = 10.0, value_parser = finite_f64, allow_negative_numbers = true)]
-        from_deg: f64,
-        /// End angle (degrees).
-        #[arg(long, default_value_t = 130.0, value_parser = finite_f64, allow_negative_numbers = true)]
-        to_deg: f64,
-        /// Isometric hold at the start (s).
-        #[arg(long, default_value_t = 0.3, value_parser = finite_f64, allow_negative_numbers = true)]
-        preactivate_s: f64,
-        /// Machine acceleration/deceleration time (s).
-        #[arg(long, default_value_t = 0.0, value_parser = finite_f64, allow_negative_numbers = true)]
-        ramp_s: f64,
-        /// Drive the lever along the speed profile even when the subject is slower.
-        #[arg(long)]
-        driven: bool,
-        /// Rows per second written.
-        #[arg(long, default_value_t = 200.0, value_parser = finite_f64, allow_negative_numbers = true)]
-        output_hz: f64,
-    },
+    Isokinetic(IsokineticArgs),
     /// Import an OpenSim 4 model into brachium model files (URDF + model.toml + OBJ meshes).
-    ImportOsim {
-        /// The .osim file.
-        file: PathBuf,
-        /// Output model directory.
-        #[arg(long)]
-        out: PathBuf,
-        /// Where to write converted meshes (default: OUT/meshes).
-        #[arg(long)]
-        mesh_dir: Option<PathBuf>,
-        /// Extra directories to search for mesh files (besides the model's folder and its Geometry/).
-        #[arg(long)]
-        geometry_dir: Vec<PathBuf>,
-        /// Addition files (MTCs, wrap objects, frames from other models) to merge in.
-        #[arg(long)]
-        add: Vec<PathBuf>,
-        /// Overwrite files not written by brachium.
-        #[arg(long)]
-        force: bool,
-    },
+    ImportOsim(ImportOsimArgs),
     /// Isolated-muscle ergometer: run an ergometer protocol on a muscle file (CSV out).
-    Ergometer {
-        /// Muscle file (brachium-muscle/1), e.g. models/muscles/haeufle2014_mus01.toml.
-        #[arg(long)]
-        muscle: PathBuf,
-        /// Ergometer protocol (brachium-ergometer/1), e.g. models/ergometer/mus01_isometric.toml.
-        #[arg(long)]
-        protocol: PathBuf,
-        /// Contraction model instead of the muscle file's.
-        #[arg(long)]
-        muscle_model: Option<String>,
-        /// CSV to write (default: stdout).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Overwrite an output that brachium did not write.
-        #[arg(long)]
-        force: bool,
-    },
+    Ergometer(ErgometerArgs),
     /// Calibrate a model to a session of measured trials (a directory of
     /// brachium-trial/1 sidecars, or sidecar files): writes the calibrated
     /// model, calibration.json, report.md and plots/.
-    Calibrate {
-        #[command(flatten)]
-        args: SessionArgs,
-    },
+    Calibrate(CalibrateArgs),
     /// Discrepancy workflow on a session: calibrate without any candidate
     /// effect, screen every candidate, recalibrate the most promising, decide
     /// by blocked cross-validation over trials, and write the report and the
     /// model with the missing effect.
-    Discover {
-        #[command(flatten)]
-        args: SessionArgs,
-        /// EMG chain the raw EMG is processed with again for discovery
-        /// (seed003, ceinms, hof1981, sanger2007), or `trial` for each trial
-        /// file's own chain. Default: Sanger's Bayesian amplitude estimate.
-        #[arg(long, default_value = "sanger2007")]
-        envelope: String,
-        /// Fit without the torque error model: errors unweighted within a
-        /// trial, trials weighted by 1/(variance × steps) (CEINMS's
-        /// objective). Default: every step weighted by 1/σ, σ² = a + b τ²
-        /// (a from the torque's successive differences, b from the
-        /// baseline's residuals), every trial alike.
-        #[arg(long)]
-        unweighted: bool,
-    },
+    Discover(DiscoverArgs),
     /// Write a synthetic measured session (trial sidecars, data and raw EMG CSVs)
     /// from a known "true" subject, for trying and checking calibration.
-    SynthSession {
-        /// Output directory.
-        #[arg(long)]
-        out: PathBuf,
-        /// Model directory.
-        #[arg(long, default_value = "models/arm26")]
-        model: PathBuf,
-        /// Seed of EMG and noise.
-        #[arg(long, default_value_t = 7)]
-        seed: u64,
-        /// Torque noise SD (N m).
-        #[arg(long, default_value_t = 0.3)]
-        noise_nm: f64,
-        /// Effect the subject has and the model lacks, NAME[=VALUE]: none,
-        /// strength, tendon_slack, optimal_fiber (controls), delay,
-        /// activation_nonlinearity, activation_dynamics,
-        /// length_dependent_activation, history, fatigue, session_fatigue,
-        /// session_potentiation, angle_offset, torque_offset,
-        /// gravity_correction_error.
-        #[arg(long, default_value = "none")]
-        effect: String,
-        /// Overwrite outputs that brachium did not write.
-        #[arg(long)]
-        force: bool,
-    },
+    SynthSession(SynthSessionArgs),
     /// Print MTC lengths and elbow lever arms as CSV.
-    Geometry {
-        /// Model directory.
-        #[arg(long, default_value = "models/arm26")]
-        model: PathBuf,
-        /// Shoulder elevation (degrees).
-        #[arg(long, default_value_t = 0.0, value_parser = finite_f64, allow_negative_numbers = true)]
-        shoulder_deg: f64,
-        /// Elbow angles FROM:TO:STEP or a single value (degrees).
-        #[arg(long, default_value = "0:130:1", allow_hyphen_values = true)]
-        elbow_deg: String,
-        /// Reproduce OpenSim 4.6's path lengths for paths with several wraps
-        /// (it measures them with wrap points cached from the first wrap iteration).
-        #[arg(long)]
-        opensim46_lengths: bool,
-    },
+    Geometry(GeometryArgs),
+}
+
+/// Run the built-in Biodex session (seed 003) on a model: writes an .rrd recording,
+/// a CSV per trial and prints the peak torques.
+#[derive(clap::Args)]
+struct BuiltinSessionArgs {
+    /// Model directory.
+    #[arg(long, default_value = "models/arm26")]
+    model: PathBuf,
+    /// Output directory for the CSVs.
+    #[arg(long, default_value = "session")]
+    out: PathBuf,
+    /// rerun recording to write.
+    #[arg(long, default_value = "session.rrd")]
+    rrd: PathBuf,
+    /// Seed of the synthetic EMG.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Contraction model for every MTC.
+    #[arg(long)]
+    muscle_model: Option<String>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// Overwrite outputs that brachium did not write.
+    #[arg(long)]
+    force: bool,
+}
+
+/// Simulate the trials of a protocol file.
+#[derive(clap::Args)]
+struct SimulateArgs {
+    /// Protocol file (brachium-protocol/1).
+    protocol: PathBuf,
+    /// A measured trial (brachium-trial/1) to simulate instead of the protocol's trials.
+    #[arg(long)]
+    trial: Option<PathBuf>,
+    /// Model directory (default: the protocol's).
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// rerun recording to write.
+    #[arg(long)]
+    rrd: Option<PathBuf>,
+    /// CSV to write (one trial) or directory (several).
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// Overwrite outputs that brachium did not write.
+    #[arg(long)]
+    force: bool,
+}
+
+/// Steady isometric torque at a set of angles (CSV to stdout).
+#[derive(clap::Args)]
+struct IsometricArgs {
+    #[command(flatten)]
+    common: Common,
+    /// Angles FROM:TO:STEP or a single value (degrees).
+    #[arg(long, default_value = "10:130:10", allow_hyphen_values = true)]
+    angles_deg: String,
+    /// Hold per angle (s).
+    #[arg(long, default_value_t = 0.5, value_parser = finite_f64, allow_negative_numbers = true)]
+    hold_s: f64,
+}
+
+/// An isokinetic trial (CSV to stdout, one row per output step).
+#[derive(clap::Args)]
+struct IsokineticArgs {
+    #[command(flatten)]
+    common: Common,
+    /// Set speed (degrees/s).
+    #[arg(long, default_value_t = 120.0, value_parser = finite_f64, allow_negative_numbers = true)]
+    velocity_dps: f64,
+    /// Start angle (degrees).
+    #[arg(long, default_value_t = 10.0, value_parser = finite_f64, allow_negative_numbers = true)]
+    from_deg: f64,
+    /// End angle (degrees).
+    #[arg(long, default_value_t = 130.0, value_parser = finite_f64, allow_negative_numbers = true)]
+    to_deg: f64,
+    /// Isometric hold at the start (s).
+    #[arg(long, default_value_t = 0.3, value_parser = finite_f64, allow_negative_numbers = true)]
+    preactivate_s: f64,
+    /// Machine acceleration/deceleration time (s).
+    #[arg(long, default_value_t = 0.0, value_parser = finite_f64, allow_negative_numbers = true)]
+    ramp_s: f64,
+    /// Drive the lever along the speed profile even when the subject is slower.
+    #[arg(long)]
+    driven: bool,
+    /// Rows per second written.
+    #[arg(long, default_value_t = 200.0, value_parser = finite_f64, allow_negative_numbers = true)]
+    output_hz: f64,
+}
+
+/// Import an OpenSim 4 model into brachium model files (URDF + model.toml + OBJ meshes).
+#[derive(clap::Args)]
+struct ImportOsimArgs {
+    /// The .osim file.
+    file: PathBuf,
+    /// Output model directory.
+    #[arg(long)]
+    out: PathBuf,
+    /// Where to write converted meshes (default: OUT/meshes).
+    #[arg(long)]
+    mesh_dir: Option<PathBuf>,
+    /// Extra directories to search for mesh files (besides the model's folder and its Geometry/).
+    #[arg(long)]
+    geometry_dir: Vec<PathBuf>,
+    /// Addition files (MTCs, wrap objects, frames from other models) to merge in.
+    #[arg(long)]
+    add: Vec<PathBuf>,
+    /// Overwrite files not written by brachium.
+    #[arg(long)]
+    force: bool,
+}
+
+/// Isolated-muscle ergometer: run an ergometer protocol on a muscle file (CSV out).
+#[derive(clap::Args)]
+struct ErgometerArgs {
+    /// Muscle file (brachium-muscle/1), e.g. models/muscles/haeufle2014_mus01.toml.
+    #[arg(long)]
+    muscle: PathBuf,
+    /// Ergometer protocol (brachium-ergometer/1), e.g. models/ergometer/mus01_isometric.toml.
+    #[arg(long)]
+    protocol: PathBuf,
+    /// Contraction model instead of the muscle file's.
+    #[arg(long)]
+    muscle_model: Option<String>,
+    /// CSV to write (default: stdout).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Overwrite an output that brachium did not write.
+    #[arg(long)]
+    force: bool,
+}
+
+/// Calibrate a model to a session of measured trials (a directory of
+/// brachium-trial/1 sidecars, or sidecar files): writes the calibrated
+/// model, calibration.json, report.md and plots/.
+#[derive(clap::Args)]
+struct CalibrateArgs {
+    #[command(flatten)]
+    args: SessionArgs,
+}
+
+/// Discrepancy workflow on a session: calibrate without any candidate
+/// effect, screen every candidate, recalibrate the most promising, decide
+/// by blocked cross-validation over trials, and write the report and the
+/// model with the missing effect.
+#[derive(clap::Args)]
+struct DiscoverArgs {
+    #[command(flatten)]
+    args: SessionArgs,
+    /// EMG chain the raw EMG is processed with again for discovery
+    /// (seed003, ceinms, hof1981, sanger2007), or `trial` for each trial
+    /// file's own chain. Default: Sanger's Bayesian amplitude estimate.
+    #[arg(long, default_value = "sanger2007")]
+    envelope: String,
+    /// Fit without the torque error model: errors unweighted within a
+    /// trial, trials weighted by 1/(variance × steps) (CEINMS's
+    /// objective). Default: every step weighted by 1/σ, σ² = a + b τ²
+    /// (a from the torque's successive differences, b from the
+    /// baseline's residuals), every trial alike.
+    #[arg(long)]
+    unweighted: bool,
+}
+
+/// Write a synthetic measured session (trial sidecars, data and raw EMG CSVs)
+/// from a known "true" subject, for trying and checking calibration.
+#[derive(clap::Args)]
+struct SynthSessionArgs {
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+    /// Model directory.
+    #[arg(long, default_value = "models/arm26")]
+    model: PathBuf,
+    /// Seed of EMG and noise.
+    #[arg(long, default_value_t = 7)]
+    seed: u64,
+    /// Torque noise SD (N m).
+    #[arg(long, default_value_t = 0.3)]
+    noise_nm: f64,
+    /// Effect the subject has and the model lacks, NAME[=VALUE]: none,
+    /// strength, tendon_slack, optimal_fiber (controls), delay,
+    /// activation_nonlinearity, activation_dynamics,
+    /// length_dependent_activation, history, fatigue, session_fatigue,
+    /// session_potentiation, angle_offset, torque_offset,
+    /// gravity_correction_error.
+    #[arg(long, default_value = "none")]
+    effect: String,
+    /// Overwrite outputs that brachium did not write.
+    #[arg(long)]
+    force: bool,
+}
+
+/// Print MTC lengths and elbow lever arms as CSV.
+#[derive(clap::Args)]
+struct GeometryArgs {
+    /// Model directory.
+    #[arg(long, default_value = "models/arm26")]
+    model: PathBuf,
+    /// Shoulder elevation (degrees).
+    #[arg(long, default_value_t = 0.0, value_parser = finite_f64, allow_negative_numbers = true)]
+    shoulder_deg: f64,
+    /// Elbow angles FROM:TO:STEP or a single value (degrees).
+    #[arg(long, default_value = "0:130:1", allow_hyphen_values = true)]
+    elbow_deg: String,
+    /// Reproduce OpenSim 4.6's path lengths for paths with several wraps
+    /// (it measures them with wrap points cached from the first wrap iteration).
+    #[arg(long)]
+    opensim46_lengths: bool,
 }
 
 /// Load the trial sidecars of a session (directories are searched for `*.toml`).
@@ -403,7 +462,7 @@ fn parse_range_deg(s: &str, what: &str) -> Result<Vec<f64>> {
         [v] if v.is_finite() => Ok(vec![*v]),
         [a, b, st] if a.is_finite() && b.is_finite() && *st > 0.0 => {
             let n = ((b - a) / st + 1e-9).floor();
-            if n < 0.0 || n > 1e6 {
+            if !(0.0..=1e6).contains(&n) {
                 return Err(bad());
             }
             Ok((0..=n as usize).map(|k| a + k as f64 * st).collect())
@@ -420,262 +479,278 @@ fn finite_f64(s: &str) -> std::result::Result<f64, String> {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Session { model, out, rrd, seed, muscle_model, quiet, force } => {
-            let m = Model::load(&model)?;
-            let mut p = session::builtin_session(&m, seed);
-            p.sim.muscle_model = muscle_model;
+        Command::Session(a) => session(a),
+        Command::Simulate(a) => simulate(a),
+        Command::Isometric(a) => isometric(a),
+        Command::Isokinetic(a) => isokinetic(a),
+        Command::ImportOsim(a) => import_osim(a),
+        Command::Ergometer(a) => ergometer(a),
+        Command::Calibrate(a) => calibrate(a),
+        Command::Discover(a) => discover(a),
+        Command::SynthSession(a) => synth_session(a),
+        Command::Geometry(a) => geometry(a),
+    }
+}
+
+/// `brachium session`.
+fn session(BuiltinSessionArgs { model, out, rrd, seed, muscle_model, quiet, force }: BuiltinSessionArgs) -> Result<()> {
+    let m = Model::load(&model)?;
+    let mut p = session::builtin_session(&m, seed);
+    p.sim.muscle_model = muscle_model;
+    let pb = progress(p.trials.len(), quiet);
+    let mut cache = session::TableCache::default();
+    let mut results = Vec::new();
+    for t in &p.trials {
+        pb.set_message(t.name.clone());
+        results.push(session::run_trial(&m, &p, t, std::path::Path::new("."), &mut cache)?);
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    let efforts: Vec<Option<f64>> = p.trials.iter().map(|t| t.effort).collect();
+    let inputs = [model.join("model.toml")];
+    let outputs = Outputs { csv_dir: Some(&out), csv_file: None, rrd: Some(&rrd), inputs: &inputs, force, quiet };
+    write_results(&m, &results, &efforts, RecordingPose { dt: p.sim.dt_s, shoulder: p.dynamometer.shoulder_deg.to_radians() }, &outputs)?;
+    eprintln!("wrote {} and {} CSV files in {}", rrd.display(), results.len(), out.display());
+    Ok(())
+}
+
+/// `brachium simulate`.
+fn simulate(SimulateArgs { protocol, trial, model, rrd, csv, quiet, force }: SimulateArgs) -> Result<()> {
+    let p = ProtocolFile::load(&protocol)?;
+    let dir = protocol.parent().unwrap_or(std::path::Path::new(".")).to_path_buf();
+    let model_dir = model
+        .or_else(|| p.model.as_ref().map(|m| dir.join(m)))
+        .ok_or_else(|| Error::invalid(protocol.display().to_string(), "model", "no model given", "set model = \"DIR\" in the protocol or pass --model"))?;
+    let m = Model::load(&model_dir)?;
+    let mut cache = session::TableCache::default();
+    // What the command reads, which it must never write.
+    let mut inputs = vec![protocol.clone(), model_dir.join("model.toml")];
+    let (results, efforts): (Vec<TrialResult>, Vec<Option<f64>>) = match &trial {
+        Some(tf) => {
+            let t = brachium::protocol::trial::Trial::load(tf, &m)?;
+            let base = tf.parent().unwrap_or(std::path::Path::new("."));
+            inputs.push(tf.clone());
+            inputs.push(base.join(&t.file.data));
+            inputs.extend(t.file.emg.file.as_ref().map(|e| base.join(e)));
+            let shoulder = t.file.dynamometer.shoulder_deg.to_radians();
+            let mut opts = session::sim_options(&p.sim, shoulder);
+            opts.table = Some(cache.get(&m, shoulder)?);
+            (vec![session::run_measured_trial(&m, &t, &opts, None)?], vec![t.file.effort])
+        }
+        None => {
             let pb = progress(p.trials.len(), quiet);
-            let mut cache = session::TableCache::default();
-            let mut results = Vec::new();
+            let mut v = Vec::new();
             for t in &p.trials {
                 pb.set_message(t.name.clone());
-                results.push(session::run_trial(&m, &p, t, std::path::Path::new("."), &mut cache)?);
+                v.push(session::run_trial(&m, &p, t, &dir, &mut cache)?);
                 pb.inc(1);
             }
             pb.finish_and_clear();
-            let efforts: Vec<Option<f64>> = p.trials.iter().map(|t| t.effort).collect();
-            write_results(&m, &results, &efforts, Some(&out), None, Some(&rrd), p.sim.dt_s, p.dynamometer.shoulder_deg.to_radians(), quiet, force, &[model.join("model.toml")])?;
-            eprintln!("wrote {} and {} CSV files in {}", rrd.display(), results.len(), out.display());
-            Ok(())
+            (v, p.trials.iter().map(|t| t.effort).collect())
         }
-        Command::Simulate { protocol, trial, model, rrd, csv, quiet, force } => {
-            let p = ProtocolFile::load(&protocol)?;
-            let dir = protocol.parent().unwrap_or(std::path::Path::new(".")).to_path_buf();
-            let model_dir = model
-                .or_else(|| p.model.as_ref().map(|m| dir.join(m)))
-                .ok_or_else(|| Error::invalid(protocol.display().to_string(), "model", "no model given", "set model = \"DIR\" in the protocol or pass --model"))?;
-            let m = Model::load(&model_dir)?;
-            let mut cache = session::TableCache::default();
-            // What the command reads, which it must never write.
-            let mut inputs = vec![protocol.clone(), model_dir.join("model.toml")];
-            let (results, efforts): (Vec<TrialResult>, Vec<Option<f64>>) = match &trial {
-                Some(tf) => {
-                    let t = brachium::protocol::trial::Trial::load(tf, &m)?;
-                    let base = tf.parent().unwrap_or(std::path::Path::new("."));
-                    inputs.push(tf.clone());
-                    inputs.push(base.join(&t.file.data));
-                    inputs.extend(t.file.emg.file.as_ref().map(|e| base.join(e)));
-                    let shoulder = t.file.dynamometer.shoulder_deg.to_radians();
-                    let mut opts = session::sim_options(&p.sim, shoulder);
-                    opts.table = Some(cache.get(&m, shoulder)?);
-                    (vec![session::run_measured_trial(&m, &t, &opts, None)?], vec![t.file.effort])
-                }
-                None => {
-                    let pb = progress(p.trials.len(), quiet);
-                    let mut v = Vec::new();
-                    for t in &p.trials {
-                        pb.set_message(t.name.clone());
-                        v.push(session::run_trial(&m, &p, t, &dir, &mut cache)?);
-                        pb.inc(1);
-                    }
-                    pb.finish_and_clear();
-                    (v, p.trials.iter().map(|t| t.effort).collect())
-                }
-            };
-            let (csv_dir, csv_file) = match &csv {
-                Some(c) if results.len() > 1 || c.is_dir() => (Some(c.as_path()), None),
-                Some(c) => (None, Some(c.as_path())),
-                None => (None, None),
-            };
-            write_results(&m, &results, &efforts, csv_dir, csv_file, rrd.as_deref(), p.sim.dt_s, p.dynamometer.shoulder_deg.to_radians(), quiet, force, &inputs)
+    };
+    let (csv_dir, csv_file) = match &csv {
+        Some(c) if results.len() > 1 || c.is_dir() => (Some(c.as_path()), None),
+        Some(c) => (None, Some(c.as_path())),
+        None => (None, None),
+    };
+    let outputs = Outputs { csv_dir, csv_file, rrd: rrd.as_deref(), inputs: &inputs, force, quiet };
+    write_results(&m, &results, &efforts, RecordingPose { dt: p.sim.dt_s, shoulder: p.dynamometer.shoulder_deg.to_radians() }, &outputs)
+}
+
+/// `brachium isometric`.
+fn isometric(IsometricArgs { common, angles_deg, hold_s }: IsometricArgs) -> Result<()> {
+    let m = Model::load(&common.model)?;
+    let angles = parse_range_deg(&angles_deg, "--angles-deg")?;
+    let values = session::levels(&m, &common.activation, 0.0)?;
+    let rad: Vec<f64> = angles.iter().map(|a| a.to_radians()).collect();
+    let rows = session::isometric(&m, &rad, &values, !common.excitation, hold_s, &common.sim(), DynamometerSettings { shoulder_deg: common.shoulder_deg, ..Default::default() })?;
+    let mut header = vec!["elbow_deg".to_string(), "mtc_torque_nm".to_string()];
+    header.extend(m.mtcs.iter().map(|x| format!("{}_force_n", x.name)));
+    print_csv(
+        &header,
+        rows.iter().map(|r| {
+            let mut v = vec![format!("{:.4}", r.elbow.to_degrees()), format!("{:.6}", r.mtc_torque)];
+            v.extend(r.forces.iter().map(|f| format!("{f:.6}")));
+            v
+        }),
+    )
+}
+
+/// `brachium isokinetic`.
+fn isokinetic(IsokineticArgs { common, velocity_dps, from_deg, to_deg, preactivate_s, ramp_s, driven, output_hz }: IsokineticArgs) -> Result<()> {
+    let m = Model::load(&common.model)?;
+    let mode = Mode::Isokinetic { from_deg, to_deg, velocity_dps, ramp_s, preactivate_s, free_when_slower: !driven };
+    brachium::protocol::files::check_mode(&mode, "<cli>", "isokinetic")?;
+    let mut opts = common.sim();
+    opts.record_every = ((1.0 / output_hz) / opts.dt).round().max(1.0) as usize;
+    let mut ctl = Constant { values: session::levels(&m, &common.activation, 0.0)?, as_activation: !common.excitation };
+    let dur = preactivate_s + (to_deg - from_deg).abs() / velocity_dps + ramp_s + 0.3;
+    let res = session::trial(&m, "isokinetic", mode, DynamometerSettings { shoulder_deg: common.shoulder_deg, ..Default::default() }, dur, &opts, &mut ctl)?;
+    record::csv::write_to(&res, std::io::stdout().lock(), "<stdout>")
+}
+
+/// `brachium import-osim`.
+fn import_osim(ImportOsimArgs { file, out, mesh_dir, geometry_dir, add, force }: ImportOsimArgs) -> Result<()> {
+    let mut dirs = vec![];
+    if let Some(p) = file.parent() {
+        dirs.push(p.to_path_buf());
+        dirs.push(p.join("Geometry"));
+    }
+    dirs.extend(geometry_dir);
+    let mut imported = model::osim::import(&file, &dirs)?;
+    let mut notes = Vec::new();
+    for a in &add {
+        notes.extend(model::addition::apply(&mut imported.model, a)?);
+    }
+    let mesh_dir = mesh_dir.unwrap_or_else(|| out.join("meshes"));
+    let written = model::write::write_imported(&imported, &file, &out, &mesh_dir, &notes, force)?;
+    // Check the result loads.
+    let m = Model::load(&out)?;
+    for w in &imported.warnings {
+        eprintln!("note: {w}");
+    }
+    for n in &notes {
+        eprintln!("added: {n}");
+    }
+    for w in &written {
+        eprintln!("wrote {}", w.display());
+    }
+    eprintln!("model `{}`: {} links, {} coordinates, {} MTCs", m.name, m.links.len(), m.coordinates.len(), m.mtcs.len());
+    Ok(())
+}
+
+/// `brachium ergometer`.
+fn ergometer(ErgometerArgs { muscle, protocol, muscle_model, out, force }: ErgometerArgs) -> Result<()> {
+    let m = model::muscle_file::MuscleFile::load(&muscle)?;
+    let p = brachium::protocol::ergometer::ErgometerProtocol::load(&protocol)?;
+    let name = muscle_model.as_deref().unwrap_or(&m.contraction);
+    let label = if muscle_model.is_some() { "<cli --muscle-model>".to_string() } else { muscle.display().to_string() };
+    let unit = brachium::muscle::build_isolated(&m, Some(name), p.dt_s, &label)?;
+    let res = brachium::sim::ergometer::run_unit(unit.view(), &p)?;
+    match out {
+        Some(path) => {
+            model::write::check_overwrite_data(&path, force)?;
+            let f = std::fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
+            record::csv::write_ergometer(&res, std::io::BufWriter::new(f), &path.display().to_string())?;
+            let peak = res.force().iter().cloned().fold(f64::MIN, f64::max);
+            eprintln!("{} on {} ({}): {} rows, peak force {peak:.3} N → {}", p.name, m.name, name, res.time.len(), path.display());
         }
-        Command::Isometric { common, angles_deg, hold_s } => {
-            let m = Model::load(&common.model)?;
-            let angles = parse_range_deg(&angles_deg, "--angles-deg")?;
-            let values = session::levels(&m, &common.activation, 0.0)?;
-            let rad: Vec<f64> = angles.iter().map(|a| a.to_radians()).collect();
-            let rows = session::isometric(&m, &rad, &values, !common.excitation, hold_s, &common.sim(), DynamometerSettings { shoulder_deg: common.shoulder_deg, ..Default::default() })?;
-            let mut header = vec!["elbow_deg".to_string(), "mtc_torque_nm".to_string()];
-            header.extend(m.mtcs.iter().map(|x| format!("{}_force_n", x.name)));
-            print_csv(
-                &header,
-                rows.iter().map(|r| {
-                    let mut v = vec![format!("{:.4}", r.elbow.to_degrees()), format!("{:.6}", r.mtc_torque)];
-                    v.extend(r.forces.iter().map(|f| format!("{f:.6}")));
-                    v
-                }),
-            )
+        None => record::csv::write_ergometer(&res, std::io::stdout().lock(), "<stdout>")?,
+    }
+    Ok(())
+}
+
+/// `brachium calibrate`.
+fn calibrate(CalibrateArgs { args }: CalibrateArgs) -> Result<()> {
+    use brachium::fitting::calibration;
+    let (m, trials, cfg) = args.load()?;
+    let SessionArgs { out, quiet, force, .. } = args;
+    let budget = cfg.annealing.max_evals;
+    let pb = progress(budget, quiet);
+    pb.set_message("annealing");
+    let replays = calibration::prepare(&m, &trials, cfg.replay_dt_s)?;
+    let r = calibration::calibrate_replays(&m, &replays, &cfg, &|n, best| {
+        pb.set_position(n.min(budget) as u64);
+        pb.set_message(format!("best {best:.5}"));
+    })?;
+    pb.finish_and_clear();
+    calibration::report::write_model(&m, &r, &out, force)?;
+    let sims = calibration::replay_estimates(&m, replays, &cfg, &r)?;
+    calibration::report::write_outputs(&r, &sims, &out, force)?;
+    println!("parameter,value,std_error,start,lo,hi");
+    for e in &r.estimates {
+        println!("{},{:.6},{},{:.6},{},{}", e.label, e.value, e.std_error.map(|s| format!("{s:.6}")).unwrap_or_default(), e.start, e.bounds[0], e.bounds[1]);
+    }
+    eprintln!("objective {:.5} → {:.5}; not identifiable: {:?}; wrote {}/model.toml, calibration.json, report.md, plots/", r.objective.0, r.objective.1, r.not_identifiable, out.display());
+    Ok(())
+}
+
+/// `brachium discover`.
+fn discover(DiscoverArgs { args, envelope, unweighted }: DiscoverArgs) -> Result<()> {
+    use brachium::fitting::discovery;
+    let envelope = match envelope.as_str() {
+        "trial" => None,
+        name => Some(
+            brachium::emg::Chain::preset_name(name)
+                .ok_or_else(|| Error::invalid("<cli>", "--envelope", format!("`{name}`"), format!("use trial or one of {}", brachium::emg::Chain::PRESETS.join(", "))))?,
+        ),
+    };
+    // Loaded once, with the chain discovery uses: discover then has nothing to re-process.
+    let (m, trials, cfg) = args.load_with_chain(envelope)?;
+    let SessionArgs { out, quiet, force, .. } = args;
+    let options = discovery::DiscoveryOptions { envelope, error_model: !unweighted, ..Default::default() };
+    let d = discovery::discover(&m, &trials, &cfg, &options, &|s| {
+        if !quiet {
+            eprintln!("discover: {s}");
         }
-        Command::Isokinetic { common, velocity_dps, from_deg, to_deg, preactivate_s, ramp_s, driven, output_hz } => {
-            let m = Model::load(&common.model)?;
-            let mode = Mode::Isokinetic { from_deg, to_deg, velocity_dps, ramp_s, preactivate_s, free_when_slower: !driven };
-            brachium::protocol::files::check_mode(&mode, "<cli>", "isokinetic")?;
-            let mut opts = common.sim();
-            opts.record_every = ((1.0 / output_hz) / opts.dt).round().max(1.0) as usize;
-            let mut ctl = Constant { values: session::levels(&m, &common.activation, 0.0)?, as_activation: !common.excitation };
-            let dur = preactivate_s + (to_deg - from_deg).abs() / velocity_dps + ramp_s + 0.3;
-            let res = session::trial(&m, "isokinetic", mode, DynamometerSettings { shoulder_deg: common.shoulder_deg, ..Default::default() }, dur, &opts, &mut ctl)?;
-            record::csv::write_to(&res, std::io::stdout().lock(), "<stdout>")
-        }
-        Command::ImportOsim { file, out, mesh_dir, geometry_dir, add, force } => {
-            let mut dirs = vec![];
-            if let Some(p) = file.parent() {
-                dirs.push(p.to_path_buf());
-                dirs.push(p.join("Geometry"));
-            }
-            dirs.extend(geometry_dir);
-            let mut imported = model::osim::import(&file, &dirs)?;
-            let mut notes = Vec::new();
-            for a in &add {
-                notes.extend(model::addition::apply(&mut imported.model, a)?);
-            }
-            let mesh_dir = mesh_dir.unwrap_or_else(|| out.join("meshes"));
-            let written = model::write::write_imported(&imported, &file, &out, &mesh_dir, &notes, force)?;
-            // Check the result loads.
-            let m = Model::load(&out)?;
-            for w in &imported.warnings {
-                eprintln!("note: {w}");
-            }
-            for n in &notes {
-                eprintln!("added: {n}");
-            }
-            for w in &written {
-                eprintln!("wrote {}", w.display());
-            }
-            eprintln!("model `{}`: {} links, {} coordinates, {} MTCs", m.name, m.links.len(), m.coordinates.len(), m.mtcs.len());
-            Ok(())
-        }
-        Command::Ergometer { muscle, protocol, muscle_model, out, force } => {
-            let m = model::muscle_file::MuscleFile::load(&muscle)?;
-            let p = brachium::protocol::ergometer::ErgometerProtocol::load(&protocol)?;
-            let name = muscle_model.as_deref().unwrap_or(&m.contraction);
-            let label = if muscle_model.is_some() { "<cli --muscle-model>".to_string() } else { muscle.display().to_string() };
-            let unit = brachium::muscle::build_isolated(&m, Some(name), p.dt_s, &label)?;
-            let res = brachium::sim::ergometer::run_unit(unit.view(), &p)?;
-            match out {
-                Some(path) => {
-                    model::write::check_overwrite_data(&path, force)?;
-                    let f = std::fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
-                    record::csv::write_ergometer(&res, std::io::BufWriter::new(f), &path.display().to_string())?;
-                    let peak = res.force().iter().cloned().fold(f64::MIN, f64::max);
-                    eprintln!("{} on {} ({}): {} rows, peak force {peak:.3} N → {}", p.name, m.name, name, res.time.len(), path.display());
-                }
-                None => record::csv::write_ergometer(&res, std::io::stdout().lock(), "<stdout>")?,
-            }
-            Ok(())
-        }
-        Command::Calibrate { args } => {
-            use brachium::fitting::calibration;
-            let (m, trials, cfg) = args.load()?;
-            let SessionArgs { out, quiet, force, .. } = args;
-            let budget = cfg.annealing.max_evals;
-            let pb = progress(budget, quiet);
-            pb.set_message("annealing");
-            let replays = calibration::prepare(&m, &trials, cfg.replay_dt_s)?;
-            let r = calibration::calibrate_replays(&m, &replays, &cfg, &|n, best| {
-                pb.set_position(n.min(budget) as u64);
-                pb.set_message(format!("best {best:.5}"));
-            })?;
-            pb.finish_and_clear();
-            calibration::report::write_model(&m, &r, &out, force)?;
-            let x: Vec<f64> = r.estimates.iter().map(|e| e.value).collect();
-            let set = calibration::ParameterSet::new(&m, &cfg);
-            let units = set.units(&m, &x, cfg.replay_dt_s)?;
-            let measurement = set.measurement(&x);
-            let sims: Vec<(calibration::ReplayTrial, Vec<f64>)> = replays
-                .into_iter()
-                .map(|t| {
-                    let o = t.run(&units, &measurement).map(|o| o.torque);
-                    o.map(|s| (t, s))
-                })
-                .collect::<Result<_>>()?;
-            calibration::report::write_outputs(&r, &sims, &out, force)?;
-            println!("parameter,value,std_error,start,lo,hi");
-            for e in &r.estimates {
-                println!("{},{:.6},{},{:.6},{},{}", e.label, e.value, e.std_error.map(|s| format!("{s:.6}")).unwrap_or_default(), e.start, e.bounds[0], e.bounds[1]);
-            }
-            eprintln!("objective {:.5} → {:.5}; not identifiable: {:?}; wrote {}/model.toml, calibration.json, report.md, plots/", r.objective.0, r.objective.1, r.not_identifiable, out.display());
-            Ok(())
-        }
-        Command::Discover { args, envelope, unweighted } => {
-            use brachium::fitting::discovery;
-            let envelope = match envelope.as_str() {
-                "trial" => None,
-                name => Some(
-                    brachium::emg::Chain::preset_name(name)
-                        .ok_or_else(|| Error::invalid("<cli>", "--envelope", format!("`{name}`"), format!("use trial or one of {}", brachium::emg::Chain::PRESETS.join(", "))))?,
-                ),
-            };
-            // Loaded once, with the chain discovery uses: discover then has nothing to re-process.
-            let (m, trials, cfg) = args.load_with_chain(envelope)?;
-            let SessionArgs { out, quiet, force, .. } = args;
-            let options = discovery::DiscoveryOptions { envelope, error_model: !unweighted, ..Default::default() };
-            let d = discovery::discover(&m, &trials, &cfg, &options, &|s| {
-                if !quiet {
-                    eprintln!("discover: {s}");
-                }
-            })?;
-            discovery::report::write_outputs(&m, &d, &out, force)?;
-            match &d.answer {
-                discovery::Answer::NoMissingEffect => println!("no missing effect; wrote {0}/discovery.md and the recalibrated model {0}/model.toml", out.display()),
-                a => println!("missing: {}; wrote {1}/discovery.md and {1}/model.toml (with it switched on)", a.label(), out.display()),
-            }
-            eprintln!("discovery took {:.1} s", d.timings.total_s);
-            Ok(())
-        }
-        Command::SynthSession { out, model, seed, noise_nm, effect, force } => {
-            use brachium::fitting::synthetic::{benchmark_subject, discovery_session, parse_hidden_effect, write_session};
-            if !(noise_nm.is_finite() && (0.0..=50.0).contains(&noise_nm)) {
-                return Err(Error::invalid("<cli>", "--noise-nm", format!("{noise_nm}"), "give the torque noise SD in N m, within 0–50"));
-            }
-            let m = Model::load(&model)?;
-            let (hidden, value) = parse_hidden_effect(&effect)?;
-            let subject = brachium::fitting::synthetic::SyntheticSubject { torque_noise_nm: noise_nm, ..benchmark_subject(&hidden, value, seed)? };
-            let paths = write_session(&m, &subject, &discovery_session(&m, seed), &out, force)?;
-            eprintln!(
-                "wrote {} trials to {} (hidden: {} = {value}; {}; torque noise {noise_nm} N m; EMG at {} Hz)",
-                paths.len(),
-                out.display(),
-                hidden.name,
-                hidden.value_meaning,
-                subject.emg_rate_hz
-            );
-            Ok(())
-        }
-        Command::Geometry { model, shoulder_deg, elbow_deg, opensim46_lengths } => {
-            let m = Model::load(&model)?;
-            let elbow = m.elbow_coordinate();
-            let angles = parse_range_deg(&elbow_deg, "--elbow-deg")?;
-            let mut q = m.default_pose();
-            if let Some(s) = m.shoulder_coordinate() {
-                q[s] = shoulder_deg.to_radians();
-            } else if shoulder_deg != 0.0 {
-                return Err(Error::invalid("<cli>", "--shoulder-deg", "the model has no shoulder coordinate", "omit --shoulder-deg"));
-            }
-            let range = m.coordinates[elbow].range;
-            for a in &angles {
-                let r = a.to_radians();
-                if r < range[0] - 1e-9 || r > range[1] + 1e-9 {
-                    return Err(Error::invalid(
-                        "<cli>",
-                        "--elbow-deg",
-                        format!("{a}° is outside the elbow range {:.1}°–{:.1}°", range[0].to_degrees(), range[1].to_degrees()),
-                        "choose angles inside the coordinate's range",
-                    ));
-                }
-            }
-            let rad: Vec<f64> = angles.iter().map(|a| a.to_radians()).collect();
-            let convention = if opensim46_lengths { LengthConvention::OpenSim46 } else { LengthConvention::Consistent };
-            let rows = brachium::geometry::sweep(&m, &q, elbow, &rad, convention);
-            let mut w = csv::Writer::from_writer(std::io::stdout());
-            let mut header = vec!["elbow_deg".to_string()];
-            for mtc in &m.mtcs {
-                header.push(format!("{}_length_m", mtc.name));
-                header.push(format!("{}_moment_arm_m", mtc.name));
-            }
-            w.write_record(&header).map_err(|e| Error::parse("<stdout>", e))?;
-            for (a, row) in angles.iter().zip(rows) {
-                let mut rec = vec![format!("{a}")];
-                for (l, r) in row {
-                    rec.push(format!("{l:.9}"));
-                    rec.push(format!("{r:.9}"));
-                }
-                w.write_record(&rec).map_err(|e| Error::parse("<stdout>", e))?;
-            }
-            w.flush().map_err(|e| Error::io("<stdout>", e))?;
-            Ok(())
+    })?;
+    discovery::report::write_outputs(&m, &d, &out, force)?;
+    match &d.answer {
+        discovery::Answer::NoMissingEffect => println!("no missing effect; wrote {0}/discovery.md and the recalibrated model {0}/model.toml", out.display()),
+        a => println!("missing: {}; wrote {1}/discovery.md and {1}/model.toml (with it switched on)", a.label(), out.display()),
+    }
+    eprintln!("discovery took {:.1} s", d.timings.total_s);
+    Ok(())
+}
+
+/// `brachium synth-session`.
+fn synth_session(SynthSessionArgs { out, model, seed, noise_nm, effect, force }: SynthSessionArgs) -> Result<()> {
+    use brachium::fitting::synthetic::{benchmark_subject, discovery_session, parse_hidden_effect, write_session};
+    if !(noise_nm.is_finite() && (0.0..=50.0).contains(&noise_nm)) {
+        return Err(Error::invalid("<cli>", "--noise-nm", format!("{noise_nm}"), "give the torque noise SD in N m, within 0–50"));
+    }
+    let m = Model::load(&model)?;
+    let (hidden, value) = parse_hidden_effect(&effect)?;
+    let subject = brachium::fitting::synthetic::SyntheticSubject { torque_noise_nm: noise_nm, ..benchmark_subject(&hidden, value, seed)? };
+    let paths = write_session(&m, &subject, &discovery_session(&m, seed), &out, force)?;
+    eprintln!("wrote {} trials to {} (hidden: {} = {value}; {}; torque noise {noise_nm} N m; EMG at {} Hz)", paths.len(), out.display(), hidden.name, hidden.value_meaning, subject.emg_rate_hz);
+    Ok(())
+}
+
+/// `brachium geometry`.
+fn geometry(GeometryArgs { model, shoulder_deg, elbow_deg, opensim46_lengths }: GeometryArgs) -> Result<()> {
+    let m = Model::load(&model)?;
+    let elbow = m.elbow_coordinate();
+    let angles = parse_range_deg(&elbow_deg, "--elbow-deg")?;
+    let mut q = m.default_pose();
+    if let Some(s) = m.shoulder_coordinate() {
+        q[s] = shoulder_deg.to_radians();
+    } else if shoulder_deg != 0.0 {
+        return Err(Error::invalid("<cli>", "--shoulder-deg", "the model has no shoulder coordinate", "omit --shoulder-deg"));
+    }
+    let range = m.coordinates[elbow].range;
+    for a in &angles {
+        let r = a.to_radians();
+        if r < range[0] - 1e-9 || r > range[1] + 1e-9 {
+            return Err(Error::invalid(
+                "<cli>",
+                "--elbow-deg",
+                format!("{a}° is outside the elbow range {:.1}°–{:.1}°", range[0].to_degrees(), range[1].to_degrees()),
+                "choose angles inside the coordinate's range",
+            ));
         }
     }
+    let rad: Vec<f64> = angles.iter().map(|a| a.to_radians()).collect();
+    let convention = if opensim46_lengths { LengthConvention::OpenSim46 } else { LengthConvention::Consistent };
+    let rows = brachium::geometry::sweep(&m, &q, elbow, &rad, convention);
+    let mut w = csv::Writer::from_writer(std::io::stdout());
+    let mut header = vec!["elbow_deg".to_string()];
+    for mtc in &m.mtcs {
+        header.push(format!("{}_length_m", mtc.name));
+        header.push(format!("{}_moment_arm_m", mtc.name));
+    }
+    w.write_record(&header).map_err(|e| Error::parse("<stdout>", e))?;
+    for (a, row) in angles.iter().zip(rows) {
+        let mut rec = vec![format!("{a}")];
+        for (l, r) in row {
+            rec.push(format!("{l:.9}"));
+            rec.push(format!("{r:.9}"));
+        }
+        w.write_record(&rec).map_err(|e| Error::parse("<stdout>", e))?;
+    }
+    w.flush().map_err(|e| Error::io("<stdout>", e))?;
+    Ok(())
 }
 
 fn main() -> ExitCode {

@@ -86,6 +86,8 @@ pub fn read(path: &Path) -> Result<Vec<Channel>> {
     let fix = "check that the file is a complete C3D (export it again from the capture software)";
     drop_empty_parameters(&mut bytes).map_err(|e| Error::invalid(&label, "c3d", e.to_string(), fix))?;
     // c3dio is a third-party parser: a panic inside it on a hostile file is reported as an error.
+    // c3dio's own error type is large; it is converted to ours at once.
+    #[allow(clippy::result_large_err)]
     let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(&bytes)).map_err(|_| Error::invalid(&label, "c3d", "the C3D parser failed on this file", fix))?;
     let c3d = parsed.map_err(|e| Error::invalid(&label, "c3d", format!("not a readable C3D file (c3dio: {e:?})"), fix))?;
     let a = &c3d.analog;

@@ -39,8 +39,11 @@ pub struct Case {
     pub seconds: f64,
 }
 
+/// The tolerance on an estimate, given the true value.
+pub type Tolerance = fn(f64) -> f64;
+
 /// The main parameter of an effect: (label prefix in the estimates, tolerance given the true value).
-pub fn main_parameter(effect: &str) -> Option<(&'static str, fn(f64) -> f64)> {
+pub fn main_parameter(effect: &str) -> Option<(&'static str, Tolerance)> {
     fn rel(v: f64) -> f64 {
         0.15 * v.abs()
     }

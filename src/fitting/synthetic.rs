@@ -364,7 +364,7 @@ pub fn benchmark_subject(effect: &HiddenEffect, value: f64, seed: u64) -> Result
         effects: EffectsConfig::default(),
         measurement: MeasurementParams::default(),
         torque_noise_nm: 0.3,
-        emg_rate_hz: if seed % 2 == 0 { 2000.0 } else { 1000.0 },
+        emg_rate_hz: if seed.is_multiple_of(2) { 2000.0 } else { 1000.0 },
         drive: TruthDrive::NeuralDrive,
         seed,
     };

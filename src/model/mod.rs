@@ -345,7 +345,7 @@ impl Model {
         }
         let urdf_path = base.join(&file.urdf);
         let robot = urdf::read(&urdf_path)?;
-        let (links, joints, joint_index) = urdf::links_and_joints(&robot, &urdf_path)?;
+        let urdf::KinematicTree { links, joints, joint_index } = urdf::links_and_joints(&robot, &urdf_path)?;
         let link_index: HashMap<String, usize> = links.iter().enumerate().map(|(i, l)| (l.name.clone(), i)).collect();
 
         // Coordinates: one per revolute joint, named by the model file where it says so.

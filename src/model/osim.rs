@@ -337,19 +337,20 @@ pub fn import(path: &Path, mesh_dirs: &[PathBuf]) -> Result<Imported> {
                     if !c.has_tag_name("Coordinate") {
                         return Err(ctx.err(c, "expected <Coordinate>"));
                     }
-                    if let Some(pfun) = ctx.child(c, "prescribed_function") {
-                        if pfun.children().any(|x| x.is_element()) && ctx.bool_or(c, "prescribed", false)? {
-                            return Err(ctx.err(c, "prescribed coordinates are not supported"));
-                        }
+                    if let Some(pfun) = ctx.child(c, "prescribed_function")
+                        && pfun.children().any(|x| x.is_element())
+                        && ctx.bool_or(c, "prescribed", false)?
+                    {
+                        return Err(ctx.err(c, "prescribed coordinates are not supported"));
                     }
                     let range = ctx.numbers(c, "range")?.unwrap_or(vec![-std::f64::consts::PI, std::f64::consts::PI]);
                     if range.len() != 2 || !(range[0] <= range[1]) {
                         return Err(ctx.err(c, "range must be two numbers, min ≤ max"));
                     }
-                    if let Some(mt) = ctx.text(c, "motion_type") {
-                        if mt != "rotational" {
-                            return Err(ctx.err(c, format!("motion_type `{mt}` is not supported (rotational only)")));
-                        }
+                    if let Some(mt) = ctx.text(c, "motion_type")
+                        && mt != "rotational"
+                    {
+                        return Err(ctx.err(c, format!("motion_type `{mt}` is not supported (rotational only)")));
                     }
                     coords.push(CoordData {
                         name: c.attribute("name").unwrap_or("").to_string(),
@@ -543,10 +544,10 @@ pub fn import(path: &Path, mesh_dirs: &[PathBuf]) -> Result<Imported> {
         if fr.is_none() {
             // /jointset/J/F
             let parts: Vec<&str> = frame.trim_start_matches('/').split('/').collect();
-            if let ["jointset", jn, f] = parts.as_slice() {
-                if let Some(jf) = all_joint_frames.get(*jn) {
-                    fr = resolve_abs(f, jf);
-                }
+            if let ["jointset", jn, f] = parts.as_slice()
+                && let Some(jf) = all_joint_frames.get(*jn)
+            {
+                fr = resolve_abs(f, jf);
             }
         }
         let fr = fr.ok_or_else(|| ctx.err(n, format!("cannot resolve frame `{frame}`")))?;

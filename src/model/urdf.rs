@@ -47,9 +47,19 @@ fn resolve_mesh(filename: &str, urdf_path: &Path) -> Result<PathBuf> {
     Ok(if p.is_absolute() { p.to_path_buf() } else { urdf_path.parent().unwrap_or(Path::new(".")).join(p) })
 }
 
-/// Links in topological order (root first) and joints (each after its
-/// parent's), plus a joint-name → index map.
-pub fn links_and_joints(robot: &urdf_rs::Robot, urdf_path: &Path) -> Result<(Vec<Link>, Vec<Joint>, HashMap<String, usize>)> {
+/// The links and joints of a URDF in brachium's order.
+pub struct KinematicTree {
+    /// Links in topological order (root first).
+    pub links: Vec<Link>,
+    /// Joints, each after its parent's (in the order of their child links).
+    pub joints: Vec<Joint>,
+    /// Joint name → index into `joints`.
+    pub joint_index: HashMap<String, usize>,
+}
+
+/// The tree of a parsed URDF: checked (one root, no cycle, supported joint
+/// types), links in topological order, joints after their parents.
+pub fn links_and_joints(robot: &urdf_rs::Robot, urdf_path: &Path) -> Result<KinematicTree> {
     let file = urdf_path.display().to_string();
     let mut by_name: HashMap<&str, usize> = HashMap::new();
     for (i, l) in robot.links.iter().enumerate() {
@@ -57,29 +67,50 @@ pub fn links_and_joints(robot: &urdf_rs::Robot, urdf_path: &Path) -> Result<(Vec
             return Err(Error::invalid(&file, format!("link `{}`", l.name), "duplicate link name", "give every link a unique name"));
         }
     }
+    let parent_of = parent_joints(robot, &by_name, &file)?;
+    let order = topological_order(robot, &by_name, &parent_of, &file)?;
+    let new_index: HashMap<usize, usize> = order.iter().enumerate().map(|(n, o)| (*o, n)).collect();
+    let links = order.iter().map(|&o| convert_link(&robot.links[o], urdf_path, &file)).collect::<Result<Vec<_>>>()?;
+    let mut joints = Vec::new();
+    let mut joint_index = HashMap::new();
+    for &o in order.iter().skip(1) {
+        let j = &robot.joints[parent_of[&o]];
+        joint_index.insert(j.name.clone(), joints.len());
+        joints.push(Joint { name: j.name.clone(), parent: new_index[&by_name[j.parent.link.as_str()]], child: new_index[&o], origin: pose_to_isometry(&j.origin), kind: joint_kind(j, &file)? });
+    }
+    Ok(KinematicTree { links, joints, joint_index })
+}
+
+/// Child link → the joint that has it as its child, after checking that both
+/// ends exist, no link has two parents and every joint type is supported.
+fn parent_joints(robot: &urdf_rs::Robot, by_name: &HashMap<&str, usize>, file: &str) -> Result<HashMap<usize, usize>> {
     let mut parent_of: HashMap<usize, usize> = HashMap::new();
     for (ji, j) in robot.joints.iter().enumerate() {
         let field = format!("joint `{}`", j.name);
-        let child = *by_name.get(j.child.link.as_str()).ok_or_else(|| Error::invalid(&file, field.clone(), format!("child link `{}` does not exist", j.child.link), "add the link or fix the name"))?;
-        by_name.get(j.parent.link.as_str()).ok_or_else(|| Error::invalid(&file, field.clone(), format!("parent link `{}` does not exist", j.parent.link), "add the link or fix the name"))?;
+        let child = *by_name.get(j.child.link.as_str()).ok_or_else(|| Error::invalid(file, field.clone(), format!("child link `{}` does not exist", j.child.link), "add the link or fix the name"))?;
+        by_name.get(j.parent.link.as_str()).ok_or_else(|| Error::invalid(file, field.clone(), format!("parent link `{}` does not exist", j.parent.link), "add the link or fix the name"))?;
         if parent_of.insert(child, ji).is_some() {
-            return Err(Error::invalid(&file, field, format!("link `{}` is the child of two joints", j.child.link), "a URDF must be a tree"));
+            return Err(Error::invalid(file, field, format!("link `{}` is the child of two joints", j.child.link), "a URDF must be a tree"));
         }
         match j.joint_type {
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous | urdf_rs::JointType::Fixed => {}
-            ref other => return Err(Error::invalid(&file, format!("joint `{}` type", j.name), format!("{other:?} joints are not supported"), "use revolute, continuous or fixed joints")),
+            ref other => return Err(Error::invalid(file, format!("joint `{}` type", j.name), format!("{other:?} joints are not supported"), "use revolute, continuous or fixed joints")),
         }
     }
+    Ok(parent_of)
+}
+
+/// URDF link indices breadth-first from the single root.
+fn topological_order(robot: &urdf_rs::Robot, by_name: &HashMap<&str, usize>, parent_of: &HashMap<usize, usize>, file: &str) -> Result<Vec<usize>> {
     let roots: Vec<usize> = (0..robot.links.len()).filter(|i| !parent_of.contains_key(i)).collect();
     if roots.len() != 1 {
         return Err(Error::invalid(
-            &file,
+            file,
             "links",
             format!("expected exactly one root link, found {}: {}", roots.len(), roots.iter().map(|i| robot.links[*i].name.as_str()).collect::<Vec<_>>().join(", ")),
             "connect every link to the tree by a joint",
         ));
     }
-    // Breadth-first order from the root.
     let mut order = vec![roots[0]];
     let mut k = 0;
     while k < order.len() {
@@ -92,60 +123,52 @@ pub fn links_and_joints(robot: &urdf_rs::Robot, urdf_path: &Path) -> Result<(Vec
         k += 1;
     }
     if order.len() != robot.links.len() {
-        return Err(Error::invalid(&file, "joints", "the joints form a cycle", "a URDF must be a tree"));
+        return Err(Error::invalid(file, "joints", "the joints form a cycle", "a URDF must be a tree"));
     }
-    let new_index: HashMap<usize, usize> = order.iter().enumerate().map(|(n, o)| (*o, n)).collect();
+    Ok(order)
+}
 
-    let mut links = Vec::new();
-    for &o in &order {
-        let l = &robot.links[o];
-        let field = |f: &str| format!("link `{}` {f}", l.name);
-        let mass = l.inertial.mass.value;
-        if !(mass.is_finite() && mass >= 0.0) {
-            return Err(Error::invalid(&file, field("mass"), format!("{mass} is not a non-negative number"), "give the mass in kg"));
-        }
-        let i = &l.inertial.inertia;
-        let ic = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
-        if !ic.iter().all(|v| v.is_finite()) || i.ixx < 0.0 || i.iyy < 0.0 || i.izz < 0.0 {
-            return Err(Error::invalid(&file, field("inertia"), "inertia must be finite with non-negative diagonal", "give the inertia about the centre of mass in kg m²"));
-        }
-        let inertial = pose_to_isometry(&l.inertial.origin);
-        let r = inertial.rotation.to_rotation_matrix();
-        let inertia = r.matrix() * ic * r.matrix().transpose();
-        let mut visuals = Vec::new();
-        for v in &l.visual {
-            if let urdf_rs::Geometry::Mesh { filename, scale } = &v.geometry {
-                visuals.push(Visual {
-                    mesh: resolve_mesh(filename, urdf_path)?,
-                    origin: pose_to_isometry(&v.origin),
-                    scale: scale.as_ref().map(|s| Vector3::new(s[0], s[1], s[2])).unwrap_or(Vector3::repeat(1.0)),
-                });
-            }
-        }
-        links.push(Link { name: l.name.clone(), mass, com: inertial.translation.vector, inertia, visuals });
+/// One URDF link: mass, centre of mass, inertia about it in the link frame, meshes.
+fn convert_link(l: &urdf_rs::Link, urdf_path: &Path, file: &str) -> Result<Link> {
+    let field = |f: &str| format!("link `{}` {f}", l.name);
+    let mass = l.inertial.mass.value;
+    if !(mass.is_finite() && mass >= 0.0) {
+        return Err(Error::invalid(file, field("mass"), format!("{mass} is not a non-negative number"), "give the mass in kg"));
     }
+    let i = &l.inertial.inertia;
+    let ic = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+    if !ic.iter().all(|v| v.is_finite()) || i.ixx < 0.0 || i.iyy < 0.0 || i.izz < 0.0 {
+        return Err(Error::invalid(file, field("inertia"), "inertia must be finite with non-negative diagonal", "give the inertia about the centre of mass in kg m²"));
+    }
+    let inertial = pose_to_isometry(&l.inertial.origin);
+    let r = inertial.rotation.to_rotation_matrix();
+    let inertia = r.matrix() * ic * r.matrix().transpose();
+    let mut visuals = Vec::new();
+    for v in &l.visual {
+        if let urdf_rs::Geometry::Mesh { filename, scale } = &v.geometry {
+            visuals.push(Visual {
+                mesh: resolve_mesh(filename, urdf_path)?,
+                origin: pose_to_isometry(&v.origin),
+                scale: scale.as_ref().map(|s| Vector3::new(s[0], s[1], s[2])).unwrap_or(Vector3::repeat(1.0)),
+            });
+        }
+    }
+    Ok(Link { name: l.name.clone(), mass, com: inertial.translation.vector, inertia, visuals })
+}
 
-    let mut joints = Vec::new();
-    let mut joint_index = HashMap::new();
-    // Joints in the order of their child links (parents first).
-    for &o in order.iter().skip(1) {
-        let ji = parent_of[&o];
-        let j = &robot.joints[ji];
-        let kind = match j.joint_type {
-            urdf_rs::JointType::Fixed => JointKind::Fixed,
-            _ => {
-                let a = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
-                if !(a.norm() > 1e-9) || !a.iter().all(|v| v.is_finite()) {
-                    return Err(Error::invalid(&file, format!("joint `{}` axis", j.name), "axis is zero or not finite", "give a non-zero axis xyz"));
-                }
-                if matches!(j.joint_type, urdf_rs::JointType::Revolute) && !(j.limit.lower <= j.limit.upper) {
-                    return Err(Error::invalid(&file, format!("joint `{}` limit", j.name), "lower exceeds upper", "give lower ≤ upper in radians"));
-                }
-                JointKind::Revolute { axis: Unit::new_normalize(a), coordinate: usize::MAX }
+/// A joint's kind: fixed, or revolute about a checked axis (its coordinate is assigned later).
+fn joint_kind(j: &urdf_rs::Joint, file: &str) -> Result<JointKind> {
+    Ok(match j.joint_type {
+        urdf_rs::JointType::Fixed => JointKind::Fixed,
+        _ => {
+            let a = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
+            if !(a.norm() > 1e-9) || !a.iter().all(|v| v.is_finite()) {
+                return Err(Error::invalid(file, format!("joint `{}` axis", j.name), "axis is zero or not finite", "give a non-zero axis xyz"));
             }
-        };
-        joint_index.insert(j.name.clone(), joints.len());
-        joints.push(Joint { name: j.name.clone(), parent: new_index[&by_name[j.parent.link.as_str()]], child: new_index[&o], origin: pose_to_isometry(&j.origin), kind });
-    }
-    Ok((links, joints, joint_index))
+            if matches!(j.joint_type, urdf_rs::JointType::Revolute) && !(j.limit.lower <= j.limit.upper) {
+                return Err(Error::invalid(file, format!("joint `{}` limit", j.name), "lower exceeds upper", "give lower ≤ upper in radians"));
+            }
+            JointKind::Revolute { axis: Unit::new_normalize(a), coordinate: usize::MAX }
+        }
+    })
 }

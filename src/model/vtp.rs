@@ -16,10 +16,10 @@ pub struct TriMesh {
 }
 
 fn numbers<T: std::str::FromStr>(node: roxmltree::Node, file: &str, what: &str) -> Result<Vec<T>> {
-    if let Some(fmt) = node.attribute("format") {
-        if fmt != "ascii" {
-            return Err(Error::parse(file, format!("{what}: DataArray format `{fmt}` is not supported (only ascii); re-save the mesh as ASCII VTP")));
-        }
+    if let Some(fmt) = node.attribute("format")
+        && fmt != "ascii"
+    {
+        return Err(Error::parse(file, format!("{what}: DataArray format `{fmt}` is not supported (only ascii); re-save the mesh as ASCII VTP")));
     }
     node.text().unwrap_or("").split_ascii_whitespace().map(|t| t.parse::<T>().map_err(|_| Error::parse(file, format!("{what}: `{t}` is not a number")))).collect()
 }
@@ -33,7 +33,7 @@ pub fn read_vtp(path: &Path) -> Result<TriMesh> {
     let piece = doc.descendants().find(|n| n.has_tag_name("Piece")).ok_or_else(|| Error::parse(&file, "no <PolyData><Piece> element"))?;
     let points = piece.children().find(|n| n.has_tag_name("Points")).and_then(|p| p.children().find(|n| n.has_tag_name("DataArray"))).ok_or_else(|| Error::parse(&file, "no <Points><DataArray>"))?;
     let coords: Vec<f64> = numbers(points, &file, "Points")?;
-    if coords.len() % 3 != 0 {
+    if !coords.len().is_multiple_of(3) {
         return Err(Error::parse(&file, "Points: number of coordinates is not a multiple of 3"));
     }
     let vertices: Vec<[f64; 3]> = coords.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();

@@ -191,7 +191,7 @@ pub fn write_imported(imported: &Imported, source: &Path, out: &Path, mesh_dir: 
         l.visual.push(urdf_rs::Visual {
             name: Some(job.obj_name.trim_end_matches(".obj").to_string()),
             origin: super::urdf::isometry_to_pose(origin),
-            geometry: urdf_rs::Geometry::Mesh { filename: relative_path(out, &dst), scale: (*scale != [1.0; 3]).then(|| urdf_rs::Vec3(*scale)) },
+            geometry: urdf_rs::Geometry::Mesh { filename: relative_path(out, &dst), scale: (*scale != [1.0; 3]).then_some(urdf_rs::Vec3(*scale)) },
             material: None,
         });
     }

@@ -195,15 +195,16 @@ pub fn build_activation(model: &ActivationModel, first_order: &FirstOrderActivat
 /// `length_dependent_activation` in Lloyd & Besier's form on a `lloyd2003*`
 /// contraction that already shifts l_opt(a) by its `percentage_change`.
 pub fn check_stacking(contraction: &str, params: &ContractionParams, activation: &ActivationModel, effects: &EffectsConfig, file: &str, field: &str) -> Result<()> {
-    if let (Some(d), ActivationModel::Buchanan(b)) = (&effects.delay, activation) {
-        if d.delay_s > 0.0 && b.delay_s > 0.0 {
-            return Err(Error::invalid(
-                file,
-                format!("{field}.effects.delay"),
-                format!("the delay effect ({} s) would add to Buchanan's own delay d = {} s", d.delay_s, b.delay_s),
-                "keep one: set the Buchanan block's delay_s = 0, or remove [effects.delay]",
-            ));
-        }
+    if let (Some(d), ActivationModel::Buchanan(b)) = (&effects.delay, activation)
+        && d.delay_s > 0.0
+        && b.delay_s > 0.0
+    {
+        return Err(Error::invalid(
+            file,
+            format!("{field}.effects.delay"),
+            format!("the delay effect ({} s) would add to Buchanan's own delay d = {} s", d.delay_s, b.delay_s),
+            "keep one: set the Buchanan block's delay_s = 0, or remove [effects.delay]",
+        ));
     }
     if let Some(l) = &effects.length_dependent_activation {
         let shift = params.lloyd2003.as_ref().map(|p| p.percentage_change).unwrap_or_else(|| crate::model::Lloyd2003Params::default().percentage_change);
@@ -222,30 +223,30 @@ pub fn check_stacking(contraction: &str, params: &ContractionParams, activation:
 /// Check an MTC's effect parameters (`file`, `field` name them in errors).
 pub fn check_effects(e: &EffectsConfig, file: &str, field: &str) -> Result<()> {
     let bad = |n: &str, msg: String, fix: &str| Err(Error::invalid(file, format!("{field}.{n}"), msg, fix));
-    if let Some(h) = &e.history {
-        if !(h.k_shortening.is_finite() && h.k_stretch.is_finite()) || [h.tau_shortening_s, h.tau_stretch_s].iter().flatten().any(|t| !(*t > 0.0)) {
-            return bad("history", "K must be finite and τ positive".into(), "e.g. k_shortening = -3.0, k_stretch = -3.0 (1/m)");
-        }
+    if let Some(h) = &e.history
+        && (!(h.k_shortening.is_finite() && h.k_stretch.is_finite()) || [h.tau_shortening_s, h.tau_stretch_s].iter().flatten().any(|t| !(*t > 0.0)))
+    {
+        return bad("history", "K must be finite and τ positive".into(), "e.g. k_shortening = -3.0, k_stretch = -3.0 (1/m)");
     }
-    if let Some(d) = &e.delay {
-        if !(d.delay_s.is_finite() && (0.0..=0.5).contains(&d.delay_s)) {
-            return bad("delay.delay_s", format!("{} s", d.delay_s), "give a delay between 0 and 0.5 s");
-        }
+    if let Some(d) = &e.delay
+        && !(d.delay_s.is_finite() && (0.0..=0.5).contains(&d.delay_s))
+    {
+        return bad("delay.delay_s", format!("{} s", d.delay_s), "give a delay between 0 and 0.5 s");
     }
-    if let Some(f) = &e.fatigue {
-        if !(f.f >= 0.0 && f.r >= 0.0 && f.rest_multiplier >= 0.0) {
-            return bad("fatigue", "rates must be ≥ 0".into(), "elbow: f = 0.00912, r = 0.00094 (1/s)");
-        }
+    if let Some(f) = &e.fatigue
+        && !(f.f >= 0.0 && f.r >= 0.0 && f.rest_multiplier >= 0.0)
+    {
+        return bad("fatigue", "rates must be ≥ 0".into(), "elbow: f = 0.00912, r = 0.00094 (1/s)");
     }
-    if let Some(p) = &e.potentiation {
-        if !(p.gain >= 0.0 && p.tau_on_s > 0.0 && p.tau_off_s > 0.0) {
-            return bad("potentiation", "gain must be ≥ 0 and time constants > 0".into(), "e.g. gain = 0.716, tau_on_s = 2, tau_off_s = 120");
-        }
+    if let Some(p) = &e.potentiation
+        && !(p.gain >= 0.0 && p.tau_on_s > 0.0 && p.tau_off_s > 0.0)
+    {
+        return bad("potentiation", "gain must be ≥ 0 and time constants > 0".into(), "e.g. gain = 0.716, tau_on_s = 2, tau_off_s = 120");
     }
-    if let Some(l) = &e.length_dependent_activation {
-        if !(l.c_eta > 0.0 && l.k > 1.0 && l.nu > 0.0) {
-            return bad("length_dependent_activation", "c_eta, ν must be positive and k > 1".into(), "use the defaults (c_eta 7.2199, k 2.9, ν 3, q0 0.005)");
-        }
+    if let Some(l) = &e.length_dependent_activation
+        && !(l.c_eta > 0.0 && l.k > 1.0 && l.nu > 0.0)
+    {
+        return bad("length_dependent_activation", "c_eta, ν must be positive and k > 1".into(), "use the defaults (c_eta 7.2199, k 2.9, ν 3, q0 0.005)");
     }
     Ok(())
 }

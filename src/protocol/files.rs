@@ -181,10 +181,10 @@ impl ProtocolFile {
                 return Err(Error::invalid(label, format!("trials[{}]", t.name), "duplicate trial name", "give every trial its own name"));
             }
             check_mode(&t.mode, label, &format!("trials[{}].mode", t.name))?;
-            if let Some(d) = t.duration_s {
-                if !(d > 0.0 && d <= 600.0) {
-                    return Err(Error::invalid(label, format!("trials[{}].duration_s", t.name), format!("{d} s"), "use a duration between 0 and 600 s"));
-                }
+            if let Some(d) = t.duration_s
+                && !(d > 0.0 && d <= 600.0)
+            {
+                return Err(Error::invalid(label, format!("trials[{}].duration_s", t.name), format!("{d} s"), "use a duration between 0 and 600 s"));
             }
             if let Drive::SyntheticEmg { effort, co_contraction, .. } = &t.drive {
                 for (f, v) in [("effort", effort), ("co_contraction", co_contraction)] {
@@ -221,10 +221,8 @@ pub fn check_mode(mode: &Mode, label: &str, field: &str) -> Result<()> {
                 return bad("to_deg", "from and to must differ");
             }
         }
-        Mode::Isotonic { torque_nm, .. } => {
-            if !(torque_nm >= 0.0 && torque_nm.is_finite()) {
-                return bad("torque_nm", "give a non-negative resisting torque");
-            }
+        Mode::Isotonic { torque_nm, .. } if !(torque_nm >= 0.0 && torque_nm.is_finite()) => {
+            return bad("torque_nm", "give a non-negative resisting torque");
         }
         _ => {}
     }

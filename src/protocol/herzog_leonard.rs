@@ -72,8 +72,11 @@ pub struct HlData {
     pub reference_force_n: f64,
 }
 
-fn blocks(text: &str, label: &str) -> Result<Vec<(String, Vec<(f64, f64)>)>> {
-    let mut out: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+/// One named block of (x, y) rows of the data file.
+type Block = (String, Vec<(f64, f64)>);
+
+fn blocks(text: &str, label: &str) -> Result<Vec<Block>> {
+    let mut out: Vec<Block> = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() {

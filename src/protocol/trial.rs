@@ -336,10 +336,10 @@ impl Trial {
                 }
             }
         }
-        if let Some(ts) = file.session_time_s {
-            if !(ts.is_finite() && (0.0..=86_400.0).contains(&ts)) {
-                return Err(Error::invalid(&label, "session_time_s", format!("{ts}"), "give the trial's start in seconds since the session started, within a day"));
-            }
+        if let Some(ts) = file.session_time_s
+            && !(ts.is_finite() && (0.0..=86_400.0).contains(&ts))
+        {
+            return Err(Error::invalid(&label, "session_time_s", format!("{ts}"), "give the trial's start in seconds since the session started, within a day"));
         }
         Ok(Trial { path: path.to_path_buf(), file, time, angle, velocity, torque, excitation, default_excitation })
     }

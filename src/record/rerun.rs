@@ -191,7 +191,7 @@ pub fn read_back(path: &Path) -> Result<Contents> {
             Some(tc) => tc.times_raw().iter().map(|ns| *ns as f64 * 1e-9).collect(),
             None => continue,
         };
-        let values: Vec<f64> = chunk.iter_slices::<f64>(scalar_id).flat_map(|s| s.iter().copied().collect::<Vec<_>>()).collect();
+        let values: Vec<f64> = chunk.iter_slices::<f64>(scalar_id).flat_map(|s| s.to_vec()).collect();
         if values.len() == times.len() && !values.is_empty() {
             out.scalars.entry(entity).or_default().extend(times.into_iter().zip(values));
         }

@@ -340,7 +340,7 @@ impl<'m> Simulation<'m> {
         result.push_from(self);
         for _ in 0..n {
             self.step(ctl);
-            if self.steps % self.opts.record_every as u64 == 0 {
+            if self.steps.is_multiple_of(self.opts.record_every as u64) {
                 result.push_from(self);
             }
         }

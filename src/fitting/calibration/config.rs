@@ -274,10 +274,10 @@ impl CalibrationConfig {
                     return Err(Error::invalid(label, format!("{field}.range"), "γ ≥ 0 has no equivalent at the replay step", "keep γ in (−1, 0) or set replay_dt_s = 1/buchanan.sample_rate_hz"));
                 }
             }
-            if let Some(s) = p.start {
-                if !(s >= p.range[0] && s <= p.range[1]) {
-                    return Err(Error::invalid(label, format!("{field}.start"), format!("{s} is outside {:?}", p.range), "start inside the range"));
-                }
+            if let Some(s) = p.start
+                && !(s >= p.range[0] && s <= p.range[1])
+            {
+                return Err(Error::invalid(label, format!("{field}.start"), format!("{s} is outside {:?}", p.range), "start inside the range"));
             }
             let shared = SHARED_PARAMETERS.contains(&p.name.as_str());
             if !shared && super::members(model, &p.group).iter().all(|m| !*m) {

@@ -457,6 +457,16 @@ pub fn calibrate(model: &Model, trials: &[Trial], config: &CalibrationConfig, pr
     calibrate_replays(model, &prepare(model, trials, config.replay_dt_s)?, config, progress)
 }
 
+/// Each trial's simulated torque (N m, one value per replay step) with the
+/// estimates of `result`, for the report and plots.
+pub fn replay_estimates(model: &Model, replays: Vec<ReplayTrial>, config: &CalibrationConfig, result: &CalibrationResult) -> Result<Vec<(ReplayTrial, Vec<f64>)>> {
+    let x: Vec<f64> = result.estimates.iter().map(|e| e.value).collect();
+    let set = ParameterSet::new(model, config);
+    let units = set.units(model, &x, config.replay_dt_s)?;
+    let measurement = set.measurement(&x);
+    replays.into_iter().map(|t| t.run(&units, &measurement).map(|o| (t, o.torque))).collect()
+}
+
 /// Calibrate on trials already prepared by [`prepare`] at `config.replay_dt_s`.
 pub fn calibrate_replays(model: &Model, replays: &[ReplayTrial], config: &CalibrationConfig, progress: &dyn Fn(usize, f64)) -> Result<CalibrationResult> {
     if replays.iter().any(|t| (t.dt - config.replay_dt_s).abs() > 1e-12) {

@@ -133,11 +133,8 @@ fn wrap_impl(p1: Vector3<f64>, p2: Vector3<f64>, radius: f64, length: f64, quadr
             r1 = r1a;
             r2 = r2b;
             far_side_wrap = alpha > beta;
-        } else if !a_on && b_on {
-            r1 = r1b;
-            r2 = r2a;
-            far_side_wrap = !(alpha > beta);
-        } else if on(&r2a) {
+        } else if b_on || on(&r2a) {
+            // (here a is off: the first tangent point is b's)
             r1 = r1b;
             r2 = r2a;
             far_side_wrap = !(alpha > beta);

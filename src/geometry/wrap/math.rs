@@ -69,7 +69,7 @@ pub fn intersect_segment_plane(pt1: &Vector3<f64>, pt2: &Vector3<f64>, n: &Vecto
         return None;
     }
     let t = (-d - n.dot(pt1)) / dot;
-    if t < -EPS || t > 1.0 + EPS {
+    if !(-EPS..=1.0 + EPS).contains(&t) {
         return None;
     }
     Some(pt1 + t * v)

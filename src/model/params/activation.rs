@@ -147,10 +147,12 @@ impl Default for HofActiveStateParams {
 /// The excitation → activation model of an MTC.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+#[derive(Default)]
 pub enum ActivationModel {
     /// Activation equals excitation.
     Direct,
     /// OpenSim's first-order model (the `[mtcs.activation]` constants).
+    #[default]
     FirstOrder,
     /// Buchanan 2004 recursive filter and shape factor.
     Buchanan(BuchananParams),
@@ -160,12 +162,6 @@ pub enum ActivationModel {
     HatzeGamma(HatzeGammaParams),
     /// Hof's active-state converter.
     Hof(HofActiveStateParams),
-}
-
-impl Default for ActivationModel {
-    fn default() -> Self {
-        ActivationModel::FirstOrder
-    }
 }
 
 /// The activation settings of one MTC: the model and OpenSim's first-order constants.

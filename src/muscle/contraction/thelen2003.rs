@@ -100,7 +100,7 @@ impl Thelen2003 {
         let asy_c = 0.0;
         let asy_e = afl * flen;
         let thresh = FV_EXTRAPOLATION_THRESHOLD;
-        let b_of = |fm: f64| -> (f64, f64) { if fm <= afl { (afl + fm / af, 1.0 / af) } else { ((2.0 + 2.0 / af) * (afl * flen - fm) / (flen - 1.0), (2.0 + 2.0 / af) * -1.0 / (flen - 1.0)) } };
+        let b_of = |fm: f64| -> (f64, f64) { if fm <= afl { (afl + fm / af, 1.0 / af) } else { ((2.0 + 2.0 / af) * (afl * flen - fm) / (flen - 1.0), -(2.0 + 2.0 / af) / (flen - 1.0)) } };
         let g = 0.25 + 0.75 * a;
         if fm > asy_c && fm < asy_e * thresh {
             let (b, _) = b_of(fm);
