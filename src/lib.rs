@@ -17,6 +17,9 @@
 //! * [`analysis`], [`fitting`] — time-series analyses, calibration and the
 //!   discrepancy workflow; [`session`] ties them into the CLI's jobs.
 //!
+//! [`error`] and [`safe_write`] (writing without losing the user's files)
+//! serve every stage.
+//!
 //! Units are SI inside (m, N, s, rad); degrees appear only at the edges, in
 //! names ending in `_deg`.
 
@@ -34,6 +37,7 @@ pub mod numerics;
 pub mod plant;
 pub mod protocol;
 pub mod record;
+pub mod safe_write;
 pub mod session;
 pub mod sim;
 

@@ -71,8 +71,8 @@ fn write_results(model: &Model, results: &[TrialResult], efforts: &[Option<f64>]
         outputs.push(r.to_path_buf());
     }
     for o in &outputs {
-        model::write::refuse_input(o, inputs)?;
-        model::write::check_overwrite_data(o, force)?;
+        brachium::safe_write::refuse_input(o, inputs)?;
+        brachium::safe_write::check_overwrite_data(o, force)?;
     }
     if let Some(dir) = csv_dir {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
@@ -630,7 +630,7 @@ fn ergometer(ErgometerArgs { muscle, protocol, muscle_model, out, force }: Ergom
     let res = brachium::sim::ergometer::run_unit(unit.view(), &p)?;
     match out {
         Some(path) => {
-            model::write::check_overwrite_data(&path, force)?;
+            brachium::safe_write::check_overwrite_data(&path, force)?;
             let f = std::fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
             record::csv::write_ergometer(&res, std::io::BufWriter::new(f), &path.display().to_string())?;
             let peak = res.force().iter().cloned().fold(f64::MIN, f64::max);

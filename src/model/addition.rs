@@ -9,8 +9,7 @@ use nalgebra::{Isometry3, Point3, Rotation3, Translation3, Unit, UnitQuaternion,
 use serde::{Deserialize, Serialize};
 
 use super::file::{ModelFile, MtcFile, WrapObjectFile};
-use super::osim::body_fixed_xyz_angles;
-use super::rotation_body_fixed_xyz;
+use super::{body_fixed_xyz_angles, rotation_body_fixed_xyz};
 use crate::error::{Error, Result};
 
 /// Version tag of addition files.

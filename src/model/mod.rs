@@ -317,6 +317,16 @@ pub struct Model {
     pub gravity: Vector3<f64>,
 }
 
+/// Body-fixed X-Y-Z Euler angles of a rotation (inverse of
+/// [`rotation_body_fixed_xyz`]).
+pub fn body_fixed_xyz_angles(r: &Rotation3<f64>) -> [f64; 3] {
+    let m = r.matrix();
+    // R = Rx(a) Ry(b) Rz(c): m[(0,2)] = sin b.
+    let b = m[(0, 2)].clamp(-1.0, 1.0).asin();
+    let (a, c) = if m[(0, 2)].abs() < 1.0 - 1e-12 { ((-m[(1, 2)]).atan2(m[(2, 2)]), (-m[(0, 1)]).atan2(m[(0, 0)])) } else { (m[(2, 1)].atan2(m[(1, 1)]), 0.0) };
+    [a, b, c]
+}
+
 /// Rotation from OpenSim body-fixed X-Y-Z Euler angles: R = Rx(a)·Ry(b)·Rz(c).
 pub fn rotation_body_fixed_xyz(a: [f64; 3]) -> Rotation3<f64> {
     Rotation3::from_axis_angle(&Vector3::x_axis(), a[0]) * Rotation3::from_axis_angle(&Vector3::y_axis(), a[1]) * Rotation3::from_axis_angle(&Vector3::z_axis(), a[2])

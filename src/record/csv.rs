@@ -24,10 +24,10 @@ pub fn header(res: &TrialResult) -> Vec<String> {
 /// Write `res` to CSV at `path` (refusing to replace a file brachium did not
 /// write; through a temporary file renamed into place).
 pub fn write(res: &TrialResult, path: &Path, force: bool) -> Result<()> {
-    crate::model::write::check_overwrite_data(path, force)?;
+    crate::safe_write::check_overwrite_data(path, force)?;
     let mut bytes = Vec::new();
     write_to(res, &mut bytes, &path.display().to_string())?;
-    crate::model::write::write_atomic(path, &bytes)
+    crate::safe_write::write_atomic(path, &bytes)
 }
 
 /// Write `res` as CSV to any writer (`label` names it in errors).

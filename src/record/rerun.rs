@@ -43,7 +43,7 @@ pub const TRIAL_GAP_S: f64 = 0.5;
 impl Recorder {
     /// Create `path` (refusing to replace a file that is not a rerun recording).
     pub fn create(path: &Path, force: bool, log_hz: f64) -> Result<Recorder> {
-        crate::model::write::check_overwrite_data(path, force)?;
+        crate::safe_write::check_overwrite_data(path, force)?;
         let rec = RecordingStreamBuilder::new("brachium").save(path).map_err(rr)?;
         rec.set_log_time_enabled(false);
         Ok(Recorder { rec, log_hz, offset_steps: 0, meshes_logged: false, trials: Vec::new() })
