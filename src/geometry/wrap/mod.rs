@@ -7,6 +7,7 @@
 
 pub mod cylinder;
 pub mod ellipsoid;
+mod geodesic;
 pub mod math;
 pub mod sphere;
 
