@@ -62,8 +62,6 @@ fn wrap_impl(p1: Vector3<f64>, p2: Vector3<f64>, radius: f64, length: f64, quadr
     let r_sq = radius * radius;
     let constrained = quadrant.sign != 0;
     let (axis, sign) = (quadrant.axis, quadrant.sign);
-    let mut far_side_wrap = false;
-    let mut long_wrap = false;
     let mut code = WrapCode::Wrapped;
 
     if distance_sq_point_to_line(&p1, &P0, &DN) < r_sq || distance_sq_point_to_line(&p2, &P0, &DN) < r_sq {
@@ -85,23 +83,9 @@ fn wrap_impl(p1: Vector3<f64>, p2: Vector3<f64>, radius: f64, length: f64, quadr
 
     let (p11, _) = closest_point_on_line(&p1, &P0, &DN);
     let (p22, _) = closest_point_on_line(&p2, &P0, &DN);
-    let candidates = |p: &Vector3<f64>, pa: &Vector3<f64>| -> (Vector3<f64>, Vector3<f64>, f64) {
-        let d = p - pa;
-        let dist_p = d.norm();
-        let vv = normalize_or_zero(d);
-        let sin_theta = radius / dist_p;
-        let dist = radius * sin_theta;
-        let pp = pa + dist * vv;
-        let h = (r_sq - dist * dist).sqrt();
-        let uu = DN.cross(&vv);
-        (pp + h * uu, pp - h * uu, dist_p)
-    };
-    let (r1a, r1b, p11_dist) = candidates(&p1, &p11);
-    let (r2a, r2b, p22_dist) = candidates(&p2, &p22);
-    let mut r1;
-    let mut r2;
-
-    if constrained {
+    let t1 = Tangents::from(&p1, &p11, radius);
+    let t2 = Tangents::from(&p2, &p22, radius);
+    let (mut r1, mut r2, far_side_wrap, long_wrap) = if constrained {
         let on = |v: &Vector3<f64>| dsign(v[axis]) == sign;
         if on(&p1) || on(&p2) {
             if hits {
@@ -112,76 +96,99 @@ fn wrap_impl(p1: Vector3<f64>, p2: Vector3<f64>, radius: f64, length: f64, quadr
                 return WrapOutcome::none(WrapCode::NoWrap);
             }
         }
-        let r1am = r1a - p11;
-        let r1bm = r1b - p11;
-        let r2am = r2a - p22;
-        let r2bm = r2b - p22;
-        let alpha = acos(r1am.dot(&r2bm) / (r1am.norm() * r2bm.norm()));
-        let beta = acos(r1bm.dot(&r2am) / (r1bm.norm() * r2am.norm()));
-        let (a_on, b_on) = (on(&r1a), on(&r1b));
-        if a_on && b_on {
-            if on(&r2a) {
-                r1 = r1b;
-                r2 = r2a;
-                far_side_wrap = !(alpha > beta);
-            } else {
-                r1 = r1a;
-                r2 = r2b;
-                far_side_wrap = alpha > beta;
-            }
-        } else if a_on && !b_on {
-            r1 = r1a;
-            r2 = r2b;
-            far_side_wrap = alpha > beta;
-        } else if b_on || on(&r2a) {
-            // (here a is off: the first tangent point is b's)
-            r1 = r1b;
-            r2 = r2a;
-            far_side_wrap = !(alpha > beta);
-        } else if on(&r2b) {
-            r1 = r1a;
-            r2 = r2b;
-            far_side_wrap = alpha > beta;
-        } else {
-            if alpha > beta {
-                r1 = r1a;
-                r2 = r2b;
-            } else {
-                r1 = r1b;
-                r2 = r2a;
-            }
-            far_side_wrap = true;
-        }
+        let (r1, r2, far_side_wrap) = quadrant_side(&t1, &t2, &p11, &p22, on);
         let sum_musc = (r1 - p1) + (r2 - p2);
         let sum_r = (r1 - p11) + (r2 - p22);
-        if sum_r.dot(&sum_musc) < 0.0 {
-            long_wrap = true;
-        }
+        (r1, r2, far_side_wrap, sum_r.dot(&sum_musc) < 0.0)
     } else {
-        let r1am = normalize_or_zero(r1a - p11);
-        let r1bm = normalize_or_zero(r1b - p11);
-        let r2am = normalize_or_zero(r2a - p22);
-        let r2bm = normalize_or_zero(r2b - p22);
-        let dot1 = r1am.dot(&r2am);
-        let dot2 = r1am.dot(&r2bm);
-        let dot3 = r1bm.dot(&r2am);
-        let dot4 = r1bm.dot(&r2bm);
-        if dot1 > dot2 && dot1 > dot3 && dot1 > dot4 {
-            r1 = r1a;
-            r2 = r2a;
-        } else if dot2 > dot3 && dot2 > dot4 {
-            r1 = r1a;
-            r2 = r2b;
-        } else if dot3 > dot4 {
-            r1 = r1b;
-            r2 = r2a;
-        } else {
-            r1 = r1b;
-            r2 = r2b;
-        }
-    }
+        let (r1, r2) = nearest_side(&t1, &t2, &p11, &p22);
+        (r1, r2, false, false)
+    };
+    let apex = apex(&p1, &p2, radius, t1.dist, t2.dist, far_side_wrap);
+    slide_to_plane(&p1, &p2, &apex, &p11, &p22, &mut r1, &mut r2);
 
-    // Apex edge of the cylinder, from the ratio of the end points' axial distances.
+    // OpenSim's end-of-cylinder test decides whether the path wraps (on its
+    // plane-slid tangent points, in both modes).
+    let half = length / 2.0;
+    if (r1.z < -half || r1.z > half) && (r2.z < -half || r2.z > half) {
+        return WrapOutcome::none(WrapCode::NoWrap);
+    }
+    let len = if exact { geodesic(&p1, &p2, radius, long_wrap, &mut r1, &mut r2) } else { spiral_path(&p1, &p2, long_wrap, single_wrap, radius, &mut r1, &mut r2) };
+    WrapOutcome { code, r1, r2, length: len, valid: true }
+}
+
+/// The two tangent points from an end point `p` to the circle through its
+/// axis point `pa`, and the distance |p − pa|.
+struct Tangents {
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    dist: f64,
+}
+
+impl Tangents {
+    fn from(p: &Vector3<f64>, pa: &Vector3<f64>, radius: f64) -> Self {
+        let d = p - pa;
+        let dist_p = d.norm();
+        let vv = normalize_or_zero(d);
+        let sin_theta = radius / dist_p;
+        let dist = radius * sin_theta;
+        let pp = pa + dist * vv;
+        let h = (radius * radius - dist * dist).sqrt();
+        let uu = DN.cross(&vv);
+        Tangents { a: pp + h * uu, b: pp - h * uu, dist: dist_p }
+    }
+}
+
+/// OpenSim's choice of tangent points with a quadrant constraint (`on`: in
+/// the allowed half-space): (r1, r2, whether the wrap goes the far way round).
+fn quadrant_side(t1: &Tangents, t2: &Tangents, p11: &Vector3<f64>, p22: &Vector3<f64>, on: impl Fn(&Vector3<f64>) -> bool) -> (Vector3<f64>, Vector3<f64>, bool) {
+    let (r1a, r1b, r2a, r2b) = (t1.a, t1.b, t2.a, t2.b);
+    let r1am = r1a - p11;
+    let r1bm = r1b - p11;
+    let r2am = r2a - p22;
+    let r2bm = r2b - p22;
+    let alpha = acos(r1am.dot(&r2bm) / (r1am.norm() * r2bm.norm()));
+    let beta = acos(r1bm.dot(&r2am) / (r1bm.norm() * r2am.norm()));
+    let (a_on, b_on) = (on(&r1a), on(&r1b));
+    if a_on && b_on {
+        if on(&r2a) { (r1b, r2a, !(alpha > beta)) } else { (r1a, r2b, alpha > beta) }
+    } else if a_on && !b_on {
+        (r1a, r2b, alpha > beta)
+    } else if b_on || on(&r2a) {
+        // (here a is off: the first tangent point is b's)
+        (r1b, r2a, !(alpha > beta))
+    } else if on(&r2b) {
+        (r1a, r2b, alpha > beta)
+    } else if alpha > beta {
+        (r1a, r2b, true)
+    } else {
+        (r1b, r2a, true)
+    }
+}
+
+/// Without a constraint, the pair of tangent points whose directions from the axis agree most.
+fn nearest_side(t1: &Tangents, t2: &Tangents, p11: &Vector3<f64>, p22: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let r1am = normalize_or_zero(t1.a - p11);
+    let r1bm = normalize_or_zero(t1.b - p11);
+    let r2am = normalize_or_zero(t2.a - p22);
+    let r2bm = normalize_or_zero(t2.b - p22);
+    let dot1 = r1am.dot(&r2am);
+    let dot2 = r1am.dot(&r2bm);
+    let dot3 = r1bm.dot(&r2am);
+    let dot4 = r1bm.dot(&r2bm);
+    if dot1 > dot2 && dot1 > dot3 && dot1 > dot4 {
+        (t1.a, t2.a)
+    } else if dot2 > dot3 && dot2 > dot4 {
+        (t1.a, t2.b)
+    } else if dot3 > dot4 {
+        (t1.b, t2.a)
+    } else {
+        (t1.b, t2.b)
+    }
+}
+
+/// Apex edge of the cylinder, from the ratio of the end points' axial distances.
+fn apex(p1: &Vector3<f64>, p2: &Vector3<f64>, radius: f64, p11_dist: f64, p22_dist: f64, far_side_wrap: bool) -> Vector3<f64> {
     let t = p11_dist / (p11_dist + p22_dist);
     let mpt = p1 + t * (p2 - p1);
     let (axispt, _) = closest_point_on_line(&mpt, &P0, &DN);
@@ -194,15 +201,17 @@ fn wrap_impl(p1: Vector3<f64>, p2: Vector3<f64>, radius: f64, length: f64, quadr
     let apex2 = axispt + radius * vert2;
     let dist1 = (mpt - apex1).norm_squared();
     let dist2 = (mpt - apex2).norm_squared();
-    let apex = if far_side_wrap {
+    if far_side_wrap {
         if dist1 < dist2 { apex2 } else { apex1 }
     } else if dist1 < dist2 {
         apex1
     } else {
         apex2
-    };
+    }
+}
 
-    // Slide r1, r2 along their lines of tangency to the plane (p1, p2, apex).
+/// Slide r1, r2 along their lines of tangency to the plane (p1, p2, apex).
+fn slide_to_plane(p1: &Vector3<f64>, p2: &Vector3<f64>, apex: &Vector3<f64>, p11: &Vector3<f64>, p22: &Vector3<f64>, r1: &mut Vector3<f64>, r2: &mut Vector3<f64>) {
     let uu = normalize_or_zero(p1 - apex);
     let vv = normalize_or_zero(p2 - apex);
     let n = uu.cross(&vv);
@@ -211,27 +220,18 @@ fn wrap_impl(p1: Vector3<f64>, p2: Vector3<f64>, radius: f64, length: f64, quadr
     let slide = |r: &Vector3<f64>| intersect_segment_plane(&(r - 10.0 * DN), &(r + 10.0 * DN), &n, d);
     // OpenSim passes p22 itself as the line direction here; both points lie on
     // the axis, so this is the axis unless p22 is the origin.
-    if let Some(r1p) = slide(&r1) {
-        let (c, _) = closest_point_on_line(&r1p, &p11, &p22);
+    if let Some(r1p) = slide(r1) {
+        let (c, _) = closest_point_on_line(&r1p, p11, p22);
         if (c - p22).norm_squared() < (p11 - p22).norm_squared() {
-            r1 = r1p;
+            *r1 = r1p;
         }
     }
-    if let Some(r2p) = slide(&r2) {
-        let (c, _) = closest_point_on_line(&r2p, &p11, &p22);
+    if let Some(r2p) = slide(r2) {
+        let (c, _) = closest_point_on_line(&r2p, p11, p22);
         if (c - p11).norm_squared() < (p22 - p11).norm_squared() {
-            r2 = r2p;
+            *r2 = r2p;
         }
     }
-
-    // OpenSim's end-of-cylinder test decides whether the path wraps (on its
-    // plane-slid tangent points, in both modes).
-    let half = length / 2.0;
-    if (r1.z < -half || r1.z > half) && (r2.z < -half || r2.z > half) {
-        return WrapOutcome::none(WrapCode::NoWrap);
-    }
-    let len = if exact { geodesic(&p1, &p2, radius, long_wrap, &mut r1, &mut r2) } else { spiral_path(&p1, &p2, long_wrap, single_wrap, radius, &mut r1, &mut r2) };
-    WrapOutcome { code, r1, r2, length: len, valid: true }
 }
 
 /// Helix length between r1 and r2 (adjusting r1, r2 for tangency unless

@@ -320,57 +320,103 @@ pub fn wrap_exact(p1: Vector3<f64>, p2: Vector3<f64>, dims: Vector3<f64>, quadra
 }
 
 fn wrap_impl(p1: Vector3<f64>, p2: Vector3<f64>, dims: Vector3<f64>, quadrant: Quadrant, method: WrapMethod, exact: bool) -> WrapOutcome {
+    // OpenSim works on the ellipsoid scaled to a mean semi-axis of 1.
     let factor = 3.0 / (dims.x + dims.y + dims.z);
     let p1 = p1 * factor;
     let p2 = p2 * factor;
     let m = Vector3::zeros();
     let a = dims * factor;
-    let (wrap_axis, wrap_sign) = (quadrant.axis, quadrant.sign);
-
-    let mut p1e = -1.0;
-    let mut p2e = -1.0;
-    for i in 0..3 {
-        p1e += sqr((p1[i] - m[i]) / a[i]);
-        p2e += sqr((p2[i] - m[i]) / a[i]);
-    }
+    let (p1e, p2e) = (level(&p1, &m, &a), level(&p2, &m, &a));
     if p1e < -0.0001 || p2e < -0.0001 {
         return WrapOutcome::none(WrapCode::InsideRadius);
     }
+    let Some((mut r1, mut r2)) = chord_intersections(&p1, &p2, &m, &a) else { return WrapOutcome::none(WrapCode::NoWrap) };
+    let plane = plane_point(method, &r1, &r2, &(p1 - p2), &m, &a, &dims);
+    let mut c1 = plane.c1;
+    if plane.use_c1 {
+        r1 = c1;
+        r2 = c1;
+    }
+    if quadrant.sign != 0 {
+        flip_to_quadrant(&mut c1, &mut r1, &mut r2, plane.fan_weight, quadrant, &m, &a, &dims);
+    }
+
+    // Wrapping plane through p1, p2 and c1.
+    let p1c1 = p1 - c1;
+    let vs = normalize((p1 - p2).cross(&p1c1));
+    let vs4 = -vs.dot(&c1);
+    tangent_point(p1e, &mut r1, &p1, &m, &a, &vs, vs4);
+    tangent_point(p2e, &mut r2, &p2, &m, &a, &vs, vs4);
+    let section = wrapping_side(&p1, &p2, &r1, &r2, &m, &a, &vs, vs4, quadrant.sign != 0, factor);
+    if exact {
+        return relaxed_outcome(&section, &p1, &p2, &a, factor);
+    }
+    let length = section.arc_length() / factor;
+    WrapOutcome { code: WrapCode::Mandatory, r1: r1 / factor, r2: r2 / factor, length, valid: true }
+}
+
+/// Σ((p − m)ᵢ/aᵢ)² − 1: negative inside the ellipsoid.
+fn level(p: &Vector3<f64>, m: &Vector3<f64>, a: &Vector3<f64>) -> f64 {
+    let mut e = -1.0;
+    for i in 0..3 {
+        e += sqr((p[i] - m[i]) / a[i]);
+    }
+    e
+}
+
+/// Where the segment p1→p2 enters and leaves the ellipsoid; `None` when it
+/// does not cross it (or its ends are in the same direction from the centre).
+fn chord_intersections(p1: &Vector3<f64>, p2: &Vector3<f64>, m: &Vector3<f64>, a: &Vector3<f64>) -> Option<(Vector3<f64>, Vector3<f64>)> {
     let p1p2 = p1 - p2;
     let p1m = normalize(p1 - m);
     let p2m = normalize(p2 - m);
     let ppm = p1m.dot(&p2m) - 1.0;
     if ppm.abs() < 0.0001 {
-        return WrapOutcome::none(WrapCode::NoWrap);
+        return None;
     }
-    let f1 = p1p2.component_div(&a);
-    let f2 = (p2 - m).component_div(&a);
+    let f1 = p1p2.component_div(a);
+    let f2 = (p2 - m).component_div(a);
     let aa = f1.dot(&f1);
     let bb = 2.0 * f1.dot(&f2);
     let cc = f2.dot(&f2) - 1.0;
     let disc = bb * bb - 4.0 * aa * cc;
     if disc < 0.0 {
-        return WrapOutcome::none(WrapCode::NoWrap);
+        return None;
     }
     let l1 = (-bb + disc.sqrt()) / (2.0 * aa);
     let l2 = (-bb - disc.sqrt()) / (2.0 * aa);
     if !(0.0 < l1 && l1 < 1.0) || !(0.0 < l2 && l2 < 1.0) {
-        return WrapOutcome::none(WrapCode::NoWrap);
+        return None;
     }
-    let mut r1 = p2 + l1 * p1p2;
-    let mut r2 = p2 + l2 * p1p2;
-    let r1r2 = r2 - r1;
+    Some((p2 + l1 * p1p2, p2 + l2 * p1p2))
+}
 
-    // Wrapping plane: axial ("Frans") technique along the most parallel axis.
-    let mut mu = normalize(p1p2);
+/// The surface point c1 that fixes the wrapping plane.
+struct PlanePoint {
+    c1: Vector3<f64>,
+    /// Whether c1 also starts the tangent-point solves (else the chord's intersections do).
+    use_c1: bool,
+    /// Weight of the fan technique in c1 (−∞: none).
+    fan_weight: f64,
+}
+
+/// c1 by the axial ("Frans") technique along the axis most parallel to the
+/// muscle line, blended with the fan technique (hybrid), or the closest point
+/// to the chord's midpoint (midpoint method). OpenSim's plane point `sv` is
+/// only drawn, never used, and is not computed here.
+fn plane_point(method: WrapMethod, r1: &Vector3<f64>, r2: &Vector3<f64>, p1p2: &Vector3<f64>, m: &Vector3<f64>, a: &Vector3<f64>, dims: &Vector3<f64>) -> PlanePoint {
+    let r1r2 = r2 - r1;
+    if !matches!(method, WrapMethod::Hybrid | WrapMethod::Axial) {
+        let sv = r1 + 0.5 * (r2 - r1);
+        return PlanePoint { c1: closest_point(a, &sv, None, dims), use_c1: true, fan_weight: f64::NEG_INFINITY };
+    }
+    let mut mu = normalize(*p1p2);
     let mut t = Vector3::zeros();
-    let mut t_sv = [Vector3::zeros(); 3];
     let mut t_c1 = [Vector3::zeros(); 3];
     for i in 0..3 {
         mu[i] = mu[i].abs();
         t[i] = (m[i] - r1[i]) / r1r2[i];
-        t_sv[i] = r1 + t[i] * r1r2;
-        t_c1[i] = closest_point(&a, &t_sv[i], Some(i), &dims);
+        t_c1[i] = closest_point(a, &(r1 + t[i] * r1r2), Some(i), dims);
     }
     let mut best = 0;
     for i in 1..3 {
@@ -378,136 +424,131 @@ fn wrap_impl(p1: Vector3<f64>, p2: Vector3<f64>, dims: Vector3<f64>, quadrant: Q
             best = i;
         }
     }
+    if method == WrapMethod::Hybrid && mu[best] > MU_BLEND_MIN {
+        let tb = t[best];
+        let s = if !(0.0..=1.0).contains(&tb) {
+            0.0
+        } else if tb < SV_BOUNDARY_BLEND {
+            tb / SV_BOUNDARY_BLEND
+        } else if tb > 1.0 - SV_BOUNDARY_BLEND {
+            (1.0 - tb) / SV_BOUNDARY_BLEND
+        } else {
+            1.0
+        };
+        if s < 1.0 {
+            mu[best] = MU_BLEND_MIN + s * (mu[best] - MU_BLEND_MIN);
+        }
+    }
     let mut c1 = Vector3::zeros();
-    let mut sv;
     let mut fan_weight = f64::NEG_INFINITY;
-    if matches!(method, WrapMethod::Hybrid | WrapMethod::Axial) {
-        if method == WrapMethod::Hybrid && mu[best] > MU_BLEND_MIN {
-            let tb = t[best];
-            let s = if !(0.0..=1.0).contains(&tb) {
-                0.0
-            } else if tb < SV_BOUNDARY_BLEND {
-                tb / SV_BOUNDARY_BLEND
-            } else if tb > 1.0 - SV_BOUNDARY_BLEND {
-                (1.0 - tb) / SV_BOUNDARY_BLEND
-            } else {
-                1.0
-            };
-            if s < 1.0 {
-                mu[best] = MU_BLEND_MIN + s * (mu[best] - MU_BLEND_MIN);
-            }
-        }
-        sv = Vector3::zeros();
-        if method == WrapMethod::Axial || mu[best] > MU_BLEND_MIN {
-            c1 = t_c1[best];
-            sv = t_sv[best];
-        }
-        if method == WrapMethod::Hybrid && mu[best] < MU_BLEND_MAX {
-            // Fan technique: average the directions from chord samples to their closest surface points.
-            let mut v_sum = Vector3::zeros();
-            let mid = r1 + 0.5 * r1r2;
-            for i in 1..NUM_FAN_SAMPLES - 1 {
-                let tt = i as f64 / NUM_FAN_SAMPLES as f64;
-                let s = r1 + tt * r1r2;
-                let c = closest_point(&a, &s, None, &dims);
-                v_sum += normalize(c - s);
-            }
-            let v_sum = normalize(v_sum);
-            let fan_c1 = mid + v_sum;
-            if mu[best] <= MU_BLEND_MIN {
-                c1 = closest_point(&a, &fan_c1, None, &dims);
-                sv = mid;
-                fan_weight = 1.0;
-            } else {
-                let tt = (mu[best] - MU_BLEND_MIN) / (MU_BLEND_MAX - MU_BLEND_MIN);
-                let one_minus = 1.0 - tt;
-                let fan_surface = closest_point(&a, &fan_c1, None, &dims);
-                let blended = tt * c1 + one_minus * fan_surface;
-                sv = tt * sv + one_minus * mid;
-                c1 = closest_point(&a, &blended, None, &dims);
-                fan_weight = one_minus;
-            }
-        }
-    } else {
-        sv = r1 + 0.5 * (r2 - r1);
-        c1 = closest_point(&a, &sv, None, &dims);
+    if method == WrapMethod::Axial || mu[best] > MU_BLEND_MIN {
+        c1 = t_c1[best];
     }
-    let _ = sv;
-
+    if method == WrapMethod::Hybrid && mu[best] < MU_BLEND_MAX {
+        // Fan technique: average the directions from chord samples to their closest surface points.
+        let mut v_sum = Vector3::zeros();
+        let mid = r1 + 0.5 * r1r2;
+        for i in 1..NUM_FAN_SAMPLES - 1 {
+            let tt = i as f64 / NUM_FAN_SAMPLES as f64;
+            let s = r1 + tt * r1r2;
+            let c = closest_point(a, &s, None, dims);
+            v_sum += normalize(c - s);
+        }
+        let v_sum = normalize(v_sum);
+        let fan_c1 = mid + v_sum;
+        if mu[best] <= MU_BLEND_MIN {
+            c1 = closest_point(a, &fan_c1, None, dims);
+            fan_weight = 1.0;
+        } else {
+            let tt = (mu[best] - MU_BLEND_MIN) / (MU_BLEND_MAX - MU_BLEND_MIN);
+            let one_minus = 1.0 - tt;
+            let fan_surface = closest_point(a, &fan_c1, None, dims);
+            let blended = tt * c1 + one_minus * fan_surface;
+            c1 = closest_point(a, &blended, None, dims);
+            fan_weight = one_minus;
+        }
+    }
     let use_c1 = if method == WrapMethod::Axial { t[best] > 0.0 && t[best] < 1.0 } else { true };
-    if use_c1 {
-        r1 = c1;
-        r2 = c1;
-    }
+    PlanePoint { c1, use_c1, fan_weight }
+}
 
-    // Flip c1 to the active side of a constrained ellipsoid.
-    if wrap_sign != 0 {
-        let dist = c1[wrap_axis] - m[wrap_axis];
-        if dsign(dist) != wrap_sign {
-            let orig_c1 = c1;
-            c1[wrap_axis] = -c1[wrap_axis];
-            r1 = c1;
-            r2 = c1;
-            // OpenSim tests `EQUAL_WITHIN_ERROR(fanWeight, -Infinity)` here, which is
-            // never true (−∞ − −∞ is NaN), so a pure axial c1 is flipped unblended.
-            if fan_weight > 1.0 {
-                fan_weight = 1.0;
-            }
-            if fan_weight > 0.0 {
-                let bisection = (orig_c1[wrap_axis] + c1[wrap_axis]) / 2.0;
-                c1[wrap_axis] += fan_weight * (bisection - c1[wrap_axis]);
-                let tc1 = c1;
-                c1 = closest_point(&a, &tc1, None, &dims);
-            }
+/// Flip c1 to the active side of a constrained ellipsoid (r1, r2 restart there).
+#[allow(clippy::too_many_arguments)]
+fn flip_to_quadrant(c1: &mut Vector3<f64>, r1: &mut Vector3<f64>, r2: &mut Vector3<f64>, fan_weight: f64, quadrant: Quadrant, m: &Vector3<f64>, a: &Vector3<f64>, dims: &Vector3<f64>) {
+    let (wrap_axis, wrap_sign) = (quadrant.axis, quadrant.sign);
+    let dist = c1[wrap_axis] - m[wrap_axis];
+    if dsign(dist) == wrap_sign {
+        return;
+    }
+    let orig_c1 = *c1;
+    c1[wrap_axis] = -c1[wrap_axis];
+    *r1 = *c1;
+    *r2 = *c1;
+    // OpenSim tests `EQUAL_WITHIN_ERROR(fanWeight, -Infinity)` here, which is
+    // never true (−∞ − −∞ is NaN), so a pure axial c1 is flipped unblended.
+    let fan_weight = fan_weight.min(1.0);
+    if fan_weight > 0.0 {
+        let bisection = (orig_c1[wrap_axis] + c1[wrap_axis]) / 2.0;
+        c1[wrap_axis] += fan_weight * (bisection - c1[wrap_axis]);
+        let tc1 = *c1;
+        *c1 = closest_point(a, &tc1, None, dims);
+    }
+}
+
+/// The section of the wrapping plane from r1 to r2, the far way round when a
+/// constrained ellipsoid's wrong-way check (on the first and last interior
+/// samples of OpenSim's 1 mm discretisation) says so.
+#[allow(clippy::too_many_arguments)]
+fn wrapping_side(
+    p1: &Vector3<f64>,
+    p2: &Vector3<f64>,
+    r1: &Vector3<f64>,
+    r2: &Vector3<f64>,
+    m: &Vector3<f64>,
+    a: &Vector3<f64>,
+    vs: &Vector3<f64>,
+    vs4: f64,
+    constrained: bool,
+    factor: f64,
+) -> Section {
+    let section = Section::new(r1, r2, m, a, vs, vs4, false);
+    if !constrained {
+        return section;
+    }
+    let chord = (r1 - r2).norm() / factor;
+    let n = ((chord / 0.001) as usize).min(499);
+    if n >= 2 {
+        let dphi = section.span / n as f64;
+        let w1 = section.point(dphi);
+        let w2 = section.point((n - 1) as f64 * dphi);
+        let r1p1 = normalize(p1 - r1);
+        let r1w1 = normalize(w1 - r1);
+        let r2p2 = normalize(p2 - r2);
+        let r2w2 = normalize(w2 - r2);
+        if r1p1.dot(&r1w1) > 0.0 || r2p2.dot(&r2w2) > 0.0 {
+            return Section::new(r1, r2, m, a, vs, vs4, true);
         }
     }
+    section
+}
 
-    // Wrapping plane through p1, p2 and c1.
-    let p1c1 = p1 - c1;
-    let vs = normalize(p1p2.cross(&p1c1));
-    let vs4 = -vs.dot(&c1);
-    tangent_point(p1e, &mut r1, &p1, &m, &a, &vs, vs4);
-    tangent_point(p2e, &mut r2, &p2, &m, &a, &vs, vs4);
-
-    let mut far_side = false;
-    let mut section = Section::new(&r1, &r2, &m, &a, &vs, vs4, far_side);
-    if wrap_sign != 0 {
-        // Wrong-way check on the first and last interior samples of OpenSim's 1 mm discretisation.
-        let chord = (r1 - r2).norm() / factor;
-        let n = ((chord / 0.001) as usize).min(499);
-        if n >= 2 {
-            let dphi = section.span / n as f64;
-            let w1 = section.point(dphi);
-            let w2 = section.point((n - 1) as f64 * dphi);
-            let r1p1 = normalize(p1 - r1);
-            let r1w1 = normalize(w1 - r1);
-            let r2p2 = normalize(p2 - r2);
-            let r2w2 = normalize(w2 - r2);
-            if r1p1.dot(&r1w1) > 0.0 || r2p2.dot(&r2w2) > 0.0 {
-                far_side = true;
-                section = Section::new(&r1, &r2, &m, &a, &vs, vs4, far_side);
-            }
-        }
+/// OpenSim's section relaxed to the discrete geodesic (see [`wrap_exact`]), in the unscaled frame.
+fn relaxed_outcome(section: &Section, p1: &Vector3<f64>, p2: &Vector3<f64>, a: &Vector3<f64>, factor: f64) -> WrapOutcome {
+    let mut pts: Vec<Vector3<f64>> = (0..GEODESIC_POINTS).map(|k| section.point(section.span * k as f64 / (GEODESIC_POINTS - 1) as f64)).collect();
+    super::geodesic::relax_geodesic(p1, p2, a, &mut pts, true);
+    let guarded = pts.clone();
+    let surface = |p: &[Vector3<f64>]| p.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>();
+    super::geodesic::relax_geodesic(p1, p2, a, &mut pts, false);
+    // If the free pass slid towards the degenerate shortcut through the
+    // solid (surface part collapsing), keep the tangent-constrained path.
+    if surface(&pts) < 0.5 * surface(&guarded) {
+        pts = guarded;
     }
-    if exact {
-        let mut pts: Vec<Vector3<f64>> = (0..GEODESIC_POINTS).map(|k| section.point(section.span * k as f64 / (GEODESIC_POINTS - 1) as f64)).collect();
-        super::geodesic::relax_geodesic(&p1, &p2, &a, &mut pts, true);
-        let guarded = pts.clone();
-        let surface = |p: &[Vector3<f64>]| p.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>();
-        super::geodesic::relax_geodesic(&p1, &p2, &a, &mut pts, false);
-        // If the free pass slid towards the degenerate shortcut through the
-        // solid (surface part collapsing), keep the tangent-constrained path.
-        if surface(&pts) < 0.5 * surface(&guarded) {
-            pts = guarded;
-        }
-        // The minimised surface term √((n−1)Σℓ²) (= Σℓ for equal chords), so
-        // that the total length is exactly the minimised objective.
-        let s2: f64 = pts.windows(2).map(|w| (w[1] - w[0]).norm_squared()).sum();
-        let length = ((GEODESIC_POINTS - 1) as f64 * s2).sqrt();
-        return WrapOutcome { code: WrapCode::Mandatory, r1: pts[0] / factor, r2: pts[GEODESIC_POINTS - 1] / factor, length: length / factor, valid: true };
-    }
-    let length = section.arc_length() / factor;
-    WrapOutcome { code: WrapCode::Mandatory, r1: r1 / factor, r2: r2 / factor, length, valid: true }
+    // The minimised surface term √((n−1)Σℓ²) (= Σℓ for equal chords), so
+    // that the total length is exactly the minimised objective.
+    let s2: f64 = pts.windows(2).map(|w| (w[1] - w[0]).norm_squared()).sum();
+    let length = ((GEODESIC_POINTS - 1) as f64 * s2).sqrt();
+    WrapOutcome { code: WrapCode::Mandatory, r1: pts[0] / factor, r2: pts[GEODESIC_POINTS - 1] / factor, length: length / factor, valid: true }
 }
 
 /// Points along the wrapped section from r1 to r2 (surface frame), for drawing.
