@@ -6,6 +6,7 @@
 //! simulation state of later stages.
 
 pub mod addition;
+mod build;
 pub mod file;
 pub mod muscle_file;
 pub mod osim;
@@ -14,7 +15,6 @@ pub mod urdf;
 pub mod vtp;
 pub mod write;
 
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
@@ -355,143 +355,27 @@ impl Model {
         }
         let urdf_path = base.join(&file.urdf);
         let robot = urdf::read(&urdf_path)?;
-        let urdf::KinematicTree { links, joints, joint_index } = urdf::links_and_joints(&robot, &urdf_path)?;
-        let link_index: HashMap<String, usize> = links.iter().enumerate().map(|(i, l)| (l.name.clone(), i)).collect();
-
-        // Coordinates: one per revolute joint, named by the model file where it says so.
-        let mut coordinates = Vec::new();
-        let mut joints = joints;
-        for (ji, j) in robot.joints.iter().enumerate() {
-            if !matches!(j.joint_type, urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous) {
-                continue;
-            }
-            let settings = file.coordinates.iter().find(|c| c.joint == j.name);
-            let name = settings.map(|c| c.name.clone()).unwrap_or_else(|| j.name.clone());
-            let range = if matches!(j.joint_type, urdf_rs::JointType::Continuous) { [f64::NEG_INFINITY, f64::INFINITY] } else { [j.limit.lower, j.limit.upper] };
-            let jdx = joint_index[&j.name];
-            let _ = ji;
-            let cidx = coordinates.len();
-            if let JointKind::Revolute { coordinate, .. } = &mut joints[jdx].kind {
-                *coordinate = cidx;
-            }
-            coordinates.push(Coordinate { name, joint: jdx, range, default_value: settings.map(|c| c.default_value).unwrap_or(0.0), locked: settings.map(|c| c.locked).unwrap_or(false) });
-        }
-        for c in &file.coordinates {
-            if !joint_index.contains_key(&c.joint) {
-                return Err(Error::invalid(file_label, format!("coordinates[{}].joint", c.name), format!("no joint `{}` in {}", c.joint, urdf_path.display()), "name a revolute joint of the URDF"));
-            }
-            let coord = coordinates.iter().find(|k| k.name == c.name);
-            match coord {
-                Some(k) if (c.default_value < k.range[0] - 1e-12) || (c.default_value > k.range[1] + 1e-12) => {
-                    return Err(Error::invalid(
-                        file_label,
-                        format!("coordinates[{}].default_value", c.name),
-                        format!("{} rad lies outside the joint range [{}, {}]", c.default_value, k.range[0], k.range[1]),
-                        "choose a default inside the URDF limits",
-                    ));
-                }
-                Some(_) => {}
-                None => return Err(Error::invalid(file_label, format!("coordinates[{}]", c.name), format!("joint `{}` is not revolute", c.joint), "coordinates can only name revolute joints")),
-            }
-        }
-        let coord_index: HashMap<String, usize> = coordinates.iter().enumerate().map(|(i, c)| (c.name.clone(), i)).collect();
-
-        let find_link = |name: &str, field: String| -> Result<usize> {
-            link_index.get(name).copied().ok_or_else(|| {
-                Error::invalid(
-                    file_label,
-                    field,
-                    format!("no link `{name}` in {}", urdf_path.display()),
-                    format!("use one of: {}", links.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", ")),
-                )
-            })
-        };
-
-        let mut wrap_objects = Vec::new();
+        let urdf::KinematicTree { links, mut joints, joint_index } = urdf::links_and_joints(&robot, &urdf_path)?;
+        let coordinates = build::coordinates(&file, &robot, &mut joints, &joint_index, &urdf_path, file_label)?;
+        let names = build::Names::new(file_label, &urdf_path, &links, &coordinates);
+        let mut wrap_objects: Vec<WrapObject> = Vec::new();
         for w in &file.wrap_objects {
-            let body = find_link(&w.body, format!("wrap_objects[{}].body", w.name))?;
-            let shape = match w.shape {
-                file::WrapShapeFile::Cylinder { radius, length } => WrapShape::Cylinder { radius, length },
-                file::WrapShapeFile::Sphere { radius } => WrapShape::Sphere { radius },
-                file::WrapShapeFile::Ellipsoid { dimensions } => WrapShape::Ellipsoid { radii: Vector3::from(dimensions) },
-            };
-            let dims_ok = match shape {
-                WrapShape::Cylinder { radius, length } => radius > 0.0 && length > 0.0,
-                WrapShape::Sphere { radius } => radius > 0.0,
-                WrapShape::Ellipsoid { radii } => radii.iter().all(|r| *r > 0.0),
-            };
-            if !dims_ok || !w.translation.iter().chain(w.xyz_body_rotation.iter()).all(|v| v.is_finite()) {
-                return Err(Error::invalid(file_label, format!("wrap_objects[{}].shape", w.name), "dimensions must be positive and finite, pose finite", "give positive radii/lengths"));
+            if wrap_objects.iter().any(|x| x.name == w.name) {
+                return Err(Error::invalid(file_label, format!("wrap_objects[{}]", w.name), "duplicate wrap object name", "give every wrap object a unique name"));
             }
-            let quadrant = Quadrant::parse(&w.quadrant)
-                .ok_or_else(|| Error::invalid(file_label, format!("wrap_objects[{}].quadrant", w.name), format!("unknown quadrant `{}`", w.quadrant), "use all, x, -x, y, -y, z or -z"))?;
-            wrap_objects.push(WrapObject { name: w.name.clone(), body, shape, pose: isometry_xyz(w.translation, w.xyz_body_rotation), quadrant, active: w.active });
+            wrap_objects.push(names.wrap_object(w)?);
         }
-        let wrap_index: HashMap<String, usize> = wrap_objects.iter().enumerate().map(|(i, w)| (w.name.clone(), i)).collect();
-
-        let mut markers = Vec::new();
-        for m in &file.markers {
-            markers.push(Marker { name: m.name.clone(), body: find_link(&m.body, format!("markers[{}].body", m.name))?, location: Vector3::from(m.location) });
-        }
-
+        let markers = file
+            .markers
+            .iter()
+            .map(|m| Ok(Marker { name: m.name.clone(), body: names.link(&m.body, format!("markers[{}].body", m.name))?, location: Vector3::from(m.location) }))
+            .collect::<Result<Vec<_>>>()?;
         let mut mtcs = Vec::new();
-        let mut seen = HashMap::new();
         for m in &file.mtcs {
-            if seen.insert(m.name.clone(), ()).is_some() {
+            if mtcs.iter().any(|x: &Mtc| x.name == m.name) {
                 return Err(Error::invalid(file_label, format!("mtcs[{}]", m.name), "duplicate MTC name", "give every MTC a unique name"));
             }
-            let field = |f: &str| format!("mtcs[{}].{f}", m.name);
-            let hill = m.hill();
-            hill.validate(file_label, &format!("mtcs[{}]", m.name))?;
-            m.activation.validate(file_label, &field("activation"))?;
-            if m.path.len() < 2 {
-                return Err(Error::invalid(file_label, field("path"), "a path needs at least two points", "give an origin and an insertion"));
-            }
-            let mut points = Vec::new();
-            for p in &m.path {
-                let body = find_link(&p.body, field(&format!("path[{}].body", p.name)))?;
-                if !p.location.iter().all(|v| v.is_finite()) {
-                    return Err(Error::invalid(file_label, field(&format!("path[{}].location", p.name)), "not finite", "give finite coordinates in metres"));
-                }
-                let condition = match &p.conditional {
-                    None => None,
-                    Some(c) => {
-                        let coordinate = *coord_index.get(&c.coordinate).ok_or_else(|| {
-                            Error::invalid(file_label, field(&format!("path[{}].conditional.coordinate", p.name)), format!("no coordinate `{}`", c.coordinate), "name a coordinate of the model")
-                        })?;
-                        if !(c.range[0] <= c.range[1]) {
-                            return Err(Error::invalid(file_label, field(&format!("path[{}].conditional.range", p.name)), "min exceeds max", "give [min, max] in radians"));
-                        }
-                        Some(PointCondition { coordinate, range: c.range })
-                    }
-                };
-                points.push(PathPoint { name: p.name.clone(), body, location: Vector3::from(p.location), condition });
-            }
-            if points.iter().filter(|p| p.condition.is_none()).count() < 2 {
-                return Err(Error::invalid(file_label, field("path"), "a path needs at least two unconditional points", "make the origin and insertion fixed points"));
-            }
-            let mut wraps = Vec::new();
-            for w in &m.wraps {
-                let object = *wrap_index
-                    .get(&w.object)
-                    .ok_or_else(|| Error::invalid(file_label, field(&format!("wraps[{}].object", w.object)), format!("no wrap object `{}`", w.object), "define it under [[wrap_objects]]"))?;
-                let method = WrapMethod::parse(&w.method)
-                    .ok_or_else(|| Error::invalid(file_label, field(&format!("wraps[{}].method", w.object)), format!("unknown method `{}`", w.method), "use hybrid, midpoint or axial"))?;
-                wraps.push(PathWrap { object, method, range: w.range });
-            }
-            mtcs.push(Mtc {
-                name: m.name.clone(),
-                groups: m.groups.clone(),
-                contraction: m.contraction.clone().unwrap_or_else(|| file.default_contraction.clone()),
-                hill,
-                thelen2003: m.thelen2003.unwrap_or_default(),
-                millard2012: m.millard2012,
-                contraction_params: m.contraction_params(),
-                activation_model: m.activation_dynamics.unwrap_or_default(),
-                effects: m.effects.or(file.effects).unwrap_or_default(),
-                activation: m.activation,
-                path: PathDef { points, wraps },
-            });
+            mtcs.push(names.mtc(m, &file, &wrap_objects)?);
         }
         if !file.gravity.iter().all(|g| g.is_finite()) {
             return Err(Error::invalid(file_label, "gravity", "not finite", "e.g. gravity = [0, -9.80665, 0]"));

@@ -35,18 +35,23 @@
 //!    what the baseline parameters absorbed, the residual by protocol phase
 //!    before and after, plots and JSON.
 
+pub mod baseline;
 pub mod candidates;
 pub mod cross_validation;
 pub mod phases;
 pub mod report;
+mod selection;
 
 use serde::Serialize;
 
+pub use baseline::baseline_config;
+use baseline::{simulate_all, x_of};
 pub use candidates::{Candidate, candidates};
-use cross_validation::{Paired, linearise, paired};
+use cross_validation::Paired;
+use selection::{Current, Forward, Selection};
 
-use super::calibration::{CalibrationConfig, CalibrationResult, ErrorModel, ParameterSet, ParameterSpec, ReplayTrial, calibrate_replays, matches, prepare};
-use crate::error::{Error, Result};
+use super::calibration::{CalibrationConfig, CalibrationResult, ErrorModel, ReplayTrial};
+use crate::error::Result;
 use crate::model::Model;
 use crate::protocol::trial::Trial;
 
@@ -238,397 +243,34 @@ pub fn mean_rmse(r: &CalibrationResult, calibration: bool) -> f64 {
     if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
 }
 
-/// The baseline calibration discovery starts from (see the module docs).
-pub fn baseline_config(config: &CalibrationConfig, names: &[String]) -> CalibrationConfig {
-    let owned = candidates::owned_parameters();
-    let mut c = config.clone();
-    let defaults = config.parameters == CalibrationConfig::default_parameters();
-    c.parameters.retain(|p| !owned.contains(&p.name));
-    // The pair γ₁, γ₂ enters the filter symmetrically (their correlation is
-    // −1) and lets the fit wander into slow-pole optima: discovery's baseline
-    // has one double pole γ; the asymmetric shapes are a candidate's.
-    if let Some(i) = c.parameters.iter().position(|p| p.name == "gamma1") {
-        let range = c.parameters[i].range;
-        c.parameters.retain(|p| p.name != "gamma1" && p.name != "gamma2");
-        c.parameters.insert(i.min(c.parameters.len()), ParameterSpec { name: "gamma".into(), group: "all".into(), range, relative: false, start: None });
-    }
-    if defaults {
-        for g in ["flexors", "extensors"] {
-            c.parameters.insert(4, ParameterSpec { name: "optimal_fiber_length".into(), group: g.into(), range: [0.8, 1.25], relative: true, start: None });
-        }
-    }
-    c.buchanan.delay_s = 0.0;
-    let validate: Vec<String> = names.iter().filter(|n| config.validate.iter().any(|p| matches(p, n))).cloned().collect();
-    c.calibrate = names.iter().filter(|n| !validate.contains(n)).cloned().collect();
-    c.validate = validate;
-    c
-}
-
-/// One model along the forward selection: its configuration and fit.
-struct Current {
-    config: CalibrationConfig,
-    result: CalibrationResult,
-    x: Vec<f64>,
-    held_out: Vec<f64>,
-}
-
-fn x_of(r: &CalibrationResult) -> Vec<f64> {
-    r.estimates.iter().map(|e| e.value).collect()
-}
-
-/// The configuration `current` plus candidate `c`, every current parameter starting at its fitted value.
-fn with_candidate(current: &Current, c: &Candidate) -> CalibrationConfig {
-    let mut cfg = current.config.clone();
-    for (p, v) in cfg.parameters.iter_mut().zip(&current.x) {
-        p.start = Some(v.clamp(p.range[0], p.range[1]));
-    }
-    cfg.parameters.extend(c.parameters.iter().cloned());
-    cfg
-}
-
-/// Indices of the parameters of `cfg` inside their bounds at `x` (by more
-/// than 0.1 % of the range): the fold refits hold the others at their
-/// bound, where the linearisation would step out of the feasible range.
-fn interior(cfg: &CalibrationConfig, x: &[f64]) -> Vec<usize> {
-    cfg.parameters
-        .iter()
-        .zip(x)
-        .enumerate()
-        .filter(|(_, (p, v))| {
-            let m = 1e-3 * (p.range[1] - p.range[0]);
-            **v > p.range[0] + m && **v < p.range[1] - m
-        })
-        .map(|(i, _)| i)
-        .collect()
-}
-
-/// "Off" values of a candidate's parameters for the screening linearisation.
-fn off_values(c: &Candidate) -> Vec<f64> {
-    c.parameters
-        .iter()
-        .map(|p| match p.name.as_str() {
-            "shape_factor" => p.start.unwrap_or(-0.1),
-            "activation_dynamics.tau_act" | "activation_dynamics.tau_deact" => p.range[0],
-            _ => 0.0f64.clamp(p.range[0], p.range[1]),
-        })
-        .collect()
-}
-
 /// Run the workflow on `trials` from `model` with `config` and `options`.
 pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, options: &DiscoveryOptions, progress: &dyn Fn(&str)) -> Result<Discovery> {
     let t_start = std::time::Instant::now();
     let config = &CalibrationConfig { replay_dt_s: options.replay_dt_s, ..config.clone() };
-    let reprocessed: Vec<Trial>;
-    let trials = match options.envelope {
-        Some(chain) => {
-            progress(&format!("EMG amplitude: {chain}"));
-            reprocessed = trials.iter().map(|t| t.with_chain(model, chain)).collect::<Result<_>>()?;
-            &reprocessed[..]
-        }
-        None => trials,
-    };
-    let mut replays = prepare(model, trials, config.replay_dt_s)?;
+    // 1. Replays and the baseline, weighted by the error model.
+    let mut replays = baseline::replays(model, trials, config, options, progress)?;
     let prepare_s = t_start.elapsed().as_secs_f64();
     let names: Vec<String> = replays.iter().map(|t| t.name.clone()).collect();
-    let base_cfg = {
-        let mut c = baseline_config(config, &names);
-        c.annealing.max_evals = c.annealing.max_evals.min(options.baseline_annealing_evals);
-        c
-    };
-    let fitted: Vec<bool> = names.iter().map(|n| base_cfg.calibrate.contains(n)).collect();
-    if !fitted.iter().any(|f| *f) {
-        return Err(Error::invalid("calibration", "validate", "every trial is held out for validation", "leave some trials to calibrate on"));
-    }
-    if fitted.iter().filter(|f| **f).count() < 3 {
-        return Err(Error::invalid("session", "trials", "discovery needs at least three calibration trials to cross-validate", "add trials, or hold fewer out for validation"));
-    }
+    let mut base_cfg = baseline_config(config, &names);
+    base_cfg.annealing.max_evals = base_cfg.annealing.max_evals.min(options.baseline_annealing_evals);
+    let fitted = baseline::fitted_trials(&base_cfg, &names)?;
     progress("baseline calibration");
     let t_base = std::time::Instant::now();
-    let mut baseline = calibrate_replays(model, &replays, &base_cfg, &|_, _| {})?;
-    // The error model (DISCOVERY.md §5, the EMG floor): from the baseline's
-    // residuals on the calibration trials, then every step
-    // weighted by it and the baseline refitted from where it ended.
-    let mut error_model = None;
-    if options.error_model {
-        let sims = simulate_all(model, &replays, &base_cfg, &x_of(&baseline))?;
-        let series: Vec<Vec<(f64, f64)>> = replays.iter().zip(&sims).zip(&fitted).filter(|(_, f)| **f).map(|((t, s), _)| ErrorModel::samples(t, s).collect()).collect();
-        if let Some(em) = ErrorModel::fit_with_noise(&series) {
-            progress(&format!("error model: σ = √({:.3}² + ({:.4}·τ)²) N m; baseline again, weighted", em.additive_nm, em.proportional));
-            for (t, s) in replays.iter_mut().zip(&sims) {
-                em.apply(t, s);
-            }
-            let mut cfg = base_cfg.clone();
-            for (p, e) in cfg.parameters.iter_mut().zip(&baseline.estimates) {
-                p.start = Some(e.value.clamp(p.range[0], p.range[1]));
-            }
-            cfg.annealing.max_evals = 1;
-            baseline = calibrate_replays(model, &replays, &cfg, &|_, _| {})?;
-            error_model = Some(em);
-        }
-    }
-    let replays = replays;
-    let baseline = baseline;
+    let (baseline, error_model) = baseline::fit(model, &mut replays, &base_cfg, &fitted, options, progress)?;
     let baseline_s = t_base.elapsed().as_secs_f64();
+    // 2–4. Screening, tests and the decision, round by round; then the backward pass.
     let t_tests = std::time::Instant::now();
-    let held = |cfg: &CalibrationConfig, x: &[f64]| -> Result<Vec<f64>> {
-        let ps = ParameterSet::new(model, cfg);
-        let lin = linearise(model, &ps, &replays, x).ok_or_else(|| Error::Numerical { context: "discovery".into(), message: "a replay failed while linearising".into() })?;
-        Ok(lin.held_out(&interior(cfg, x), &fitted).errors)
-    };
-    let x0 = x_of(&baseline);
-    let mut current = Current { held_out: held(&base_cfg, &x0)?, config: base_cfg.clone(), result: baseline.clone(), x: x0 };
-    let baseline_held: f64 = current.held_out.iter().sum();
-    let has_session_time = replays.iter().any(|t| t.session_time_s.is_some());
-    let cal_replays: Vec<ReplayTrial> = replays.iter().zip(&fitted).filter(|(_, f)| **f).map(|(t, _)| t.clone()).collect();
-    let all = candidates(base_cfg.buchanan.shape_factor);
-    let mut tests: Vec<CandidateTest> = Vec::new();
-    let mut named: Vec<String> = Vec::new();
-    let mut ambiguous: Option<Answer> = None;
-    for round in 0..options.max_effects {
-        // A candidate whose slot a named effect already holds cannot be added on top of it.
-        let held_slots: Vec<&str> = named.iter().filter_map(|n| all.iter().find(|c| c.effect == n.as_str())).map(|c| c.slot()).collect();
-        let pool: Vec<&Candidate> = all.iter().filter(|c| !held_slots.contains(&c.slot()) && (has_session_time || !c.needs_session_time)).collect();
-        if pool.is_empty() {
-            break;
-        }
-        // Screening: one linearisation with every candidate's parameters at
-        // "off" — one per layer of candidates that set the same model slot
-        // (within-trial and session fatigue are both the 3CC block: screened
-        // together, the later would overwrite the earlier's column).
-        progress(&format!("round {}: screening {} candidates", round + 1, pool.len()));
-        let nb = current.x.len();
-        let base_subset = interior(&current.config, &current.x);
-        let mut layers: Vec<Vec<usize>> = Vec::new();
-        for (i, c) in pool.iter().enumerate() {
-            match layers.iter_mut().find(|l| l.iter().all(|&j| pool[j].slot() != c.slot())) {
-                Some(l) => l.push(i),
-                None => layers.push(vec![i]),
-            }
-        }
-        let mut base_held: Option<Vec<f64>> = None;
-        let mut screened: Vec<(usize, Paired, Vec<f64>)> = Vec::new();
-        for layer in &layers {
-            let mut cfg_all = current.config.clone();
-            let mut x_all = current.x.clone();
-            let mut ranges = Vec::new();
-            for &i in layer {
-                let start = x_all.len();
-                cfg_all.parameters.extend(pool[i].parameters.iter().cloned());
-                x_all.extend(off_values(pool[i]));
-                ranges.push(start..x_all.len());
-            }
-            let ps_all = ParameterSet::new(model, &cfg_all);
-            let lin = linearise(model, &ps_all, &replays, &x_all).ok_or_else(|| Error::Numerical { context: "discovery".into(), message: "a replay failed while screening".into() })?;
-            let base = base_held.get_or_insert_with(|| lin.held_out(&base_subset, &fitted).errors).clone();
-            // Each candidate's screening comparison and the start of its
-            // recalibration: the linearised full-data refit, kept inside the bounds.
-            for (k, &i) in layer.iter().enumerate() {
-                let subset: Vec<usize> = base_subset.iter().copied().chain(ranges[k].clone()).collect();
-                let ho = lin.held_out(&subset, &fitted);
-                let mut start = x_all.clone();
-                for (s, &j) in subset.iter().enumerate() {
-                    let r = cfg_all.parameters[j].range;
-                    let m = 0.02 * (r[1] - r[0]);
-                    start[j] = (start[j] + ho.full_step[s]).clamp(r[0] + m, r[1] - m);
-                }
-                let start: Vec<f64> = start[..nb].iter().chain(&start[ranges[k].clone()]).copied().collect();
-                screened.push((i, paired(&base, &ho.errors), start));
-            }
-        }
-        screened.sort_by(|a, b| b.1.gain.total_cmp(&a.1.gain).then(a.0.cmp(&b.0)));
-        // Tests: recalibrate the most promising.
-        let mut round_tests: Vec<(CandidateTest, CalibrationConfig, CalibrationResult, Vec<f64>)> = Vec::new();
-        for (rank, (i, screen, start)) in screened.iter().enumerate() {
-            let c = pool[*i];
-            // Delay is always recalibrated: at d = 0 its linearisation sits on
-            // the bound, and a delay the filter poles absorbed looks like no gain.
-            if rank >= options.screened && c.effect != "delay" {
-                tests.push(CandidateTest {
-                    effect: c.effect.into(),
-                    round,
-                    screening: *screen,
-                    recalibrated: false,
-                    held_out: None,
-                    parameters: Vec::new(),
-                    calibration_rmse: (mean_rmse(&current.result, true), f64::NAN),
-                    validation_rmse: (mean_rmse(&current.result, false), f64::NAN),
-                    absorbed: Vec::new(),
-                    correlated: Vec::new(),
-                    passes: false,
-                });
-                continue;
-            }
-            progress(&format!("round {}: testing {}", round + 1, c.effect));
-            let mut cfg = with_candidate(&current, c);
-            // From the screening's linearised refit, where it is a better start than the candidate's own.
-            let ps_start = ParameterSet::new(model, &cfg);
-            let default_start = ps_start.start();
-            let obj = super::calibration::Objective::new(model, &ps_start, &cal_replays, cfg.normalise_by_variance, cfg.fiber_length_penalty);
-            let mut starts = vec![start.clone(), default_start.clone()];
-            if c.effect == "delay" {
-                // A delay the poles absorbed sits in another basin: also start
-                // from seed 003's presets (d = 40 ms, γ = −0.5) for the filter.
-                let mut preset = default_start.clone();
-                let b = crate::model::BuchananParams::default();
-                for (j, p) in cfg.parameters.iter().enumerate() {
-                    match p.name.as_str() {
-                        "delay" => preset[j] = b.delay_s,
-                        "gamma" => preset[j] = 0.5 * (b.gamma1 + b.gamma2),
-                        _ => {}
-                    }
-                }
-                starts.push(preset);
-            }
-            // The start with the lowest objective goes on.
-            let chosen_start = starts.into_iter().map(|s0| (obj.value(&s0), s0)).min_by(|a, b| a.0.total_cmp(&b.0)).map(|x| x.1).unwrap_or(default_start);
-            for (p, v) in cfg.parameters.iter_mut().zip(&chosen_start) {
-                p.start = Some(*v);
-            }
-            cfg.annealing.max_evals = 1;
-            cfg.refine.max_evals = options.refine_evals;
-            let r = calibrate_replays(model, &replays, &cfg, &|_, _| {})?;
-            let x = x_of(&r);
-            let ps = ParameterSet::new(model, &cfg);
-            let lin_c = linearise(model, &ps, &replays, &x).ok_or_else(|| Error::Numerical { context: "discovery".into(), message: format!("a replay failed while testing {}", c.effect) })?;
-            let inside = interior(&cfg, &x);
-            let ho = lin_c.held_out(&inside, &fitted);
-            let se_of = |j: usize| inside.iter().position(|&i| i == j).map(|s| ho.jackknife_se[s]).unwrap_or(f64::NAN);
-            let cmp = paired(&current.held_out, &ho.errors);
-            // A recalibration that ends above the current model's objective did not converge.
-            let converged = r.objective.1 <= current.result.objective.1 * (1.0 + 1e-9);
-            let parameters: Vec<EffectParameter> = r
-                .estimates
-                .iter()
-                .enumerate()
-                .skip(nb)
-                .map(|(j, e)| {
-                    let se = se_of(j);
-                    EffectParameter { label: e.label.clone(), value: e.value, jackknife_se: se, interval: [e.value - 1.96 * se, e.value + 1.96 * se], at_bound: e.at_bound }
-                })
-                .collect();
-            let absorbed = current
-                .result
-                .estimates
-                .iter()
-                .zip(&r.estimates)
-                .filter(|(a, b)| (a.value - b.value).abs() > 0.1 * (a.bounds[1] - a.bounds[0]))
-                .map(|(a, b)| (a.label.clone(), a.value, b.value))
-                .collect();
-            let effect_labels: Vec<&str> = parameters.iter().map(|p| p.label.as_str()).collect();
-            let correlated = r.correlated_pairs.iter().filter(|(a, b, _)| effect_labels.contains(&a.as_str()) != effect_labels.contains(&b.as_str())).cloned().collect();
-            // An effect whose parameters all end at "off" (or, for A, at the
-            // linear end) is no effect, whatever the other parameters gained.
-            let off = off_values(c);
-            let all_off = r.estimates[nb..].iter().zip(&off).zip(&c.parameters).all(|((e, o), p)| {
-                let m = 1e-3 * (p.range[1] - p.range[0]);
-                (e.value - o).abs() <= m || (p.name == "shape_factor" && e.value >= p.range[1] - m)
-            });
-            // The validation trials were never fitted: an effect that predicts
-            // them worse is not named, whatever the folds say (the seed-2
-            // wrong-strength control named a gravity-correction error with
-            // held-out gain 33 %, z 2.3, while its validation RMSE rose
-            // 1.452 → 1.468 N m; every right answer of the benchmark lowered
-            // it, by 5–61 %). Refitting the baseline from that candidate's
-            // values did not lower the baseline's objective: not a
-            // convergence failure but a fit to the EMG floor.
-            let validation_ok = !(mean_rmse(&r, false) > mean_rmse(&current.result, false));
-            let passes = converged && !all_off && validation_ok && cmp.gain >= options.min_gain && cmp.z >= options.z_threshold;
-            let test = CandidateTest {
-                effect: c.effect.into(),
-                round,
-                screening: *screen,
-                recalibrated: true,
-                held_out: Some(cmp),
-                parameters,
-                calibration_rmse: (mean_rmse(&current.result, true), mean_rmse(&r, true)),
-                validation_rmse: (mean_rmse(&current.result, false), mean_rmse(&r, false)),
-                absorbed,
-                correlated,
-                passes,
-            };
-            round_tests.push((test, cfg, r, ho.errors));
-        }
-        // Decision: the passing candidate with the lowest held-out error.
-        let mut passing: Vec<usize> = (0..round_tests.len()).filter(|&i| round_tests[i].0.passes).collect();
-        passing.sort_by(|&a, &b| round_tests[a].3.iter().sum::<f64>().total_cmp(&round_tests[b].3.iter().sum::<f64>()));
-        let chosen = passing.first().copied();
-        if let (Some(&a), Some(&b)) = (passing.first(), passing.get(1)) {
-            let between = paired(&round_tests[b].3, &round_tests[a].3);
-            if between.z < 1.0 && round == 0 {
-                let ca = all.iter().find(|c| c.effect == round_tests[a].0.effect).expect("candidate");
-                ambiguous = Some(Answer::Ambiguous { effects: [round_tests[a].0.effect.clone(), round_tests[b].0.effect.clone()], discriminating_trial: ca.discriminating_trial.into(), z: between.z });
-            }
-        }
-        // Nothing passes, but an effect is clearly on in its own fit and a
-        // baseline parameter known to stand in for it absorbed it: "X or Y".
-        if chosen.is_none() && round == 0 {
-            for (t, ..) in &round_tests {
-                let c = all.iter().find(|c| c.effect == t.effect).expect("candidate");
-                let off = off_values(c);
-                let clearly_on = t.parameters.iter().zip(&off).any(|(p, o)| p.jackknife_se.is_finite() && !p.at_bound && (p.interval[0] > *o || p.interval[1] < *o));
-                let absorber = t.correlated.iter().find_map(|(a, b, r)| {
-                    let other = if t.parameters.iter().any(|p| &p.label == a) { b } else { a };
-                    c.absorbed_by.contains(&other.as_str()).then(|| (other.clone(), *r))
-                });
-                // It must also predict the held-out trials at least a little
-                // better, on most of them (gain > 0, z ≥ 1): with "as good" alone,
-                // first-order activation dynamics — whose τ is never exactly
-                // "off" and trades with γ — turned the seed-2 clean control into
-                // "activation_dynamics or gamma" (held-out gain −1.1 %, z −0.9).
-                let as_good = t.held_out.is_some_and(|h| h.gain > 0.0 && h.z >= 1.0);
-                if let (true, Some((other, _)), true) = (clearly_on, absorber, as_good) {
-                    ambiguous = Some(Answer::Ambiguous {
-                        effects: [t.effect.clone(), format!("{other} (the baseline's activation filter, slowed)")],
-                        discriminating_trial: c.discriminating_trial.into(),
-                        z: t.held_out.map(|h| h.z).unwrap_or(f64::NAN),
-                    });
-                    break;
-                }
-            }
-        }
-        for (t, ..) in &round_tests {
-            tests.push(t.clone());
-        }
-        match chosen {
-            Some(i) => {
-                let (t, cfg, r, errors) = round_tests.swap_remove(i);
-                named.push(t.effect.clone());
-                current = Current { x: x_of(&r), config: cfg, result: r, held_out: errors };
-                if ambiguous.is_some() {
-                    break;
-                }
-            }
-            None => break,
-        }
-    }
-    // Backward pass (DISCOVERY.md §6): with two effects named, drop the first
-    // when the second alone predicts the held-out trials as well.
+    let selection = Selection::new(model, &replays, &fitted, options, base_cfg.buchanan.shape_factor);
+    let start = selection.current(base_cfg.clone(), baseline.clone())?;
+    let baseline_held: f64 = start.held_out.iter().sum();
+    let mut forward = selection.forward(start, progress)?;
     let mut dropped = None;
-    if named.len() == 2 && ambiguous.is_none() {
-        progress(&format!("backward: {} without {}", named[1], named[0]));
+    if forward.named.len() == 2 && forward.ambiguous.is_none() {
         let base = Current { config: base_cfg.clone(), result: baseline.clone(), x: x_of(&baseline), held_out: Vec::new() };
-        let c = all.iter().find(|c| c.effect == named[1]).expect("candidate");
-        let mut cfg = with_candidate(&base, c);
-        // Start the second effect where the two-effect fit put it.
-        let fitted_values: Vec<(String, f64)> = current.result.estimates.iter().map(|e| (e.label.clone(), e.value)).collect();
-        let ps = ParameterSet::new(model, &cfg);
-        for (spec, free) in cfg.parameters.iter_mut().zip(&ps.free).skip(base.x.len()) {
-            if let Some((_, v)) = fitted_values.iter().find(|(l, _)| *l == free.label) {
-                spec.start = Some(v.clamp(spec.range[0], spec.range[1]));
-            }
-        }
-        cfg.annealing.max_evals = 1;
-        cfg.refine.max_evals = options.refine_evals;
-        let r = calibrate_replays(model, &replays, &cfg, &|_, _| {})?;
-        let x = x_of(&r);
-        let errors = held(&cfg, &x)?;
-        let two = paired(&errors, &current.held_out);
-        if !(two.gain >= options.min_gain && two.z >= options.z_threshold) {
-            dropped = Some(named.remove(0));
-            current = Current { config: cfg, result: r, x, held_out: errors };
-        }
+        dropped = selection.backward(&mut forward, base, progress)?;
     }
     let tests_s = t_tests.elapsed().as_secs_f64();
+    let Forward { current, named, tests, ambiguous } = forward;
     let answer = match (&ambiguous, named.is_empty()) {
         (Some(a), _) => a.clone(),
         (None, true) => Answer::NoMissingEffect,
@@ -637,7 +279,7 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
     if let Some(d) = &dropped {
         progress(&format!("dropped {d}: the other effect alone predicts as well"));
     }
-    // Before and after, per trial and per phase.
+    // 5. Before and after, per trial and per phase.
     let (series, phase_rows) = compare_fits(model, &replays, &base_cfg, &x_of(&baseline), &current.config, &current.x)?;
     Ok(Discovery {
         answer,
@@ -655,14 +297,6 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
         improved_config: current.config,
         series,
     })
-}
-
-/// Simulated torque of every trial at a fit.
-fn simulate_all(model: &Model, replays: &[ReplayTrial], cfg: &CalibrationConfig, x: &[f64]) -> Result<Vec<Vec<f64>>> {
-    let ps = ParameterSet::new(model, cfg);
-    let units = ps.units(model, x, cfg.replay_dt_s)?;
-    let m = ps.measurement(x);
-    replays.iter().map(|t| t.run(&units, &m).map(|o| o.torque)).collect()
 }
 
 /// The four trials whose RMSE fell most, and the residual by phase, before and after.

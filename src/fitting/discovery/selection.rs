@@ -1,0 +1,419 @@
+//! Steps 2–4 of discovery: screening every candidate by one linearisation,
+//! recalibrating the most promising, the decision by blocked
+//! cross-validation, forward selection over rounds and the backward pass.
+
+use super::baseline::x_of;
+use super::candidates::Candidate;
+use super::cross_validation::{Paired, linearise, paired};
+use super::{Answer, CandidateTest, DiscoveryOptions, EffectParameter, mean_rmse};
+use crate::error::{Error, Result};
+use crate::fitting::calibration::{CalibrationConfig, CalibrationResult, Objective, ParameterSet, ReplayTrial, calibrate_replays};
+use crate::model::Model;
+
+/// One model along the forward selection: its configuration and fit, and its
+/// held-out error per calibration trial.
+pub(super) struct Current {
+    pub config: CalibrationConfig,
+    pub result: CalibrationResult,
+    pub x: Vec<f64>,
+    pub held_out: Vec<f64>,
+}
+
+/// What forward selection ends with.
+pub(super) struct Forward {
+    /// The model with the named effects.
+    pub current: Current,
+    /// Effects named, in the order added.
+    pub named: Vec<String>,
+    /// Every candidate screened or tested.
+    pub tests: Vec<CandidateTest>,
+    /// "X or Y", when the evidence cannot tell two apart.
+    pub ambiguous: Option<Answer>,
+}
+
+/// A screened candidate: its index in the pool, the linearised comparison and
+/// the start of its recalibration.
+struct Screened {
+    index: usize,
+    screen: Paired,
+    start: Vec<f64>,
+}
+
+/// A recalibrated candidate: the report's row, its configuration, fit and held-out errors.
+struct RoundTest {
+    test: CandidateTest,
+    config: CalibrationConfig,
+    result: CalibrationResult,
+    errors: Vec<f64>,
+}
+
+/// The fixed inputs of the selection.
+pub(super) struct Selection<'a> {
+    pub model: &'a Model,
+    pub replays: &'a [ReplayTrial],
+    /// Which replays calibrate.
+    pub fitted: &'a [bool],
+    pub options: &'a DiscoveryOptions,
+    /// Every candidate.
+    pub all: Vec<Candidate>,
+    cal_replays: Vec<ReplayTrial>,
+    has_session_time: bool,
+}
+
+/// The configuration `current` plus candidate `c`, every current parameter starting at its fitted value.
+fn with_candidate(current: &Current, c: &Candidate) -> CalibrationConfig {
+    let mut cfg = current.config.clone();
+    for (p, v) in cfg.parameters.iter_mut().zip(&current.x) {
+        p.start = Some(v.clamp(p.range[0], p.range[1]));
+    }
+    cfg.parameters.extend(c.parameters.iter().cloned());
+    cfg
+}
+
+/// Indices of the parameters of `cfg` inside their bounds at `x` (by more
+/// than 0.1 % of the range): the fold refits hold the others at their
+/// bound, where the linearisation would step out of the feasible range.
+fn interior(cfg: &CalibrationConfig, x: &[f64]) -> Vec<usize> {
+    cfg.parameters
+        .iter()
+        .zip(x)
+        .enumerate()
+        .filter(|(_, (p, v))| {
+            let m = 1e-3 * (p.range[1] - p.range[0]);
+            **v > p.range[0] + m && **v < p.range[1] - m
+        })
+        .map(|(i, _)| i)
+        .collect()
+}
+
+/// "Off" values of a candidate's parameters for the screening linearisation.
+fn off_values(c: &Candidate) -> Vec<f64> {
+    c.parameters
+        .iter()
+        .map(|p| match p.name.as_str() {
+            "shape_factor" => p.start.unwrap_or(-0.1),
+            "activation_dynamics.tau_act" | "activation_dynamics.tau_deact" => p.range[0],
+            _ => 0.0f64.clamp(p.range[0], p.range[1]),
+        })
+        .collect()
+}
+
+fn numerical(message: String) -> Error {
+    Error::Numerical { context: "discovery".into(), message }
+}
+
+impl<'a> Selection<'a> {
+    /// The selection over `replays`, candidates from the baseline's shape factor `a0`.
+    pub fn new(model: &'a Model, replays: &'a [ReplayTrial], fitted: &'a [bool], options: &'a DiscoveryOptions, a0: f64) -> Self {
+        let cal_replays = replays.iter().zip(fitted).filter(|(_, f)| **f).map(|(t, _)| t.clone()).collect();
+        let has_session_time = replays.iter().any(|t| t.session_time_s.is_some());
+        Selection { model, replays, fitted, options, all: super::candidates(a0), cal_replays, has_session_time }
+    }
+
+    /// Held-out error per calibration trial of the fit `x` of `cfg` (linearised folds).
+    pub fn held(&self, cfg: &CalibrationConfig, x: &[f64]) -> Result<Vec<f64>> {
+        let ps = ParameterSet::new(self.model, cfg);
+        let lin = linearise(self.model, &ps, self.replays, x).ok_or_else(|| numerical("a replay failed while linearising".into()))?;
+        Ok(lin.held_out(&interior(cfg, x), self.fitted).errors)
+    }
+
+    /// A fit as the current model of the selection.
+    pub fn current(&self, config: CalibrationConfig, result: CalibrationResult) -> Result<Current> {
+        let x = x_of(&result);
+        Ok(Current { held_out: self.held(&config, &x)?, config, result, x })
+    }
+
+    /// The candidate of an effect name.
+    fn candidate(&self, effect: &str) -> &Candidate {
+        self.all.iter().find(|c| c.effect == effect).expect("candidate")
+    }
+
+    /// Forward selection from `current`, up to `options.max_effects` effects.
+    pub fn forward(&self, mut current: Current, progress: &dyn Fn(&str)) -> Result<Forward> {
+        let mut tests: Vec<CandidateTest> = Vec::new();
+        let mut named: Vec<String> = Vec::new();
+        let mut ambiguous: Option<Answer> = None;
+        for round in 0..self.options.max_effects {
+            // A candidate whose slot a named effect already holds cannot be added on top of it.
+            let held_slots: Vec<&str> = named.iter().map(|n| self.candidate(n).slot()).collect();
+            let pool: Vec<&Candidate> = self.all.iter().filter(|c| !held_slots.contains(&c.slot()) && (self.has_session_time || !c.needs_session_time)).collect();
+            if pool.is_empty() {
+                break;
+            }
+            progress(&format!("round {}: screening {} candidates", round + 1, pool.len()));
+            let screened = self.screen(&current, &pool)?;
+            // Tests: recalibrate the most promising.
+            let mut round_tests: Vec<RoundTest> = Vec::new();
+            for (rank, s) in screened.iter().enumerate() {
+                let c = pool[s.index];
+                // Delay is always recalibrated: at d = 0 its linearisation sits on
+                // the bound, and a delay the filter poles absorbed looks like no gain.
+                if rank >= self.options.screened && c.effect != "delay" {
+                    tests.push(untested(c, round, s.screen, &current));
+                    continue;
+                }
+                progress(&format!("round {}: testing {}", round + 1, c.effect));
+                round_tests.push(self.test(&current, c, s, round)?);
+            }
+            let (chosen, round_ambiguous) = self.decide(&round_tests, round);
+            if round_ambiguous.is_some() {
+                ambiguous = round_ambiguous;
+            }
+            tests.extend(round_tests.iter().map(|t| t.test.clone()));
+            match chosen {
+                Some(i) => {
+                    let t = round_tests.swap_remove(i);
+                    named.push(t.test.effect.clone());
+                    current = Current { x: x_of(&t.result), config: t.config, result: t.result, held_out: t.errors };
+                    if ambiguous.is_some() {
+                        break;
+                    }
+                }
+                None => break,
+            }
+        }
+        Ok(Forward { current, named, tests, ambiguous })
+    }
+
+    /// Screening: one linearisation with every candidate's parameters at
+    /// "off" — one per layer of candidates that set the same model slot
+    /// (within-trial and session fatigue are both the 3CC block: screened
+    /// together, the later would overwrite the earlier's column). Best first.
+    fn screen(&self, current: &Current, pool: &[&Candidate]) -> Result<Vec<Screened>> {
+        let nb = current.x.len();
+        let base_subset = interior(&current.config, &current.x);
+        let mut layers: Vec<Vec<usize>> = Vec::new();
+        for (i, c) in pool.iter().enumerate() {
+            match layers.iter_mut().find(|l| l.iter().all(|&j| pool[j].slot() != c.slot())) {
+                Some(l) => l.push(i),
+                None => layers.push(vec![i]),
+            }
+        }
+        let mut base_held: Option<Vec<f64>> = None;
+        let mut screened: Vec<Screened> = Vec::new();
+        for layer in &layers {
+            let mut cfg_all = current.config.clone();
+            let mut x_all = current.x.clone();
+            let mut ranges = Vec::new();
+            for &i in layer {
+                let start = x_all.len();
+                cfg_all.parameters.extend(pool[i].parameters.iter().cloned());
+                x_all.extend(off_values(pool[i]));
+                ranges.push(start..x_all.len());
+            }
+            let ps_all = ParameterSet::new(self.model, &cfg_all);
+            let lin = linearise(self.model, &ps_all, self.replays, &x_all).ok_or_else(|| numerical("a replay failed while screening".into()))?;
+            let base = base_held.get_or_insert_with(|| lin.held_out(&base_subset, self.fitted).errors).clone();
+            // Each candidate's screening comparison and the start of its
+            // recalibration: the linearised full-data refit, kept inside the bounds.
+            for (k, &i) in layer.iter().enumerate() {
+                let subset: Vec<usize> = base_subset.iter().copied().chain(ranges[k].clone()).collect();
+                let ho = lin.held_out(&subset, self.fitted);
+                let mut start = x_all.clone();
+                for (s, &j) in subset.iter().enumerate() {
+                    let r = cfg_all.parameters[j].range;
+                    let m = 0.02 * (r[1] - r[0]);
+                    start[j] = (start[j] + ho.full_step[s]).clamp(r[0] + m, r[1] - m);
+                }
+                let start: Vec<f64> = start[..nb].iter().chain(&start[ranges[k].clone()]).copied().collect();
+                screened.push(Screened { index: i, screen: paired(&base, &ho.errors), start });
+            }
+        }
+        screened.sort_by(|a, b| b.screen.gain.total_cmp(&a.screen.gain).then(a.index.cmp(&b.index)));
+        Ok(screened)
+    }
+
+    /// The start of a candidate's recalibration: the lowest objective among the
+    /// screening's linearised refit, the candidate's own start and, for the
+    /// delay, seed 003's filter presets.
+    fn recalibration_start(&self, cfg: &CalibrationConfig, c: &Candidate, screened_start: &[f64]) -> Vec<f64> {
+        let ps_start = ParameterSet::new(self.model, cfg);
+        let default_start = ps_start.start();
+        let obj = Objective::new(self.model, &ps_start, &self.cal_replays, cfg.normalise_by_variance, cfg.fiber_length_penalty);
+        let mut starts = vec![screened_start.to_vec(), default_start.clone()];
+        if c.effect == "delay" {
+            // A delay the poles absorbed sits in another basin: also start
+            // from seed 003's presets (d = 40 ms, γ = −0.5) for the filter.
+            let mut preset = default_start.clone();
+            let b = crate::model::BuchananParams::default();
+            for (j, p) in cfg.parameters.iter().enumerate() {
+                match p.name.as_str() {
+                    "delay" => preset[j] = b.delay_s,
+                    "gamma" => preset[j] = 0.5 * (b.gamma1 + b.gamma2),
+                    _ => {}
+                }
+            }
+            starts.push(preset);
+        }
+        starts.into_iter().map(|s0| (obj.value(&s0), s0)).min_by(|a, b| a.0.total_cmp(&b.0)).map(|x| x.1).unwrap_or(default_start)
+    }
+
+    /// Recalibrate `current` with candidate `c` added and compare it with `current` on the held-out trials.
+    fn test(&self, current: &Current, c: &Candidate, s: &Screened, round: usize) -> Result<RoundTest> {
+        let nb = current.x.len();
+        let mut cfg = with_candidate(current, c);
+        let chosen_start = self.recalibration_start(&cfg, c, &s.start);
+        for (p, v) in cfg.parameters.iter_mut().zip(&chosen_start) {
+            p.start = Some(*v);
+        }
+        cfg.annealing.max_evals = 1;
+        cfg.refine.max_evals = self.options.refine_evals;
+        let r = calibrate_replays(self.model, self.replays, &cfg, &|_, _| {})?;
+        let x = x_of(&r);
+        let ps = ParameterSet::new(self.model, &cfg);
+        let lin_c = linearise(self.model, &ps, self.replays, &x).ok_or_else(|| numerical(format!("a replay failed while testing {}", c.effect)))?;
+        let inside = interior(&cfg, &x);
+        let ho = lin_c.held_out(&inside, self.fitted);
+        let se_of = |j: usize| inside.iter().position(|&i| i == j).map(|s| ho.jackknife_se[s]).unwrap_or(f64::NAN);
+        let cmp = paired(&current.held_out, &ho.errors);
+        // A recalibration that ends above the current model's objective did not converge.
+        let converged = r.objective.1 <= current.result.objective.1 * (1.0 + 1e-9);
+        let parameters: Vec<EffectParameter> = r
+            .estimates
+            .iter()
+            .enumerate()
+            .skip(nb)
+            .map(|(j, e)| {
+                let se = se_of(j);
+                EffectParameter { label: e.label.clone(), value: e.value, jackknife_se: se, interval: [e.value - 1.96 * se, e.value + 1.96 * se], at_bound: e.at_bound }
+            })
+            .collect();
+        let absorbed = current
+            .result
+            .estimates
+            .iter()
+            .zip(&r.estimates)
+            .filter(|(a, b)| (a.value - b.value).abs() > 0.1 * (a.bounds[1] - a.bounds[0]))
+            .map(|(a, b)| (a.label.clone(), a.value, b.value))
+            .collect();
+        let effect_labels: Vec<&str> = parameters.iter().map(|p| p.label.as_str()).collect();
+        let correlated = r.correlated_pairs.iter().filter(|(a, b, _)| effect_labels.contains(&a.as_str()) != effect_labels.contains(&b.as_str())).cloned().collect();
+        // An effect whose parameters all end at "off" (or, for A, at the
+        // linear end) is no effect, whatever the other parameters gained.
+        let off = off_values(c);
+        let all_off = r.estimates[nb..].iter().zip(&off).zip(&c.parameters).all(|((e, o), p)| {
+            let m = 1e-3 * (p.range[1] - p.range[0]);
+            (e.value - o).abs() <= m || (p.name == "shape_factor" && e.value >= p.range[1] - m)
+        });
+        // The validation trials were never fitted: an effect that predicts
+        // them worse is not named, whatever the folds say (the seed-2
+        // wrong-strength control named a gravity-correction error with
+        // held-out gain 33 %, z 2.3, while its validation RMSE rose
+        // 1.452 → 1.468 N m; every right answer of the benchmark lowered
+        // it, by 5–61 %). Refitting the baseline from that candidate's
+        // values did not lower the baseline's objective: not a
+        // convergence failure but a fit to the EMG floor.
+        let validation_ok = !(mean_rmse(&r, false) > mean_rmse(&current.result, false));
+        let passes = converged && !all_off && validation_ok && cmp.gain >= self.options.min_gain && cmp.z >= self.options.z_threshold;
+        let test = CandidateTest {
+            effect: c.effect.into(),
+            round,
+            screening: s.screen,
+            recalibrated: true,
+            held_out: Some(cmp),
+            parameters,
+            calibration_rmse: (mean_rmse(&current.result, true), mean_rmse(&r, true)),
+            validation_rmse: (mean_rmse(&current.result, false), mean_rmse(&r, false)),
+            absorbed,
+            correlated,
+            passes,
+        };
+        Ok(RoundTest { test, config: cfg, result: r, errors: ho.errors })
+    }
+
+    /// The round's decision: the passing candidate with the lowest held-out
+    /// error, and "X or Y" when the evidence cannot separate two.
+    fn decide(&self, round_tests: &[RoundTest], round: usize) -> (Option<usize>, Option<Answer>) {
+        let total = |i: usize| round_tests[i].errors.iter().sum::<f64>();
+        let mut passing: Vec<usize> = (0..round_tests.len()).filter(|&i| round_tests[i].test.passes).collect();
+        passing.sort_by(|&a, &b| total(a).total_cmp(&total(b)));
+        let chosen = passing.first().copied();
+        let mut ambiguous = None;
+        if let (Some(&a), Some(&b)) = (passing.first(), passing.get(1)) {
+            let between = paired(&round_tests[b].errors, &round_tests[a].errors);
+            if between.z < 1.0 && round == 0 {
+                let ca = self.candidate(&round_tests[a].test.effect);
+                ambiguous =
+                    Some(Answer::Ambiguous { effects: [round_tests[a].test.effect.clone(), round_tests[b].test.effect.clone()], discriminating_trial: ca.discriminating_trial.into(), z: between.z });
+            }
+        }
+        if chosen.is_none() && round == 0 {
+            ambiguous = self.absorbed_alternative(round_tests).or(ambiguous);
+        }
+        (chosen, ambiguous)
+    }
+
+    /// Nothing passes, but an effect is clearly on in its own fit and a
+    /// baseline parameter known to stand in for it absorbed it: "X or Y".
+    fn absorbed_alternative(&self, round_tests: &[RoundTest]) -> Option<Answer> {
+        for RoundTest { test: t, .. } in round_tests {
+            let c = self.candidate(&t.effect);
+            let off = off_values(c);
+            let clearly_on = t.parameters.iter().zip(&off).any(|(p, o)| p.jackknife_se.is_finite() && !p.at_bound && (p.interval[0] > *o || p.interval[1] < *o));
+            let absorber = t.correlated.iter().find_map(|(a, b, r)| {
+                let other = if t.parameters.iter().any(|p| &p.label == a) { b } else { a };
+                c.absorbed_by.contains(&other.as_str()).then(|| (other.clone(), *r))
+            });
+            // It must also predict the held-out trials at least a little
+            // better, on most of them (gain > 0, z ≥ 1): with "as good" alone,
+            // first-order activation dynamics — whose τ is never exactly
+            // "off" and trades with γ — turned the seed-2 clean control into
+            // "activation_dynamics or gamma" (held-out gain −1.1 %, z −0.9).
+            let as_good = t.held_out.is_some_and(|h| h.gain > 0.0 && h.z >= 1.0);
+            if let (true, Some((other, _)), true) = (clearly_on, absorber, as_good) {
+                return Some(Answer::Ambiguous {
+                    effects: [t.effect.clone(), format!("{other} (the baseline's activation filter, slowed)")],
+                    discriminating_trial: c.discriminating_trial.into(),
+                    z: t.held_out.map(|h| h.z).unwrap_or(f64::NAN),
+                });
+            }
+        }
+        None
+    }
+
+    /// Backward pass (DISCOVERY.md §6): with two effects named, drop the
+    /// first when the second alone, refitted on the baseline, predicts the
+    /// held-out trials as well. Returns the effect dropped.
+    pub fn backward(&self, forward: &mut Forward, baseline: Current, progress: &dyn Fn(&str)) -> Result<Option<String>> {
+        let named = &mut forward.named;
+        progress(&format!("backward: {} without {}", named[1], named[0]));
+        let c = self.candidate(&named[1]);
+        let mut cfg = with_candidate(&baseline, c);
+        // Start the second effect where the two-effect fit put it.
+        let fitted_values: Vec<(String, f64)> = forward.current.result.estimates.iter().map(|e| (e.label.clone(), e.value)).collect();
+        let ps = ParameterSet::new(self.model, &cfg);
+        for (spec, free) in cfg.parameters.iter_mut().zip(&ps.free).skip(baseline.x.len()) {
+            if let Some((_, v)) = fitted_values.iter().find(|(l, _)| *l == free.label) {
+                spec.start = Some(v.clamp(spec.range[0], spec.range[1]));
+            }
+        }
+        cfg.annealing.max_evals = 1;
+        cfg.refine.max_evals = self.options.refine_evals;
+        let r = calibrate_replays(self.model, self.replays, &cfg, &|_, _| {})?;
+        let x = x_of(&r);
+        let errors = self.held(&cfg, &x)?;
+        let two = paired(&errors, &forward.current.held_out);
+        if two.gain >= self.options.min_gain && two.z >= self.options.z_threshold {
+            return Ok(None);
+        }
+        forward.current = Current { config: cfg, result: r, x, held_out: errors };
+        Ok(Some(named.remove(0)))
+    }
+}
+
+/// The report's row for a candidate screened but not recalibrated.
+fn untested(c: &Candidate, round: usize, screen: Paired, current: &Current) -> CandidateTest {
+    CandidateTest {
+        effect: c.effect.into(),
+        round,
+        screening: screen,
+        recalibrated: false,
+        held_out: None,
+        parameters: Vec::new(),
+        calibration_rmse: (mean_rmse(&current.result, true), f64::NAN),
+        validation_rmse: (mean_rmse(&current.result, false), f64::NAN),
+        absorbed: Vec::new(),
+        correlated: Vec::new(),
+        passes: false,
+    }
+}
