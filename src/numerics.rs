@@ -49,6 +49,20 @@ impl CostFunction for Scalar<'_> {
     }
 }
 
+/// Value at time `t` (s) of a series sampled at `rate` (Hz) from t = 0, by
+/// linear interpolation, held at the first and last samples outside (0 for
+/// an empty series). The one interpolation of sampled signals: EMG channels,
+/// measured trials and replays.
+pub fn sample_at(samples: &[f64], rate: f64, t: f64) -> f64 {
+    let s = (t * rate).max(0.0);
+    let i = s.floor() as usize;
+    if i + 1 >= samples.len() {
+        return *samples.last().unwrap_or(&0.0);
+    }
+    let f = s - i as f64;
+    samples[i] * (1.0 - f) + samples[i + 1] * f
+}
+
 /// Root of `f` in [lo, hi] by Brent's method (argmin). The bracket must
 /// change sign; `context` names the caller in the error otherwise.
 pub fn brent_root(f: &dyn Fn(f64) -> f64, lo: f64, hi: f64, tol: f64, context: &str) -> Result<f64> {

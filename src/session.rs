@@ -21,15 +21,12 @@ use crate::sim::{SimOptions, Simulation, TABLE_STEP, TrialResult};
 pub fn select(model: &Model, spec: &str, field: &str) -> Result<Vec<bool>> {
     let mut v = vec![false; model.mtcs.len()];
     for g in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let mut hit = false;
-        for (k, m) in model.mtcs.iter().enumerate() {
-            if g == "all" || m.name == g || m.groups.iter().any(|x| x == g) {
-                v[k] = true;
-                hit = true;
-            }
-        }
-        if !hit {
+        let m = model.members(g);
+        if !m.iter().any(|x| *x) {
             return Err(Error::invalid(field, g, "no MTC or group of that name", "use all, an MTC name or a group of the model (flexors, extensors, …)"));
+        }
+        for (a, b) in v.iter_mut().zip(m) {
+            *a |= b;
         }
     }
     Ok(v)

@@ -215,4 +215,7 @@ fn bad_model_files_get_clear_errors() {
     assert!(matches!(e, Error::Io { .. }) && e.to_string().contains("missing.urdf"), "{e}");
     let e = shipped_model_with(|t| t.replacen("quadrant = \"x\"", "quadrant = \"q\"", 1), "quadrant").unwrap_err();
     assert!(e.to_string().contains("quadrant"), "{e}");
+    // Two wrap objects of one name: which one a path means would be a guess.
+    let e = shipped_model_with(|t| t.replacen("name = \"TRIlonghh\"", "name = \"TRIlongglen\"", 1), "dupwrap").unwrap_err();
+    assert!(e.to_string().contains("wrap_objects[TRIlongglen]") && e.to_string().contains("duplicate"), "{e}");
 }

@@ -50,13 +50,7 @@ impl Channel {
 
     /// Value at time `t` (s) by linear interpolation (clamped at the ends).
     pub fn at(&self, t: f64) -> f64 {
-        let s = (t * self.rate).max(0.0);
-        let i = s.floor() as usize;
-        if i + 1 >= self.samples.len() {
-            return *self.samples.last().unwrap_or(&0.0);
-        }
-        let f = s - i as f64;
-        self.samples[i] * (1.0 - f) + self.samples[i + 1] * f
+        crate::numerics::sample_at(&self.samples, self.rate, t)
     }
 
     /// Resample to `rate` (Hz) by linear interpolation.

@@ -385,6 +385,11 @@ impl Model {
         Ok(Model { name: file.name.clone(), measurement, dir: base.to_path_buf(), gravity: Vector3::from(file.gravity), file, links, joints, coordinates, wrap_objects, markers, mtcs })
     }
 
+    /// MTCs selected by one name: `all`, a group of the model (`flexors`, …) or an MTC name.
+    pub fn members(&self, group: &str) -> Vec<bool> {
+        self.mtcs.iter().map(|m| group == "all" || m.name == group || m.groups.iter().any(|g| g == group)).collect()
+    }
+
     /// Index of a coordinate by name.
     pub fn coordinate_index(&self, name: &str) -> Option<usize> {
         self.coordinates.iter().position(|c| c.name == name)

@@ -211,136 +211,11 @@ impl Trial {
         }
         super::files::check_mode(&file.protocol, &label, "protocol")?;
         let dir = path.parent().unwrap_or(Path::new("."));
-        let data_path = dir.join(&file.data);
-        let cols = emg::read_csv(&data_path, &file.columns.time)?;
-        let dlabel = data_path.display().to_string();
-        let get = |name: &str, field: &str| -> Result<&Channel> {
-            cols.iter().find(|c| c.name == name).ok_or_else(|| {
-                Error::invalid(&label, field, format!("column `{name}` is not in {dlabel}"), format!("columns are: {}", cols.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")))
-            })
-        };
-        let rate = cols.first().map(|c| c.rate).unwrap_or(0.0);
-        if (rate - file.sample_rate_hz).abs() > 1e-6 * file.sample_rate_hz {
-            return Err(Error::invalid(
-                &label,
-                "sample_rate_hz",
-                format!("{} Hz declared, but the time column of {dlabel} steps at {rate:.6} Hz", file.sample_rate_hz),
-                "correct sample_rate_hz or the time column",
-            ));
-        }
-        let to_rad = |unit: &str, field: &str| -> Result<f64> {
-            match unit {
-                "deg" | "deg/s" => Ok(std::f64::consts::PI / 180.0),
-                "rad" | "rad/s" => Ok(1.0),
-                other => Err(Error::invalid(&label, field, format!("unknown unit `{other}`"), "use deg, rad, deg/s or rad/s")),
-            }
-        };
-        let a_scale = to_rad(&file.units.angle, "units.angle")?;
-        let angle: Vec<f64> = get(&file.columns.angle, "columns.angle")?.samples.iter().map(|v| v * a_scale).collect();
-        let range = model.coordinates[model.elbow_coordinate()].range;
-        if let Some((i, a)) = angle.iter().enumerate().find(|(_, a)| **a < range[0] - 0.2 || **a > range[1] + 0.2) {
-            return Err(Error::invalid(
-                &label,
-                "columns.angle",
-                format!("row {} has an elbow angle of {:.1}°, far outside the model's {:.0}°–{:.0}°", i + 2, a.to_degrees(), range[0].to_degrees(), range[1].to_degrees()),
-                "check the angle units and the zero (0° = full extension, flexion positive)",
-            ));
-        }
-        let velocity = match &file.columns.velocity {
-            Some(c) => {
-                let s = to_rad(&file.units.velocity, "units.velocity")?;
-                Some(get(c, "columns.velocity")?.samples.iter().map(|v| v * s).collect())
-            }
-            None => None,
-        };
-        let torque = match &file.columns.torque {
-            Some(c) => {
-                if !matches!(file.units.torque.as_str(), "N m" | "Nm" | "N·m" | "N.m") {
-                    return Err(Error::invalid(&label, "units.torque", format!("unknown unit `{}`", file.units.torque), "give torque in N m"));
-                }
-                Some(get(c, "columns.torque")?.samples.clone())
-            }
-            None => None,
-        };
-        let n = angle.len();
-        let time: Vec<f64> = (0..n).map(|k| k as f64 / rate).collect();
-
-        // EMG.
-        let e = &file.emg;
-        let emg_channels: Vec<Channel> = match &e.file {
-            None => cols.clone(),
-            Some(f) => {
-                let p = dir.join(f);
-                if p.extension().and_then(|x| x.to_str()).map(|x| x.eq_ignore_ascii_case("c3d")).unwrap_or(false) {
-                    emg::c3d::read(&p)?
-                } else {
-                    emg::read_csv(&p, e.time_column.as_deref().unwrap_or(&file.columns.time))?
-                }
-            }
-        };
-        let mut excitation: Vec<Option<Channel>> = vec![None; model.mtcs.len()];
-        for (ch, mtcs) in &e.channels {
-            let raw = emg_channels.iter().find(|c| &c.name == ch).ok_or_else(|| {
-                Error::invalid(
-                    &label,
-                    format!("emg.channels.{ch}"),
-                    "no EMG channel of that name",
-                    format!("channels are: {}", emg_channels.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")),
-                )
-            })?;
-            if (raw.rate - e.sample_rate_hz).abs() > 1e-6 * e.sample_rate_hz {
-                return Err(Error::invalid(&label, "emg.sample_rate_hz", format!("{} Hz declared, channel `{ch}` is sampled at {} Hz", e.sample_rate_hz, raw.rate), "correct emg.sample_rate_hz"));
-            }
-            raw.validate(&format!("{label} (emg channel `{ch}`)"))?;
-            let emg_end = (raw.samples.len() - 1) as f64 / raw.rate;
-            let data_end = time.last().copied().unwrap_or(0.0);
-            if emg_end + 0.01 < data_end {
-                return Err(Error::invalid(
-                    &label,
-                    format!("emg.channels.{ch}"),
-                    format!("the EMG ends at {emg_end:.3} s, the data at {data_end:.3} s"),
-                    "give EMG for the whole trial, or cut the data to the EMG's length (brachium does not extrapolate EMG)",
-                ));
-            }
-            let norm = match &e.normalisation {
-                NormSpec::TrialMax => Normalisation::TrialMax,
-                NormSpec::Mvc { values } => {
-                    Normalisation::Mvc { value: *values.get(ch).ok_or_else(|| Error::invalid(&label, format!("emg.normalisation.values.{ch}"), "no MVC value for this channel", "add one"))? }
-                }
-            };
-            let env = Chain::preset(&e.chain, norm)?.apply(raw)?;
-            for m in mtcs {
-                let k = model.mtc_index(m).ok_or_else(|| {
-                    Error::invalid(
-                        &label,
-                        format!("emg.channels.{ch}"),
-                        format!("no MTC `{m}` in the model"),
-                        format!("MTCs are: {}", model.mtcs.iter().map(|x| x.name.as_str()).collect::<Vec<_>>().join(", ")),
-                    )
-                })?;
-                excitation[k] = Some(env.clone());
-            }
-        }
-        if !(0.0..=1.0).contains(&e.default_excitation) {
-            return Err(Error::invalid(&label, "emg.default_excitation", format!("{}", e.default_excitation), "give a value in [0, 1]"));
-        }
-        let default_excitation = e.default_excitation;
-        if let Some(ws) = &file.analysis_windows_s {
-            let end = time.last().copied().unwrap_or(0.0);
-            if ws.is_empty() {
-                return Err(Error::invalid(&label, "analysis_windows_s", "an empty list leaves nothing to fit", "give at least one [start, end] window, or remove the field to use the whole trial"));
-            }
-            for (i, w) in ws.iter().enumerate() {
-                if !(w[0].is_finite() && w[1].is_finite() && w[0] >= 0.0 && w[0] < w[1] && w[1] <= end + 1e-9) {
-                    return Err(Error::invalid(&label, format!("analysis_windows_s[{i}]"), format!("[{}, {}] s", w[0], w[1]), format!("give start < end within the trial's 0–{end:.3} s")));
-                }
-            }
-        }
-        if let Some(ts) = file.session_time_s
-            && !(ts.is_finite() && (0.0..=86_400.0).contains(&ts))
-        {
-            return Err(Error::invalid(&label, "session_time_s", format!("{ts}"), "give the trial's start in seconds since the session started, within a day"));
-        }
+        let (data, cols) = read_data(&file, &label, dir, model)?;
+        let excitation = read_excitations(&file, &label, dir, model, &cols, data.time.last().copied().unwrap_or(0.0))?;
+        check_timing(&file, &label, data.time.last().copied().unwrap_or(0.0))?;
+        let default_excitation = file.emg.default_excitation;
+        let Data { time, angle, velocity, torque } = data;
         Ok(Trial { path: path.to_path_buf(), file, time, angle, velocity, torque, excitation, default_excitation })
     }
 
@@ -351,11 +226,157 @@ impl Trial {
 
     /// Measured value of a series at time `t` (linear interpolation).
     pub fn sample(series: &[f64], rate: f64, t: f64) -> f64 {
-        Channel { name: String::new(), rate, samples: series.to_vec() }.at(t)
+        crate::numerics::sample_at(series, rate, t)
     }
 
     /// Sample rate of the measured data (Hz).
     pub fn rate(&self) -> f64 {
         self.file.sample_rate_hz
     }
+}
+
+/// A trial's kinematics and torque, in SI units, on its own time base.
+struct Data {
+    time: Vec<f64>,
+    angle: Vec<f64>,
+    velocity: Option<Vec<f64>>,
+    torque: Option<Vec<f64>>,
+}
+
+/// The data CSV: the declared sample rate checked against the time column,
+/// units converted to SI, angles inside the model's range. Also returns every
+/// column (the EMG may be among them).
+fn read_data(file: &TrialFile, label: &str, dir: &Path, model: &Model) -> Result<(Data, Vec<Channel>)> {
+    let data_path = dir.join(&file.data);
+    let cols = emg::read_csv(&data_path, &file.columns.time)?;
+    let dlabel = data_path.display().to_string();
+    let get = |name: &str, field: &str| -> Result<&Channel> {
+        cols.iter()
+            .find(|c| c.name == name)
+            .ok_or_else(|| Error::invalid(label, field, format!("column `{name}` is not in {dlabel}"), format!("columns are: {}", cols.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", "))))
+    };
+    let rate = cols.first().map(|c| c.rate).unwrap_or(0.0);
+    if (rate - file.sample_rate_hz).abs() > 1e-6 * file.sample_rate_hz {
+        return Err(Error::invalid(
+            label,
+            "sample_rate_hz",
+            format!("{} Hz declared, but the time column of {dlabel} steps at {rate:.6} Hz", file.sample_rate_hz),
+            "correct sample_rate_hz or the time column",
+        ));
+    }
+    let to_rad = |unit: &str, field: &str| -> Result<f64> {
+        match unit {
+            "deg" | "deg/s" => Ok(std::f64::consts::PI / 180.0),
+            "rad" | "rad/s" => Ok(1.0),
+            other => Err(Error::invalid(label, field, format!("unknown unit `{other}`"), "use deg, rad, deg/s or rad/s")),
+        }
+    };
+    let a_scale = to_rad(&file.units.angle, "units.angle")?;
+    let angle: Vec<f64> = get(&file.columns.angle, "columns.angle")?.samples.iter().map(|v| v * a_scale).collect();
+    let range = model.coordinates[model.elbow_coordinate()].range;
+    if let Some((i, a)) = angle.iter().enumerate().find(|(_, a)| **a < range[0] - 0.2 || **a > range[1] + 0.2) {
+        return Err(Error::invalid(
+            label,
+            "columns.angle",
+            format!("row {} has an elbow angle of {:.1}°, far outside the model's {:.0}°–{:.0}°", i + 2, a.to_degrees(), range[0].to_degrees(), range[1].to_degrees()),
+            "check the angle units and the zero (0° = full extension, flexion positive)",
+        ));
+    }
+    let velocity = match &file.columns.velocity {
+        Some(c) => {
+            let s = to_rad(&file.units.velocity, "units.velocity")?;
+            Some(get(c, "columns.velocity")?.samples.iter().map(|v| v * s).collect())
+        }
+        None => None,
+    };
+    let torque = match &file.columns.torque {
+        Some(c) => {
+            if !matches!(file.units.torque.as_str(), "N m" | "Nm" | "N·m" | "N.m") {
+                return Err(Error::invalid(label, "units.torque", format!("unknown unit `{}`", file.units.torque), "give torque in N m"));
+            }
+            Some(get(c, "columns.torque")?.samples.clone())
+        }
+        None => None,
+    };
+    let time: Vec<f64> = (0..angle.len()).map(|k| k as f64 / rate).collect();
+    Ok((Data { time, angle, velocity, torque }, cols))
+}
+
+/// Each MTC's excitation: the `[emg]` channels (from the data CSV's `cols`,
+/// a separate CSV or a C3D) checked for rate, values and length
+/// (`data_end`, s), processed with the chain and mapped to their MTCs.
+fn read_excitations(file: &TrialFile, label: &str, dir: &Path, model: &Model, cols: &[Channel], data_end: f64) -> Result<Vec<Option<Channel>>> {
+    let e = &file.emg;
+    let emg_channels: Vec<Channel> = match &e.file {
+        None => cols.to_vec(),
+        Some(f) => {
+            let p = dir.join(f);
+            if p.extension().and_then(|x| x.to_str()).map(|x| x.eq_ignore_ascii_case("c3d")).unwrap_or(false) {
+                emg::c3d::read(&p)?
+            } else {
+                emg::read_csv(&p, e.time_column.as_deref().unwrap_or(&file.columns.time))?
+            }
+        }
+    };
+    let mut excitation: Vec<Option<Channel>> = vec![None; model.mtcs.len()];
+    for (ch, mtcs) in &e.channels {
+        let raw = emg_channels.iter().find(|c| &c.name == ch).ok_or_else(|| {
+            Error::invalid(label, format!("emg.channels.{ch}"), "no EMG channel of that name", format!("channels are: {}", emg_channels.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")))
+        })?;
+        if (raw.rate - e.sample_rate_hz).abs() > 1e-6 * e.sample_rate_hz {
+            return Err(Error::invalid(label, "emg.sample_rate_hz", format!("{} Hz declared, channel `{ch}` is sampled at {} Hz", e.sample_rate_hz, raw.rate), "correct emg.sample_rate_hz"));
+        }
+        raw.validate(&format!("{label} (emg channel `{ch}`)"))?;
+        let emg_end = (raw.samples.len() - 1) as f64 / raw.rate;
+        if emg_end + 0.01 < data_end {
+            return Err(Error::invalid(
+                label,
+                format!("emg.channels.{ch}"),
+                format!("the EMG ends at {emg_end:.3} s, the data at {data_end:.3} s"),
+                "give EMG for the whole trial, or cut the data to the EMG's length (brachium does not extrapolate EMG)",
+            ));
+        }
+        let norm = match &e.normalisation {
+            NormSpec::TrialMax => Normalisation::TrialMax,
+            NormSpec::Mvc { values } => {
+                Normalisation::Mvc { value: *values.get(ch).ok_or_else(|| Error::invalid(label, format!("emg.normalisation.values.{ch}"), "no MVC value for this channel", "add one"))? }
+            }
+        };
+        let env = Chain::preset(&e.chain, norm)?.apply(raw)?;
+        for m in mtcs {
+            let k = model.mtc_index(m).ok_or_else(|| {
+                Error::invalid(
+                    label,
+                    format!("emg.channels.{ch}"),
+                    format!("no MTC `{m}` in the model"),
+                    format!("MTCs are: {}", model.mtcs.iter().map(|x| x.name.as_str()).collect::<Vec<_>>().join(", ")),
+                )
+            })?;
+            excitation[k] = Some(env.clone());
+        }
+    }
+    if !(0.0..=1.0).contains(&e.default_excitation) {
+        return Err(Error::invalid(label, "emg.default_excitation", format!("{}", e.default_excitation), "give a value in [0, 1]"));
+    }
+    Ok(excitation)
+}
+
+/// The analysis windows lie inside the trial's 0–`end` s, and the session time is plausible.
+fn check_timing(file: &TrialFile, label: &str, end: f64) -> Result<()> {
+    if let Some(ws) = &file.analysis_windows_s {
+        if ws.is_empty() {
+            return Err(Error::invalid(label, "analysis_windows_s", "an empty list leaves nothing to fit", "give at least one [start, end] window, or remove the field to use the whole trial"));
+        }
+        for (i, w) in ws.iter().enumerate() {
+            if !(w[0].is_finite() && w[1].is_finite() && w[0] >= 0.0 && w[0] < w[1] && w[1] <= end + 1e-9) {
+                return Err(Error::invalid(label, format!("analysis_windows_s[{i}]"), format!("[{}, {}] s", w[0], w[1]), format!("give start < end within the trial's 0–{end:.3} s")));
+            }
+        }
+    }
+    if let Some(ts) = file.session_time_s
+        && !(ts.is_finite() && (0.0..=86_400.0).contains(&ts))
+    {
+        return Err(Error::invalid(label, "session_time_s", format!("{ts}"), "give the trial's start in seconds since the session started, within a day"));
+    }
+    Ok(())
 }

@@ -280,7 +280,7 @@ impl CalibrationConfig {
                 return Err(Error::invalid(label, format!("{field}.start"), format!("{s} is outside {:?}", p.range), "start inside the range"));
             }
             let shared = SHARED_PARAMETERS.contains(&p.name.as_str());
-            if !shared && super::members(model, &p.group).iter().all(|m| !*m) {
+            if !shared && model.members(&p.group).iter().all(|m| !*m) {
                 return Err(Error::invalid(label, format!("{field}.group"), format!("no MTC in `{}`", p.group), "use all, a group of the model (flexors, extensors, …) or an MTC name"));
             }
         }

@@ -28,11 +28,6 @@ use crate::model::{ActivationDynamicsParams, ActivationModel, BuchananParams, Ef
 use crate::muscle::{MtcUnit, MuscleSpec, build_activation, build_contraction_from, effects::Effects};
 use crate::protocol::trial::Trial;
 
-/// MTCs selected by `group`: `all`, a group name, or an MTC name.
-pub fn members(model: &Model, group: &str) -> Vec<bool> {
-    model.mtcs.iter().map(|m| group == "all" || m.name == group || m.groups.iter().any(|g| g == group)).collect()
-}
-
 /// Whether `name` matches `pattern` (`*` matches any run of characters).
 pub fn matches(pattern: &str, name: &str) -> bool {
     let parts: Vec<&str> = pattern.split('*').collect();
@@ -125,7 +120,7 @@ impl ParameterSet {
                 relative: p.relative,
                 start: start.clamp(p.range[0], p.range[1]),
             });
-            masks.push(members(model, &p.group));
+            masks.push(model.members(&p.group));
         }
         Self { free, masks, base_buchanan: base, base_measurement: meas }
     }
@@ -426,8 +421,8 @@ pub fn prepare(model: &Model, trials: &[Trial], dt: f64) -> Result<Vec<ReplayTri
 /// excitation has its sign flipped, and is reported, not fitted.
 fn check_torque_sign(model: &Model, t: &Trial) -> Result<()> {
     let Some(tq) = &t.torque else { return Ok(()) };
-    let flex = members(model, "flexors");
-    let ext = members(model, "extensors");
+    let flex = model.members("flexors");
+    let ext = model.members("extensors");
     let rate = t.rate();
     let level = |mask: &[bool], time: f64| -> f64 {
         let v: Vec<f64> = t.excitation.iter().zip(mask).filter(|(_, m)| **m).filter_map(|(e, _)| e.as_ref().map(|c| c.at(time))).collect();

@@ -23,6 +23,7 @@ use crate::error::{Error, Result};
 use crate::geometry::JointTable;
 use crate::model::{MeasurementParams, Model, PotentiationParams};
 use crate::muscle::MtcUnit;
+use crate::numerics::sample_at;
 use crate::protocol::Dynamometer;
 use crate::protocol::trial::Trial;
 use crate::sim::Simulation;
@@ -78,20 +79,6 @@ pub struct ReplayOutput {
     pub penalty: f64,
 }
 
-fn sample(series: &[f64], rate: f64, t: f64) -> f64 {
-    let x = t * rate;
-    let i = x.floor();
-    if i < 0.0 {
-        return series[0];
-    }
-    let i = i as usize;
-    if i + 1 >= series.len() {
-        return series[series.len() - 1];
-    }
-    let f = x - i as f64;
-    series[i] + f * (series[i + 1] - series[i])
-}
-
 impl ReplayTrial {
     /// Prepare `trial` for `model` on a grid of step `dt`, with the elbow
     /// geometry `table` of the trial's shoulder angle.
@@ -105,13 +92,13 @@ impl ReplayTrial {
         let duration = trial.duration();
         let n = (duration / dt).floor() as usize;
         let time: Vec<f64> = (0..=n).map(|i| i as f64 * dt).collect();
-        let angle: Vec<f64> = time.iter().map(|t| sample(&trial.angle, rate, *t)).collect();
+        let angle: Vec<f64> = time.iter().map(|t| sample_at(&trial.angle, rate, *t)).collect();
         let velocity: Vec<f64> = match &trial.velocity {
-            Some(v) => time.iter().map(|t| sample(v, rate, *t)).collect(),
+            Some(v) => time.iter().map(|t| sample_at(v, rate, *t)).collect(),
             None => (0..=n).map(|i| (angle[(i + 1).min(n)] - angle[i.saturating_sub(1)]) / (dt * ((i + 1).min(n) - i.saturating_sub(1)) as f64)).collect(),
         };
         let accel: Vec<f64> = (0..=n).map(|i| (velocity[(i + 1).min(n)] - velocity[i.saturating_sub(1)]) / (dt * ((i + 1).min(n) - i.saturating_sub(1)).max(1) as f64)).collect();
-        let measured: Vec<f64> = time.iter().map(|t| sample(measured_torque, rate, *t)).collect();
+        let measured: Vec<f64> = time.iter().map(|t| sample_at(measured_torque, rate, *t)).collect();
         let weight: Vec<f64> = match &trial.file.analysis_windows_s {
             None => vec![1.0; time.len()],
             Some(ws) => time.iter().map(|t| if ws.iter().any(|w| (w[0]..=w[1]).contains(t)) { 1.0 } else { 0.0 }).collect(),
