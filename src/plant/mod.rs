@@ -115,103 +115,17 @@ impl Plant {
                 q[c] = *v;
             }
         }
-        let mut poses = LinkPoses::new(model);
-        poses.update(model, &q);
-
-        // Group links into rigid bodies.
-        let nl = model.links.len();
-        let mut link_group = vec![0usize; nl];
-        let mut link_in_group = vec![Isometry3::identity(); nl];
-        let mut group_top = vec![0usize];
-        let mut group_dynamic = vec![false];
-        struct Pending {
-            joint: usize,
-            coordinate: usize,
-            parent_group: usize,
-            child_group: usize,
-        }
-        let mut pending = Vec::new();
-        for (ji, j) in model.joints.iter().enumerate() {
-            let rigid = match j.kind {
-                JointKind::Fixed => true,
-                JointKind::Revolute { coordinate, .. } => opts.locked[coordinate].is_some(),
-            };
-            if rigid {
-                link_group[j.child] = link_group[j.parent];
-                link_in_group[j.child] = link_in_group[j.parent] * joint_transform(j.origin, j.kind, &q);
-            } else {
-                let g = group_top.len();
-                group_top.push(j.child);
-                group_dynamic.push(true);
-                link_group[j.child] = g;
-                link_in_group[j.child] = Isometry3::identity();
-                if let JointKind::Revolute { coordinate, .. } = j.kind {
-                    pending.push(Pending { joint: ji, coordinate, parent_group: link_group[j.parent], child_group: g });
-                }
-            }
-        }
-        // Mass of each group in its frame.
-        let mut group_mass = vec![MassProps::zero(); group_top.len()];
-        for (l, link) in model.links.iter().enumerate() {
-            let mp = MassProps { mass: link.mass, com: link.com, inertia: link.inertia }.transformed(&link_in_group[l]);
-            group_mass[link_group[l]] = group_mass[link_group[l]].combined(&mp);
-        }
-        for (l, mp) in &opts.attachments {
-            group_mass[link_group[*l]] = group_mass[link_group[*l]].combined(&mp.transformed(&link_in_group[*l]));
-        }
-        for (g, d) in group_dynamic.iter().enumerate() {
-            if *d && group_mass[g].mass <= 0.0 {
-                return Err(Error::invalid(
-                    "<plant>",
-                    format!("link `{}`", model.links[group_top[g]].name),
-                    "a link free to move has no mass",
-                    "give it mass and inertia in the URDF or lock its coordinate",
-                ));
-            }
-        }
-
+        let grouping = Grouping::of(model, &opts.locked, &q);
+        let group_mass = grouping.masses(model, opts)?;
         let mut world = PhysicsWorld::new();
         world.gravity = if opts.gravity { to_glam(&model.gravity) } else { to_glam(&Vector3::zeros()) };
         world.integration_parameters.dt = opts.dt;
         world.integration_parameters.num_solver_iterations = opts.substeps;
-        let mut groups = Vec::new();
-        for (g, top) in group_top.iter().enumerate() {
-            let pose = pose_to_rapier(&poses.world[*top]);
-            let rb = if group_dynamic[g] {
-                let m = &group_mass[g];
-                RigidBodyBuilder::dynamic().pose(pose).additional_mass_properties(MassProperties::with_inertia_matrix(to_glam(&m.com), m.mass, mat_to_glam(&m.inertia))).can_sleep(false).build()
-            } else {
-                RigidBodyBuilder::fixed().pose(pose).build()
-            };
-            let h = world.bodies.insert(rb);
-            // Mass properties are otherwise only computed inside the first step.
-            world.bodies[h].recompute_mass_properties_from_colliders(&world.colliders);
-            groups.push(h);
-        }
-        let mut dofs = Vec::new();
-        let mut coord_dof = vec![None; nc];
-        for p in &pending {
-            let j = &model.joints[p.joint];
-            let JointKind::Revolute { axis, .. } = j.kind else { unreachable!() };
-            let arc = UnitQuaternion::rotation_between(&Vector3::x(), &axis).unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI));
-            let frame1 = link_in_group[j.parent] * j.origin * Isometry3::from_parts(Default::default(), arc);
-            let frame2 = Isometry3::from_parts(Default::default(), arc);
-            let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES).local_frame1(pose_to_rapier(&frame1)).local_frame2(pose_to_rapier(&frame2)).contacts_enabled(false).build();
-            let handle = world
-                .multibody_joints
-                .insert(groups[p.parent_group], groups[p.child_group], joint, true)
-                .ok_or_else(|| Error::invalid("<plant>", format!("joint `{}`", j.name), "rapier refused the multibody joint", "the joint tree must not form loops"))?;
-            coord_dof[p.coordinate] = Some(dofs.len());
-            dofs.push(Dof {
-                coordinate: p.coordinate,
-                handle,
-                parent_group: p.parent_group,
-                child_group: p.child_group,
-                axis_child: axis,
-                origin_child: Vector3::zeros(),
-                range: model.coordinates[p.coordinate].range,
-            });
-        }
+        let mut poses = LinkPoses::new(model);
+        poses.update(model, &q);
+        let groups = grouping.insert_bodies(&mut world, &group_mass, &poses);
+        let (dofs, coord_dof) = grouping.insert_joints(&mut world, &groups, model)?;
+        let Grouping { link_group, link_in_group, group_dynamic, .. } = grouping;
         let mut plant = Plant {
             world,
             groups,
@@ -411,5 +325,126 @@ impl Plant {
         let (mb, link_id) = self.world.multibody_joints.get_mut(d.handle)?;
         let at = mb.link(link_id)?.assembly_id();
         Some(mb.dof_inverse_inertia(&self.world.bodies)[at])
+    }
+}
+
+/// Links grouped into rigid bodies: links joined by fixed joints or locked
+/// coordinates move as one group; every free revolute joint starts a new one.
+struct Grouping {
+    link_group: Vec<usize>,
+    /// Each link's pose in its group's frame.
+    link_in_group: Vec<Isometry3<f64>>,
+    /// The link whose frame is the group's.
+    group_top: Vec<usize>,
+    group_dynamic: Vec<bool>,
+    /// The free joints between groups.
+    free_joints: Vec<FreeJoint>,
+}
+
+/// A revolute joint with a free coordinate, between two groups.
+struct FreeJoint {
+    joint: usize,
+    coordinate: usize,
+    parent_group: usize,
+    child_group: usize,
+}
+
+impl Grouping {
+    /// Group `model`'s links at coordinates `q` with the `locked` coordinates.
+    fn of(model: &Model, locked: &[Option<f64>], q: &[f64]) -> Self {
+        let nl = model.links.len();
+        let mut g = Grouping { link_group: vec![0usize; nl], link_in_group: vec![Isometry3::identity(); nl], group_top: vec![0usize], group_dynamic: vec![false], free_joints: Vec::new() };
+        for (ji, j) in model.joints.iter().enumerate() {
+            let rigid = match j.kind {
+                JointKind::Fixed => true,
+                JointKind::Revolute { coordinate, .. } => locked[coordinate].is_some(),
+            };
+            if rigid {
+                g.link_group[j.child] = g.link_group[j.parent];
+                g.link_in_group[j.child] = g.link_in_group[j.parent] * joint_transform(j.origin, j.kind, q);
+            } else {
+                let k = g.group_top.len();
+                g.group_top.push(j.child);
+                g.group_dynamic.push(true);
+                g.link_group[j.child] = k;
+                g.link_in_group[j.child] = Isometry3::identity();
+                if let JointKind::Revolute { coordinate, .. } = j.kind {
+                    g.free_joints.push(FreeJoint { joint: ji, coordinate, parent_group: g.link_group[j.parent], child_group: k });
+                }
+            }
+        }
+        g
+    }
+
+    /// Mass of each group in its frame (links and attachments); a group free to move must have mass.
+    fn masses(&self, model: &Model, opts: &PlantOptions) -> Result<Vec<MassProps>> {
+        let mut group_mass = vec![MassProps::zero(); self.group_top.len()];
+        for (l, link) in model.links.iter().enumerate() {
+            let mp = MassProps { mass: link.mass, com: link.com, inertia: link.inertia }.transformed(&self.link_in_group[l]);
+            group_mass[self.link_group[l]] = group_mass[self.link_group[l]].combined(&mp);
+        }
+        for (l, mp) in &opts.attachments {
+            group_mass[self.link_group[*l]] = group_mass[self.link_group[*l]].combined(&mp.transformed(&self.link_in_group[*l]));
+        }
+        for (g, d) in self.group_dynamic.iter().enumerate() {
+            if *d && group_mass[g].mass <= 0.0 {
+                return Err(Error::invalid(
+                    "<plant>",
+                    format!("link `{}`", model.links[self.group_top[g]].name),
+                    "a link free to move has no mass",
+                    "give it mass and inertia in the URDF or lock its coordinate",
+                ));
+            }
+        }
+        Ok(group_mass)
+    }
+
+    /// A rapier body per group at its link's world pose: dynamic with the group's mass, or fixed.
+    fn insert_bodies(&self, world: &mut PhysicsWorld, group_mass: &[MassProps], poses: &LinkPoses) -> Vec<RigidBodyHandle> {
+        let mut groups = Vec::new();
+        for (g, top) in self.group_top.iter().enumerate() {
+            let pose = pose_to_rapier(&poses.world[*top]);
+            let rb = if self.group_dynamic[g] {
+                let m = &group_mass[g];
+                RigidBodyBuilder::dynamic().pose(pose).additional_mass_properties(MassProperties::with_inertia_matrix(to_glam(&m.com), m.mass, mat_to_glam(&m.inertia))).can_sleep(false).build()
+            } else {
+                RigidBodyBuilder::fixed().pose(pose).build()
+            };
+            let h = world.bodies.insert(rb);
+            // Mass properties are otherwise only computed inside the first step.
+            world.bodies[h].recompute_mass_properties_from_colliders(&world.colliders);
+            groups.push(h);
+        }
+        groups
+    }
+
+    /// A multibody revolute joint per free coordinate (rapier's joint axis x
+    /// turned onto the URDF axis); returns the DOFs and each coordinate's DOF.
+    fn insert_joints(&self, world: &mut PhysicsWorld, groups: &[RigidBodyHandle], model: &Model) -> Result<(Vec<Dof>, Vec<Option<usize>>)> {
+        let mut dofs = Vec::new();
+        let mut coord_dof = vec![None; model.coordinates.len()];
+        for p in &self.free_joints {
+            let j = &model.joints[p.joint];
+            let JointKind::Revolute { axis, .. } = j.kind else { unreachable!() };
+            let arc = UnitQuaternion::rotation_between(&Vector3::x(), &axis).unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI));
+            let frame1 = self.link_in_group[j.parent] * j.origin * Isometry3::from_parts(Default::default(), arc);
+            let frame2 = Isometry3::from_parts(Default::default(), arc);
+            let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES).local_frame1(pose_to_rapier(&frame1)).local_frame2(pose_to_rapier(&frame2)).contacts_enabled(false).build();
+            let handle = world
+                .multibody_joints
+                .insert(groups[p.parent_group], groups[p.child_group], joint, true)
+                .ok_or_else(|| Error::invalid("<plant>", format!("joint `{}`", j.name), "rapier refused the multibody joint", "the joint tree must not form loops"))?;
+            coord_dof[p.coordinate] = Some(dofs.len());
+            dofs.push(Dof {
+                coordinate: p.coordinate,
+                handle,
+                parent_group: p.parent_group,
+                child_group: p.child_group,
+                axis_child: axis,
+                origin_child: Vector3::zeros(),
+                range: model.coordinates[p.coordinate].range,
+            });
+        }
+        Ok((dofs, coord_dof))
     }
 }
