@@ -5,9 +5,10 @@
 
 use std::path::Path;
 
+use brachium::geometry::table_cache::TableCache;
 use brachium::model::Model;
 use brachium::protocol::files::ProtocolFile;
-use brachium::session::{TableCache, peaks, run_trial};
+use brachium::session::{peaks, run_trial};
 
 fn main() -> brachium::Result<()> {
     let path = Path::new("models/protocols/biodex_modes.toml");

@@ -79,6 +79,15 @@ impl Error {
         Error::Io { path: path.into(), source }
     }
 
+    /// The same error with its source `from` (such as `<levels>`) named `to`
+    /// instead: the command line names the flag a library argument came from.
+    pub fn relabel(self, from: &str, to: &str) -> Self {
+        match self {
+            Error::Invalid { file, field, message, fix } if file == from => Error::Invalid { file: to.to_string(), field, message, fix },
+            other => other,
+        }
+    }
+
     /// Shorthand for [`Error::Parse`].
     pub fn parse(file: impl Into<String>, message: impl std::fmt::Display) -> Self {
         Error::Parse { file: file.into(), message: message.to_string() }

@@ -498,7 +498,7 @@ fn session(BuiltinSessionArgs { model, out, rrd, seed, muscle_model, quiet, forc
     let mut p = session::builtin_session(&m, seed);
     p.sim.muscle_model = muscle_model;
     let pb = progress(p.trials.len(), quiet);
-    let mut cache = session::TableCache::default();
+    let mut cache = brachium::geometry::table_cache::TableCache::default();
     let mut results = Vec::new();
     for t in &p.trials {
         pb.set_message(t.name.clone());
@@ -522,7 +522,7 @@ fn simulate(SimulateArgs { protocol, trial, model, rrd, csv, quiet, force }: Sim
         .or_else(|| p.model.as_ref().map(|m| dir.join(m)))
         .ok_or_else(|| Error::invalid(protocol.display().to_string(), "model", "no model given", "set model = \"DIR\" in the protocol or pass --model"))?;
     let m = Model::load(&model_dir)?;
-    let mut cache = session::TableCache::default();
+    let mut cache = brachium::geometry::table_cache::TableCache::default();
     // What the command reads, which it must never write.
     let mut inputs = vec![protocol.clone(), model_dir.join("model.toml")];
     let (results, efforts): (Vec<TrialResult>, Vec<Option<f64>>) = match &trial {
@@ -753,8 +753,12 @@ fn geometry(GeometryArgs { model, shoulder_deg, elbow_deg, opensim46_lengths }: 
     Ok(())
 }
 
+/// Library sources that are command-line arguments here, and their flags.
+const ARGUMENT_SOURCES: [(&str, &str); 4] =
+    [("<levels>", "<cli --activation>"), ("<muscle model override>", "<cli --muscle-model>"), ("<hidden effect>", "<cli --effect>"), ("<simulation options>", "<cli --exclude>")];
+
 fn main() -> ExitCode {
-    let result = run(Cli::parse());
+    let result = run(Cli::parse()).map_err(|e| ARGUMENT_SOURCES.iter().fold(e, |e, (from, to)| e.relabel(from, to)));
     let fallbacks = brachium::numerics::fallbacks::summary();
     if !fallbacks.is_empty() {
         eprintln!("warning: {fallbacks}");

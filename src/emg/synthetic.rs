@@ -9,6 +9,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::Channel;
 use super::filter::Butterworth;
+use crate::model::Model;
 
 /// Piecewise-linear effort profile: (time s, level 0..1) knots; constant beyond the ends.
 #[derive(Debug, Clone, PartialEq)]
@@ -71,4 +72,16 @@ pub fn emg(name: &str, profile: &Profile, duration: f64, rate: f64, seed: u64, n
         *v *= MVC_RMS_V * level / rms;
     }
     Channel { name: name.to_string(), rate, samples: x }
+}
+
+/// The EMG channel that drives MTC `k` in synthetic sessions: the biceps and
+/// triceps heads share one electrode, as in seed 003.
+pub fn synthetic_channel(model: &Model, k: usize) -> String {
+    let m = &model.mtcs[k];
+    for g in ["biceps", "triceps"] {
+        if m.groups.iter().any(|x| x == g) {
+            return g.to_string();
+        }
+    }
+    m.name.clone()
 }

@@ -16,6 +16,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::control::emg::EmgPlayback;
+use crate::emg::synthetic::synthetic_channel;
 use crate::emg::{self, Chain, Normalisation};
 use crate::error::{Error, Result};
 use crate::model::{
@@ -24,7 +25,6 @@ use crate::model::{
 use crate::protocol::Dynamometer;
 use crate::protocol::trial::{Columns, EmgSection, NormSpec, TRIAL_FORMAT, TrialFile, Units};
 use crate::protocol::{DynamometerSettings, Mode};
-use crate::session::synthetic_channel;
 use crate::sim::{SimOptions, Simulation, TrialResult};
 
 /// The true subject and the measurement.
@@ -334,13 +334,13 @@ pub fn parse_hidden_effect(spec: &str) -> Result<(HiddenEffect, f64)> {
     let h = HIDDEN_EFFECTS
         .iter()
         .find(|h| h.name == name)
-        .ok_or_else(|| Error::invalid("<cli --effect>", name, "unknown effect", format!("use one of: {}", HIDDEN_EFFECTS.iter().map(|h| h.name).collect::<Vec<_>>().join(", "))))?;
+        .ok_or_else(|| Error::invalid("<hidden effect>", name, "unknown effect", format!("use one of: {}", HIDDEN_EFFECTS.iter().map(|h| h.name).collect::<Vec<_>>().join(", "))))?;
     let v = match value {
         None => h.default_value,
         Some(v) => {
-            let x: f64 = v.parse().map_err(|_| Error::invalid("<cli --effect>", spec, format!("`{v}` is not a number"), format!("give {}", h.value_meaning)))?;
+            let x: f64 = v.parse().map_err(|_| Error::invalid("<hidden effect>", spec, format!("`{v}` is not a number"), format!("give {}", h.value_meaning)))?;
             if !x.is_finite() {
-                return Err(Error::invalid("<cli --effect>", spec, "the value is not finite", format!("give {}", h.value_meaning)));
+                return Err(Error::invalid("<hidden effect>", spec, "the value is not finite", format!("give {}", h.value_meaning)));
             }
             x
         }
@@ -368,7 +368,7 @@ pub fn benchmark_subject(effect: &HiddenEffect, value: f64, seed: u64) -> Result
         drive: TruthDrive::NeuralDrive,
         seed,
     };
-    let bad = |why: &str| Err(Error::invalid("<cli --effect>", effect.name, format!("{value}: {why}"), format!("give {}", effect.value_meaning)));
+    let bad = |why: &str| Err(Error::invalid("<hidden effect>", effect.name, format!("{value}: {why}"), format!("give {}", effect.value_meaning)));
     match effect.name {
         "none" => {}
         "strength" => {
@@ -450,7 +450,7 @@ pub fn benchmark_subject(effect: &HiddenEffect, value: f64, seed: u64) -> Result
             }
             s.measurement.gravity_correction_error = value;
         }
-        other => return Err(Error::invalid("<cli --effect>", other, "unknown effect", "see --help")),
+        other => return Err(Error::invalid("<hidden effect>", other, "unknown effect", "see --help")),
     }
     Ok(s)
 }

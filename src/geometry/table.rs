@@ -29,6 +29,9 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::model::{JointKind, Model};
 
+/// Node spacing of the tabulated geometry (rad): 0.5°.
+pub const TABLE_STEP: f64 = 0.5 * std::f64::consts::PI / 180.0;
+
 /// The line of action of one MTC's joint-crossing segment.
 #[derive(Debug, Clone)]
 pub struct ForceLine {

@@ -18,7 +18,9 @@
 //! The cache is brachium's own: nothing the user wrote lives there; it
 //! keeps the 64 most recently written tables.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use nalgebra::{Unit, Vector3};
 use sha2::{Digest, Sha256};
@@ -220,6 +222,29 @@ fn decode(bytes: &[u8], key: &[u8; 32]) -> Option<JointTable> {
     JointTable::from_parts(coordinate, base, qs[0], qs[1], mtcs, axis, child)
 }
 
+/// Geometry tables shared by the trials of a run (one per shoulder angle).
+#[derive(Default)]
+pub struct TableCache {
+    tables: BTreeMap<u64, Arc<JointTable>>,
+}
+
+impl TableCache {
+    /// The table for `model` with the shoulder at `shoulder` (rad).
+    pub fn get(&mut self, model: &Model, shoulder: f64) -> Result<Arc<JointTable>> {
+        if let Some(t) = self.tables.get(&shoulder.to_bits()) {
+            return Ok(t.clone());
+        }
+        let e = model.elbow_coordinate();
+        let mut q = model.default_pose();
+        if let Some(s) = model.shoulder_coordinate() {
+            q[s] = shoulder;
+        }
+        let t = Arc::new(build_cached(model, &q, e, model.coordinates[e].range, crate::geometry::table::TABLE_STEP)?);
+        self.tables.insert(shoulder.to_bits(), t.clone());
+        Ok(t)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -237,7 +262,7 @@ mod tests {
         let e = m.elbow_coordinate();
         let q = m.default_pose();
         let range = [0.5, 1.0];
-        let step = crate::sim::TABLE_STEP;
+        let step = crate::geometry::table::TABLE_STEP;
         let dir = std::env::temp_dir().join(format!("brachium_table_cache_{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         let built = JointTable::build(&m, &q, e, range, step).unwrap();

@@ -258,7 +258,7 @@ pub fn build(model: &Model, override_model: Option<&str>, dt: f64) -> Result<Vec
         .iter()
         .map(|m| {
             let name = override_model.unwrap_or(&m.contraction);
-            let file = if override_model.is_some() { "<cli --muscle-model>" } else { "model.toml" };
+            let file = if override_model.is_some() { "<muscle model override>" } else { "model.toml" };
             check_effects(&m.effects, "model.toml", &format!("mtcs[{}].effects", m.name))?;
             check_stacking(name, &m.contraction_params, &m.activation_model, &m.effects, file, &format!("mtcs[{}]", m.name))?;
             let activation = build_activation(&m.activation_model, &m.activation, dt, "model.toml", &format!("mtcs[{}].activation_dynamics", m.name))?;

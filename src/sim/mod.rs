@@ -1,19 +1,20 @@
-//! The simulation loop. One step is a fixed sequence of named stages (as
-//! MuJoCo's `mj_step`):
+//! The simulation loop. One step is a fixed sequence of named stages, each
+//! a method of [`Simulation`] called in this order from [`Simulation::step`]
+//! (as MuJoCo's `mj_step`):
 //!
-//! 1. `excitation` — the controller maps (t, state) to excitations u_n;
-//! 2. `activation` — u_n → a_{n+1} through each MTC's pipeline: the `delay`
-//!    effect, the activation dynamics, then fatigue, potentiation and
-//!    length-dependent activation ([`crate::muscle::unit`]);
-//! 3. `geometry` — pose (q_n, q̇_n) → MTC lengths L_n, speeds v_n, lever arms r_n, paths;
-//! 4. `contraction` — each MTC state advanced over the step with its
-//!    integrator, driven by L(t) = L_n + v_n (t − t_n) and a(t) from a_n to a_{n+1};
-//!    the `history` effect's F_mod added; the force applied over the step is
-//!    the trapezoidal mean of the forces at the step's start and end;
-//! 5. `actuation` — the forces enter rapier as point forces along the paths at q_n;
-//! 6. `machine` — the dynamometer's torque for the step (exact, computed torque);
-//! 7. `integrate` — one rapier step (symplectic Euler, `substeps` substeps);
-//! 8. `record` — every `record_every` steps a row is appended to the result.
+//! 1. [`excitation`](Simulation::excitation_stage) — the controller maps (t, state) to excitations u_n;
+//! 2. [`geometry`](Simulation::geometry_stage) — pose (q_n, q̇_n) → MTC lengths L_n, speeds v_n, lever arms r_n, paths;
+//! 3. [`muscles`](Simulation::muscle_stage) — each MTC's pipeline ([`crate::muscle::unit`])
+//!    over the step: the `delay` effect, the activation dynamics u_n → a_{n+1},
+//!    fatigue, potentiation and length-dependent activation, then the
+//!    contraction state advanced by its integrator, driven by L(t) = L_n + v_n (t − t_n)
+//!    and a(t) from a_n to a_{n+1}, and the `history` effect's F_mod added;
+//!    the force applied over the step is the trapezoidal mean of the forces
+//!    at the step's start and end;
+//! 4. [`actuation`](Simulation::actuation_stage) — the forces enter rapier as point forces along the paths at q_n;
+//! 5. [`machine`](Simulation::machine_stage) — the dynamometer's torque for the step (exact, computed torque);
+//! 6. [`integrate`](Simulation::integrate_stage) — one rapier step (symplectic Euler, `substeps` substeps);
+//! 7. record — [`Simulation::run`] appends a row every `record_every` steps.
 //!
 //! Coupling: explicit and partitioned (muscles first, then the rigid body),
 //! first order in the rigid body's step; the muscle's own integration is
@@ -29,12 +30,11 @@ use crate::control::{Controller, Observation};
 use crate::error::{Error, Result};
 use crate::geometry::GeometryState;
 use crate::model::Model;
-use crate::muscle::{self, ActivationDynamics, MtcOutput, MtcUnit, UnitState};
+use crate::muscle::{self, ActivationDynamics, MtcUnit, UnitState};
 use crate::plant::{HingeDynamics, MassProps, Plant, PlantOptions, RangeStops};
 use crate::protocol::Dynamometer;
 
-/// Node spacing of the tabulated geometry (rad): 0.5°.
-pub const TABLE_STEP: f64 = 0.5 * std::f64::consts::PI / 180.0;
+pub use crate::geometry::table::TABLE_STEP;
 
 /// How a simulation is set up.
 #[derive(Debug, Clone)]
@@ -69,18 +69,27 @@ impl Default for SimOptions {
 /// Per-MTC state of the muscle stage.
 #[derive(Debug, Clone, Default)]
 pub struct MtcState {
-    /// Excitation in the last step.
-    pub excitation: f64,
-    /// Activation the contraction model used (after the effects).
-    pub activation: f64,
-    /// Contraction state (fibre length or normalised tendon force).
-    pub x: f64,
-    /// Outputs at the end of the last step.
-    pub out: MtcOutput,
-    /// Force applied to the plant in the last step (N).
+    /// Force applied to the plant in the last step (N): the trapezoidal mean, 0 for an excluded MTC.
     pub applied_force: f64,
-    /// The muscle pipeline's full state (activation dynamics, effects).
+    /// The muscle pipeline's state (excitation, activation dynamics, effects,
+    /// contraction state and outputs at the end of the last step).
     pub unit: UnitState,
+}
+
+/// The controller's view of the muscles, as contiguous per-MTC slices (an
+/// [`Observation`] borrows them), and the buffer it writes excitations into.
+#[derive(Debug, Clone)]
+struct ControllerView {
+    u: Vec<f64>,
+    activation: Vec<f64>,
+    force: Vec<f64>,
+    length: Vec<f64>,
+}
+
+impl ControllerView {
+    fn new(n: usize) -> Self {
+        ControllerView { u: vec![0.0; n], activation: vec![0.0; n], force: vec![0.0; n], length: vec![0.0; n] }
+    }
 }
 
 /// A running simulation of one trial.
@@ -108,10 +117,7 @@ pub struct Simulation<'m> {
     excluded: Vec<bool>,
     need: Vec<bool>,
     hinge: Option<HingeDynamics>,
-    u: Vec<f64>,
-    act: Vec<f64>,
-    force: Vec<f64>,
-    length: Vec<f64>,
+    view: ControllerView,
     /// Machine torque on the arm in the last step (N m).
     pub machine_torque: f64,
     /// Net MTC torque about the elbow in the last step (N m).
@@ -126,79 +132,15 @@ impl<'m> Simulation<'m> {
     pub fn new(model: &'m Model, opts: SimOptions, dyno: Option<Dynamometer>, elbow0: f64, ctl: &mut dyn Controller) -> Result<Self> {
         let elbow = model.elbow_coordinate();
         let nc = model.coordinates.len();
-        let mut popts = PlantOptions::new(model);
-        popts.dt = opts.dt;
-        popts.substeps = opts.substeps;
-        popts.gravity = opts.gravity;
-        for (c, coord) in model.coordinates.iter().enumerate() {
-            if c != elbow {
-                popts.locked[c] = match (Some(c) == model.shoulder_coordinate(), opts.shoulder) {
-                    (true, Some(a)) => Some(a),
-                    (true, None) => None,
-                    _ => Some(coord.default_value),
-                };
-            }
-        }
-        if let Some(d) = &dyno {
-            if model.shoulder_coordinate().is_some() && opts.shoulder.is_none() {
-                return Err(Error::invalid("<trial>", "shoulder", "a dynamometer trial needs the shoulder locked", "set the shoulder angle of the trial"));
-            }
-            let s = &d.settings;
-            // The machine's own stops replace the plant's.
-            popts.stops = None;
-            if s.lever_mass > 0.0 || s.lever_inertia > 0.0 {
-                let forearm = model.joints[model.coordinates[elbow].joint].child;
-                let link = &model.links[forearm];
-                let along = if link.com.norm() > 0.0 { link.com.normalize() } else { -nalgebra::Vector3::y() };
-                let crate::model::JointKind::Revolute { axis, .. } = model.joints[model.coordinates[elbow].joint].kind else { unreachable!() };
-                let a = axis.into_inner();
-                popts.attachments.push((forearm, MassProps { mass: s.lever_mass, com: along * s.lever_com_m, inertia: a * a.transpose() * s.lever_inertia }));
-            }
-        } else {
-            popts.stops = Some(RangeStops::default());
-        }
-        let mut q = model.default_pose();
-        if let (Some(s), Some(a)) = (model.shoulder_coordinate(), opts.shoulder) {
-            q[s] = a;
-        }
-        q[elbow] = elbow0;
-        let range = model.coordinates[elbow].range;
-        if elbow0 < range[0] - 1e-9 || elbow0 > range[1] + 1e-9 {
-            return Err(Error::invalid(
-                "<trial>",
-                "elbow angle",
-                format!("{:.1}° is outside the elbow range {:.1}°–{:.1}°", elbow0.to_degrees(), range[0].to_degrees(), range[1].to_degrees()),
-                "choose angles inside the model's range",
-            ));
-        }
-        let mut qdot0 = vec![0.0; nc];
-        qdot0[elbow] = opts.initial_speed;
+        let popts = plant_options(model, &opts, dyno.as_ref())?;
+        let (q, qdot0) = start_pose(model, &opts, elbow0)?;
         let plant = Plant::new(model, &popts, &q, &qdot0)?;
         let units = muscle::build(model, opts.muscle_model.as_deref(), opts.dt)?;
-        let mut excluded = vec![false; model.mtcs.len()];
-        for name in &opts.exclude {
-            let k = model
-                .mtc_index(name)
-                .ok_or_else(|| Error::invalid("<cli --exclude>", name.clone(), "no such MTC", format!("use one of {}", model.mtcs.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", "))))?;
-            excluded[k] = true;
-        }
+        let excluded = excluded_mtcs(model, &opts.exclude)?;
         let need: Vec<bool> = (0..nc).map(|c| plant.is_free(c)).collect();
         let hinge = plant.hinge(elbow);
         let n = model.mtcs.len();
-        let mut geometry = GeometryState::new(model);
-        if (0..nc).filter(|c| plant.is_free(*c)).count() == 1 {
-            // One free coordinate: tabulated geometry (exact at 0.5° nodes).
-            let matches = |t: &crate::geometry::JointTable| t.coordinate == elbow && t.base.iter().zip(plant.q()).enumerate().all(|(c, (a, b))| c == elbow || a == b);
-            match opts.table.as_ref().filter(|t| matches(t)) {
-                Some(t) => geometry.table = Some(t.clone()),
-                None => {
-                    // Paths the table cannot represent use the exact geometry.
-                    if let Ok(t) = crate::geometry::table_cache::build_cached(model, plant.q(), elbow, range, TABLE_STEP) {
-                        geometry.table = Some(std::sync::Arc::new(t));
-                    }
-                }
-            }
-        }
+        let geometry = geometry_state(model, &plant, opts.table.as_ref(), elbow);
         let mut sim = Simulation {
             model,
             opts,
@@ -213,10 +155,7 @@ impl<'m> Simulation<'m> {
             excluded,
             need,
             hinge,
-            u: vec![0.0; n],
-            act: vec![0.0; n],
-            force: vec![0.0; n],
-            length: vec![0.0; n],
+            view: ControllerView::new(n),
             machine_torque: 0.0,
             mtc_torque: 0.0,
             last_gravity: 0.0,
@@ -225,25 +164,29 @@ impl<'m> Simulation<'m> {
         Ok(sim)
     }
 
+    fn observation(&self) -> Observation<'_> {
+        let v = &self.view;
+        Observation { t: self.t, q: self.plant.q(), qdot: self.plant.qdot(), elbow: self.elbow, activation: &v.activation, force: &v.force, mtc_length: &v.length }
+    }
+
+    /// The muscles in equilibrium with the controller's excitations at t = 0.
     fn initialise(&mut self, ctl: &mut dyn Controller) -> Result<()> {
-        let (q, qd) = (self.plant.q().to_vec(), self.plant.qdot().to_vec());
-        self.geometry.update(self.model, &q, &qd, &self.need);
+        self.geometry_stage();
         for k in 0..self.mtc.len() {
-            self.length[k] = self.geometry.mtcs[k].length;
+            self.view.length[k] = self.geometry.mtcs[k].length;
         }
-        let obs = Observation { t: 0.0, q: &q, qdot: &qd, elbow: self.elbow, activation: &self.act, force: &self.force, mtc_length: &self.length };
-        ctl.excitations(&obs, &mut self.u);
+        self.excitation_stage(ctl);
         let direct = ctl.sets_activation();
         for (k, unit) in self.units.iter_mut().enumerate() {
             if direct {
                 unit.activation = ActivationDynamics::Direct;
             }
             let g = &self.geometry.mtcs[k];
-            let st = unit.start(self.u[k], g.length, g.speed, self.opts.dt).map_err(|e| Error::Numerical { context: format!("MTC {}", self.model.mtcs[k].name), message: e.to_string() })?;
+            let st = unit.start(self.view.u[k], g.length, g.speed, self.opts.dt).map_err(|e| Error::Numerical { context: format!("MTC {}", self.model.mtcs[k].name), message: e.to_string() })?;
             let applied = if self.excluded[k] { 0.0 } else { st.out.force };
-            self.act[k] = st.effective_activation;
-            self.force[k] = st.out.force;
-            self.mtc[k] = MtcState { excitation: self.u[k], activation: st.effective_activation, x: st.x, out: st.out, applied_force: applied, unit: st };
+            self.view.activation[k] = st.effective_activation;
+            self.view.force[k] = st.out.force;
+            self.mtc[k] = MtcState { applied_force: applied, unit: st };
         }
         self.mtc_torque = (0..self.mtc.len()).map(|k| self.mtc[k].applied_force * self.geometry.mtcs[k].lever_arms[self.elbow]).sum();
         self.last_gravity = self.gravity_torque();
@@ -252,36 +195,49 @@ impl<'m> Simulation<'m> {
 
     /// One step through the stages (see the module documentation).
     pub fn step(&mut self, ctl: &mut dyn Controller) {
+        self.excitation_stage(ctl);
+        self.geometry_stage();
+        self.muscle_stage();
+        self.actuation_stage();
+        self.machine_stage();
+        self.integrate_stage();
+    }
+
+    /// Stage 1: the controller's excitations from the time and state.
+    fn excitation_stage(&mut self, ctl: &mut dyn Controller) {
+        let mut u = std::mem::take(&mut self.view.u);
+        ctl.excitations(&self.observation(), &mut u);
+        self.view.u = u;
+    }
+
+    /// Stage 2: MTC lengths, speeds, lever arms and paths at the current pose.
+    fn geometry_stage(&mut self) {
+        self.geometry.update(self.model, self.plant.q(), self.plant.qdot(), &self.need);
+    }
+
+    /// Stage 3: every MTC's pipeline over the step (delay, activation,
+    /// effects on activation, contraction, history); the applied force is the
+    /// trapezoidal mean of the step's start and end forces.
+    fn muscle_stage(&mut self) {
         let dt = self.opts.dt;
-        let model = self.model;
-        // 1. excitation
-        {
-            let obs = Observation { t: self.t, q: self.plant.q(), qdot: self.plant.qdot(), elbow: self.elbow, activation: &self.act, force: &self.force, mtc_length: &self.length };
-            ctl.excitations(&obs, &mut self.u);
-        }
-        // 3. geometry (before 2: the activation stage only needs u)
-        self.geometry.update(model, self.plant.q(), self.plant.qdot(), &self.need);
         let mut mtc_torque = 0.0;
         for k in 0..self.mtc.len() {
             let unit = &self.units[k];
             let st = &mut self.mtc[k];
-            // 2. activation, 4. contraction (the unit's stages: delay, activation,
-            // effects on activation, contraction, history)
             let g = &self.geometry.mtcs[k];
             let f0 = unit.force_at(&st.unit, g.length, g.speed);
-            let out = unit.advance(&mut st.unit, self.u[k], g.length, g.speed, g.length + g.speed * dt, g.speed, dt);
-            st.excitation = self.u[k];
-            st.activation = st.unit.effective_activation;
-            st.x = st.unit.x;
-            st.out = out;
+            let out = unit.advance(&mut st.unit, self.view.u[k], g.length, g.speed, g.length + g.speed * dt, g.speed, dt);
             st.applied_force = if self.excluded[k] { 0.0 } else { 0.5 * (f0 + out.force) };
-            let a1 = st.activation;
             mtc_torque += g.lever_arms[self.elbow] * st.applied_force;
-            self.act[k] = a1;
-            self.force[k] = out.force;
-            self.length[k] = g.length;
+            self.view.activation[k] = st.unit.effective_activation;
+            self.view.force[k] = out.force;
+            self.view.length[k] = g.length;
         }
-        // 5. actuation
+        self.mtc_torque = mtc_torque;
+    }
+
+    /// Stage 4: the applied forces into rapier, along the tabulated force lines or the paths.
+    fn actuation_stage(&mut self) {
         self.plant.clear_loads();
         for k in 0..self.mtc.len() {
             let f = self.mtc[k].applied_force;
@@ -297,22 +253,25 @@ impl<'m> Simulation<'m> {
                 None => self.plant.apply_path_tension(&self.geometry.paths[k], f),
             }
         }
-        // 6. machine
-        self.mtc_torque = mtc_torque;
+    }
+
+    /// Stage 5: the dynamometer's torque for the step, from everything else acting on the hinge.
+    fn machine_stage(&mut self) {
         self.machine_torque = 0.0;
         self.last_gravity = self.gravity_torque();
         if let (Some(dyno), Some(h)) = (self.dyno.as_mut(), self.hinge.as_ref()) {
             let (q, w) = (self.plant.q()[self.elbow], self.plant.qdot()[self.elbow]);
-            let other = self.last_gravity + mtc_torque;
-            let _ = h;
-            let inertia = self.hinge.as_ref().map(|h| h.inertia).unwrap_or(1.0);
-            let m = dyno.step(self.t, dt, q, w, inertia, other);
+            let other = self.last_gravity + self.mtc_torque;
+            let m = dyno.step(self.t, self.opts.dt, q, w, h.inertia, other);
             self.machine_torque = m.torque_on_arm;
             self.plant.apply_joint_torque(self.elbow, m.torque_on_arm);
         }
-        // 7. integrate
+    }
+
+    /// Stage 6: one rapier step, and the clock.
+    fn integrate_stage(&mut self) {
         self.plant.step();
-        self.t = (self.steps + 1) as f64 * dt;
+        self.t = (self.steps + 1) as f64 * self.opts.dt;
         self.steps += 1;
     }
 
@@ -345,4 +304,99 @@ impl<'m> Simulation<'m> {
             }
         }
     }
+}
+
+/// The plant's options for a trial: every coordinate but the elbow locked
+/// (the shoulder at the trial's angle), the machine's stops and lever mass
+/// with a dynamometer, the plant's own range stops without.
+fn plant_options(model: &Model, opts: &SimOptions, dyno: Option<&Dynamometer>) -> Result<PlantOptions> {
+    let elbow = model.elbow_coordinate();
+    let mut popts = PlantOptions::new(model);
+    popts.dt = opts.dt;
+    popts.substeps = opts.substeps;
+    popts.gravity = opts.gravity;
+    for (c, coord) in model.coordinates.iter().enumerate() {
+        if c != elbow {
+            popts.locked[c] = match (Some(c) == model.shoulder_coordinate(), opts.shoulder) {
+                (true, Some(a)) => Some(a),
+                (true, None) => None,
+                _ => Some(coord.default_value),
+            };
+        }
+    }
+    let Some(d) = dyno else {
+        popts.stops = Some(RangeStops::default());
+        return Ok(popts);
+    };
+    if model.shoulder_coordinate().is_some() && opts.shoulder.is_none() {
+        return Err(Error::invalid("<trial>", "shoulder", "a dynamometer trial needs the shoulder locked", "set the shoulder angle of the trial"));
+    }
+    let s = &d.settings;
+    // The machine's own stops replace the plant's.
+    popts.stops = None;
+    if s.lever_mass > 0.0 || s.lever_inertia > 0.0 {
+        let forearm = model.joints[model.coordinates[elbow].joint].child;
+        let link = &model.links[forearm];
+        let along = if link.com.norm() > 0.0 { link.com.normalize() } else { -nalgebra::Vector3::y() };
+        let crate::model::JointKind::Revolute { axis, .. } = model.joints[model.coordinates[elbow].joint].kind else { unreachable!() };
+        let a = axis.into_inner();
+        popts.attachments.push((forearm, MassProps { mass: s.lever_mass, com: along * s.lever_com_m, inertia: a * a.transpose() * s.lever_inertia }));
+    }
+    Ok(popts)
+}
+
+/// The starting coordinates (elbow at `elbow0`, inside its range) and speeds.
+fn start_pose(model: &Model, opts: &SimOptions, elbow0: f64) -> Result<(Vec<f64>, Vec<f64>)> {
+    let elbow = model.elbow_coordinate();
+    let mut q = model.default_pose();
+    if let (Some(s), Some(a)) = (model.shoulder_coordinate(), opts.shoulder) {
+        q[s] = a;
+    }
+    q[elbow] = elbow0;
+    let range = model.coordinates[elbow].range;
+    if elbow0 < range[0] - 1e-9 || elbow0 > range[1] + 1e-9 {
+        return Err(Error::invalid(
+            "<trial>",
+            "elbow angle",
+            format!("{:.1}° is outside the elbow range {:.1}°–{:.1}°", elbow0.to_degrees(), range[0].to_degrees(), range[1].to_degrees()),
+            "choose angles inside the model's range",
+        ));
+    }
+    let mut qdot0 = vec![0.0; model.coordinates.len()];
+    qdot0[elbow] = opts.initial_speed;
+    Ok((q, qdot0))
+}
+
+/// Which MTCs exert no force (`SimOptions::exclude`, by name).
+fn excluded_mtcs(model: &Model, names: &[String]) -> Result<Vec<bool>> {
+    let mut excluded = vec![false; model.mtcs.len()];
+    for name in names {
+        let k = model.mtc_index(name).ok_or_else(|| {
+            Error::invalid("<simulation options>", format!("exclude: `{name}`"), "no such MTC", format!("use one of {}", model.mtcs.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ")))
+        })?;
+        excluded[k] = true;
+    }
+    Ok(excluded)
+}
+
+/// The geometry stage's state: with one free coordinate, the tabulated
+/// geometry (exact at 0.5° nodes) — the one given if it matches the locked
+/// coordinates, else built (or read from the cache); exact geometry otherwise.
+fn geometry_state(model: &Model, plant: &Plant, table: Option<&std::sync::Arc<crate::geometry::JointTable>>, elbow: usize) -> GeometryState {
+    let nc = model.coordinates.len();
+    let mut geometry = GeometryState::new(model);
+    if (0..nc).filter(|c| plant.is_free(*c)).count() == 1 {
+        let matches = |t: &crate::geometry::JointTable| t.coordinate == elbow && t.base.iter().zip(plant.q()).enumerate().all(|(c, (a, b))| c == elbow || a == b);
+        match table.filter(|t| matches(t)) {
+            Some(t) => geometry.table = Some(t.clone()),
+            None => {
+                // Paths the table cannot represent use the exact geometry.
+                let range = model.coordinates[elbow].range;
+                if let Ok(t) = crate::geometry::table_cache::build_cached(model, plant.q(), elbow, range, TABLE_STEP) {
+                    geometry.table = Some(std::sync::Arc::new(t));
+                }
+            }
+        }
+    }
+    geometry
 }

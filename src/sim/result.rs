@@ -76,11 +76,11 @@ impl TrialResult {
         self.torque.push(sim.dynamometer_torque());
         self.mtc_torque.push(sim.mtc_torque);
         for (k, st) in sim.mtc.iter().enumerate() {
-            self.excitation.push(st.excitation);
-            self.activation.push(st.activation);
+            self.excitation.push(st.unit.excitation);
+            self.activation.push(st.unit.effective_activation);
             self.force.push(st.applied_force);
             self.length.push(sim.geometry.mtcs[k].length);
-            self.fiber_length.push(st.out.fiber_length);
+            self.fiber_length.push(st.unit.out.fiber_length);
             self.lever_arm.push(sim.geometry.mtcs[k].lever_arms[e]);
         }
     }

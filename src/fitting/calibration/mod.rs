@@ -402,7 +402,7 @@ pub struct CalibrationResult {
 /// `dt`; the geometry table is built once per shoulder angle of the session.
 pub fn prepare(model: &Model, trials: &[Trial], dt: f64) -> Result<Vec<ReplayTrial>> {
     let mut seen = std::collections::BTreeSet::new();
-    let mut tables = crate::session::TableCache::default();
+    let mut tables = crate::geometry::table_cache::TableCache::default();
     let mut table_of = Vec::with_capacity(trials.len());
     for t in trials {
         if !seen.insert(t.file.name.clone()) {
