@@ -13,8 +13,9 @@
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 
 use brachium::control::Constant;
+use brachium::model::ContractionModel;
 use brachium::model::Model;
-use brachium::muscle::{CONTRACTION_MODELS, Contraction, MtcInput, build_contraction};
+use brachium::muscle::{Contraction, MtcInput, build_contraction};
 use brachium::protocol::{Dynamometer, DynamometerSettings, Mode};
 use brachium::sim::{SimOptions, Simulation, TrialResult};
 
@@ -79,11 +80,11 @@ fn mtc_eval(c: &mut Criterion) {
     hof.reference_angle = 1.5;
     mtc.contraction_params.hof1981 = Some(hof);
     let mut g = c.benchmark_group("MTC evaluation per call");
-    for name in CONTRACTION_MODELS {
+    for name in ContractionModel::ALL {
         let model: Box<dyn Contraction> = build_contraction(&mtc, name, "bench").unwrap();
         let input = MtcInput { length: 0.14, speed: -0.1, activation: 0.7 };
         let x = model.equilibrium(&input).unwrap();
-        g.bench_function(*name, |b| b.iter(|| std::hint::black_box(model.evaluate(std::hint::black_box(&input), std::hint::black_box(x)))));
+        g.bench_function(name.name(), |b| b.iter(|| std::hint::black_box(model.evaluate(std::hint::black_box(&input), std::hint::black_box(x)))));
     }
     g.finish();
 }

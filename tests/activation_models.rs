@@ -105,16 +105,24 @@ fn hatze_standard_relation_refuses_m_hat_inside_the_length_range() {
 fn stacked_delays_and_doubled_length_dependence_are_refused() {
     use brachium::model::{ActivationModel, BuchananParams, ContractionParams, DelayParams, EffectsConfig, LengthDependentActivationParams};
     let fx = EffectsConfig { delay: Some(DelayParams { delay_s: 0.03 }), ..Default::default() };
-    let e = brachium::muscle::check_stacking("thelen2003", &ContractionParams::default(), &ActivationModel::Buchanan(BuchananParams::default()), &fx, "model.toml", "mtcs[BIClong]")
-        .unwrap_err()
-        .to_string();
+    let e = brachium::muscle::check_stacking(
+        brachium::model::ContractionModel::Thelen2003,
+        &ContractionParams::default(),
+        &ActivationModel::Buchanan(BuchananParams::default()),
+        &fx,
+        "model.toml",
+        "mtcs[BIClong]",
+    )
+    .unwrap_err()
+    .to_string();
     println!("{e}");
     assert!(e.contains("effects.delay") && e.contains("delay_s = 0"));
     let no_d = BuchananParams { delay_s: 0.0, ..Default::default() };
-    assert!(brachium::muscle::check_stacking("thelen2003", &ContractionParams::default(), &ActivationModel::Buchanan(no_d), &fx, "model.toml", "m").is_ok());
+    assert!(brachium::muscle::check_stacking(brachium::model::ContractionModel::Thelen2003, &ContractionParams::default(), &ActivationModel::Buchanan(no_d), &fx, "model.toml", "m").is_ok());
     let lb = EffectsConfig { length_dependent_activation: Some(LengthDependentActivationParams::lloyd_besier(0.15)), ..Default::default() };
-    let e = brachium::muscle::check_stacking("lloyd2003", &ContractionParams::default(), &ActivationModel::FirstOrder, &lb, "model.toml", "m").unwrap_err().to_string();
+    let e =
+        brachium::muscle::check_stacking(brachium::model::ContractionModel::Lloyd2003, &ContractionParams::default(), &ActivationModel::FirstOrder, &lb, "model.toml", "m").unwrap_err().to_string();
     println!("{e}");
     assert!(e.contains("percentage_change"));
-    assert!(brachium::muscle::check_stacking("thelen2003", &ContractionParams::default(), &ActivationModel::FirstOrder, &lb, "model.toml", "m").is_ok());
+    assert!(brachium::muscle::check_stacking(brachium::model::ContractionModel::Thelen2003, &ContractionParams::default(), &ActivationModel::FirstOrder, &lb, "model.toml", "m").is_ok());
 }

@@ -12,7 +12,7 @@ use brachium::session;
 use brachium::sim::SimOptions;
 
 fn opts() -> SimOptions {
-    SimOptions { muscle_model: Some("thelen2003".into()), exclude: vec!["BRD".into()], ..Default::default() }
+    SimOptions { muscle_model: Some(brachium::model::ContractionModel::Thelen2003), exclude: vec!["BRD".into()], ..Default::default() }
 }
 
 #[test]

@@ -4,9 +4,10 @@
 //! panics — from its equilibrium, from arbitrary states, and over a few
 //! integration steps.
 
+use brachium::model::ContractionModel;
 use brachium::model::{HillParameters, Hof1981Params, Mtc};
+use brachium::muscle::build_contraction;
 use brachium::muscle::contraction::{MtcInput, integrate};
-use brachium::muscle::{CONTRACTION_MODELS, build_contraction};
 use proptest::prelude::*;
 
 fn mtc_with(hill: HillParameters) -> Mtc {
@@ -27,7 +28,7 @@ fn mtc_with(hill: HillParameters) -> Mtc {
 
 fn arb_case() -> impl Strategy<Value = (usize, f64, f64, f64, f64, f64)> {
     (
-        0..CONTRACTION_MODELS.len(),
+        0..ContractionModel::ALL.len(),
         // MTC length relative to l_opt + l_ts: from very short to very long.
         prop_oneof![Just(0.2), Just(2.5), 0.3f64..2.0],
         // Speed in v_max·l_opt units.
@@ -48,7 +49,7 @@ proptest! {
         let s = scales[((which * 4.0) as usize).min(3)];
         let hill = HillParameters { max_isometric_force: s.0, optimal_fiber_length: s.1, tendon_slack_length: s.2, pennation_angle_at_optimal: s.3, max_contraction_velocity: 10.0 };
         let mtc = mtc_with(hill);
-        let name = CONTRACTION_MODELS[k];
+        let name = ContractionModel::ALL[k];
         let model = build_contraction(&mtc, name, "test").unwrap();
         let length = rel_len * (s.1 + s.2);
         let speed = rel_speed * 10.0 * s.1;

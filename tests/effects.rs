@@ -17,7 +17,7 @@ use brachium::sim::ergometer::run_unit;
 
 fn mus01_run(effects: EffectsConfig, protocol: &str, dynamics: ActivationDynamics) -> brachium::sim::ergometer::ErgometerRun {
     let m = MuscleFile::load(&root("models/muscles/haeufle2014_mus01.toml")).unwrap();
-    let c = build_contraction_from(&MuscleSpec::of_isolated(&m), "haeufle2014", "t").unwrap();
+    let c = build_contraction_from(&MuscleSpec::of_isolated(&m), "haeufle2014".parse().unwrap(), "t").unwrap();
     let p = ErgometerProtocol::load(&root(protocol)).unwrap();
     let fx = Effects::new(effects, dynamics.steady_state(0.0));
     run_unit(UnitRef { contraction: c.as_ref(), activation: &dynamics, effects: &fx }, &p).unwrap()

@@ -18,7 +18,7 @@ fn mus01() -> brachium::model::muscle_file::IsolatedMuscle {
 #[test]
 fn ramp_is_followed_and_quick_release_gives_hills_isotonic_velocity() {
     let m = mus01();
-    let c = build_contraction_from(&MuscleSpec::of_isolated(&m), "haeufle2014", "test").unwrap();
+    let c = build_contraction_from(&MuscleSpec::of_isolated(&m), "haeufle2014".parse().unwrap(), "test").unwrap();
     let ramp = ErgometerProtocol::load(&root("models/ergometer/mus01_ramp_shortening.toml")).unwrap();
     let r = run(c.as_ref(), &ActivationDynamics::Direct, &ramp).unwrap();
     for (t, l) in r.time.iter().zip(&r.length) {
@@ -45,7 +45,7 @@ fn ramp_is_followed_and_quick_release_gives_hills_isotonic_velocity() {
 fn shipped_files_load_and_unfinished_ones_say_what_to_set() {
     for f in ["haeufle2014_mus01", "vansoest1993_rat_gm1", "vansoest1993_rat_gm2", "vansoest1993_rat_gm3"] {
         let m = MuscleFile::load(&root(&format!("models/muscles/{f}.toml"))).unwrap();
-        build_contraction_from(&MuscleSpec::of_isolated(&m), &m.contraction, f).unwrap();
+        build_contraction_from(&MuscleSpec::of_isolated(&m), m.contraction, f).unwrap();
     }
     for f in ["mus01_isometric", "mus01_ramp_shortening", "mus01_quick_release"] {
         ErgometerProtocol::load(&root(&format!("models/ergometer/{f}.toml"))).unwrap();
@@ -53,7 +53,7 @@ fn shipped_files_load_and_unfinished_ones_say_what_to_set() {
     let e = MuscleFile::load(&root("models/muscles/kosterina2012_mouse_soleus.toml")).unwrap_err().to_string();
     assert!(e.contains("kosterina2012_mouse_soleus.toml") && e.contains("max_isometric_force"), "{e}");
     let hof = MuscleFile::load(&root("models/muscles/hof1981_fig11.toml")).unwrap();
-    let e = build_contraction_from(&MuscleSpec::of_isolated(&hof), "hof1981", "hof1981_fig11.toml").unwrap_err().to_string();
+    let e = build_contraction_from(&MuscleSpec::of_isolated(&hof), "hof1981".parse().unwrap(), "hof1981_fig11.toml").unwrap_err().to_string();
     assert!(e.contains("max_active_state"), "{e}");
 }
 
@@ -76,7 +76,7 @@ fn bad_protocols_name_the_field() {
     assert!(toml::from_str::<ErgometerProtocol>(&format!("{base}\nbogus = 1\n")).is_err());
     // A lever too light for the step is refused, not integrated into nonsense.
     let m = mus01();
-    let c = build_contraction_from(&MuscleSpec::of_isolated(&m), "haeufle2014", "test").unwrap();
+    let c = build_contraction_from(&MuscleSpec::of_isolated(&m), "haeufle2014".parse().unwrap(), "test").unwrap();
     let text = std::fs::read_to_string(root("models/ergometer/mus01_quick_release.toml")).unwrap().replace("mass_kg = 0.5", "mass_kg = 1e-6");
     let p: ErgometerProtocol = toml::from_str(&text).unwrap();
     let e = run(c.as_ref(), &ActivationDynamics::Direct, &p).unwrap_err().to_string();

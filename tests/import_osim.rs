@@ -113,7 +113,7 @@ fn shipped_model_has_seven_mtcs_and_groups() {
         let flexor = x.groups.iter().any(|g| g == "flexors");
         let extensor = x.groups.iter().any(|g| g == "extensors");
         assert!(flexor ^ extensor, "{} must be a flexor or an extensor", x.name);
-        assert_eq!(x.contraction, "thelen2003");
+        assert_eq!(x.contraction, brachium::model::ContractionModel::Thelen2003);
         assert_eq!(x.thelen2003.fmax_tendon_strain, 0.033);
         assert_eq!((x.activation.tau_act, x.activation.tau_deact), (0.01, 0.04));
     }
@@ -174,7 +174,7 @@ fn unsupported_elements_are_refused_with_their_line() {
 fn millard_muscles_import_with_a_note() {
     let t = arm26_osim().replace("Thelen2003Muscle", "Millard2012EquilibriumMuscle");
     let imported = import_arm26_text(&t, "millard").unwrap();
-    assert_eq!(imported.model.default_contraction, "degroote2016");
+    assert_eq!(imported.model.default_contraction, brachium::model::ContractionModel::DeGroote2016);
     assert!(imported.model.mtcs[0].millard2012.is_some());
     assert!(imported.warnings.iter().any(|w| w.contains("Millard2012EquilibriumMuscle")));
 }

@@ -7,7 +7,7 @@ use clap::{Parser, Subcommand};
 
 use brachium::control::Constant;
 use brachium::geometry::LengthConvention;
-use brachium::model::{self, Model};
+use brachium::model::{self, ContractionModel, Model};
 use brachium::protocol::files::ProtocolFile;
 use brachium::protocol::{DynamometerSettings, Mode};
 use brachium::record;
@@ -133,7 +133,7 @@ struct Common {
     shoulder_deg: f64,
     /// Contraction model for every MTC (e.g. thelen2003).
     #[arg(long)]
-    muscle_model: Option<String>,
+    muscle_model: Option<ContractionModel>,
     /// MTCs that exert no force, comma separated.
     #[arg(long, value_delimiter = ',')]
     exclude: Vec<String>,
@@ -150,7 +150,7 @@ struct Common {
 
 impl Common {
     fn sim(&self) -> SimOptions {
-        SimOptions { dt: self.dt, shoulder: Some(self.shoulder_deg.to_radians()), muscle_model: self.muscle_model.clone(), exclude: self.exclude.clone(), ..Default::default() }
+        SimOptions { dt: self.dt, shoulder: Some(self.shoulder_deg.to_radians()), muscle_model: self.muscle_model, exclude: self.exclude.clone(), ..Default::default() }
     }
 }
 
@@ -241,7 +241,7 @@ struct BuiltinSessionArgs {
     seed: u64,
     /// Contraction model for every MTC.
     #[arg(long)]
-    muscle_model: Option<String>,
+    muscle_model: Option<ContractionModel>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -349,7 +349,7 @@ struct ErgometerArgs {
     protocol: PathBuf,
     /// Contraction model instead of the muscle file's.
     #[arg(long)]
-    muscle_model: Option<String>,
+    muscle_model: Option<ContractionModel>,
     /// CSV to write (default: stdout).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -624,7 +624,7 @@ fn import_osim(ImportOsimArgs { file, out, mesh_dir, geometry_dir, add, force }:
 fn ergometer(ErgometerArgs { muscle, protocol, muscle_model, out, force }: ErgometerArgs) -> Result<()> {
     let m = model::muscle_file::MuscleFile::load(&muscle)?;
     let p = brachium::protocol::ergometer::ErgometerProtocol::load(&protocol)?;
-    let name = muscle_model.as_deref().unwrap_or(&m.contraction);
+    let name = muscle_model.unwrap_or(m.contraction);
     let label = if muscle_model.is_some() { "<cli --muscle-model>".to_string() } else { muscle.display().to_string() };
     let unit = brachium::muscle::build_isolated(&m, Some(name), p.dt_s, &label)?;
     let res = brachium::sim::ergometer::run_unit(unit.view(), &p)?;

@@ -114,7 +114,7 @@ impl<'a> Names<'a> {
         Ok(Mtc {
             name: m.name.clone(),
             groups: m.groups.clone(),
-            contraction: m.contraction.clone().unwrap_or_else(|| file.default_contraction.clone()),
+            contraction: m.contraction.unwrap_or(file.default_contraction),
             hill,
             thelen2003: m.thelen2003.unwrap_or_default(),
             millard2012: m.millard2012,

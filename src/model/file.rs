@@ -6,8 +6,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::params::{
-    ActivationModel, ContractionParams, DeGroote2016Params, EffectsConfig, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params, MeasurementParams,
-    Millard2012Params, Siebert2008Params, Thelen2003Curves, VanSoest1993Params,
+    ActivationModel, ContractionModel, ContractionParams, DeGroote2016Params, EffectsConfig, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params,
+    MeasurementParams, Millard2012Params, Siebert2008Params, Thelen2003Curves, VanSoest1993Params,
 };
 
 /// Version tag written into every model file.
@@ -31,7 +31,7 @@ pub struct ModelFile {
     pub credits: Vec<String>,
     /// Contraction model used by every MTC that does not name its own
     /// (`thelen2003`, `degroote2016`, …).
-    pub default_contraction: String,
+    pub default_contraction: ContractionModel,
     /// Physiological effects switched on for every MTC that has no `effects` of its own.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub effects: Option<EffectsConfig>,
@@ -139,7 +139,7 @@ pub struct MtcFile {
     pub groups: Vec<String>,
     /// Contraction model for this MTC; absent means the model's default.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub contraction: Option<String>,
+    pub contraction: Option<ContractionModel>,
     /// Maximum isometric force F_max (N).
     pub max_isometric_force: f64,
     /// Optimal fibre length l_opt (m).

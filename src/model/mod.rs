@@ -22,8 +22,8 @@ use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion
 use crate::error::{Error, Result, read_to_string};
 pub use file::{MODEL_FORMAT, ModelFile};
 pub use params::{
-    ActivationDynamicsParams, ActivationModel, ActivationSpec, Arrangement, BuchananParams, CalciumRelation, ContractionParams, CurveTable, DeGroote2016Params, DelayParams, EFFECT_NAMES,
-    EffectsConfig, FatigueParams, FirstOrderActivation, Haeufle2014Params, HatzeCalciumParams, HatzeGammaParams, HillParameters, HistoryParams, Hof1981Params, HofActiveStateParams,
+    ActivationDynamicsParams, ActivationModel, ActivationSpec, Arrangement, BuchananParams, CalciumRelation, ContractionModel, ContractionParams, CurveTable, DeGroote2016Params, DelayParams,
+    EFFECT_NAMES, EffectsConfig, FatigueParams, FirstOrderActivation, Haeufle2014Params, HatzeCalciumParams, HatzeGammaParams, HillParameters, HistoryParams, Hof1981Params, HofActiveStateParams,
     LengthDependenceForm, LengthDependentActivationParams, Lloyd2003Params, MEASUREMENT_EFFECTS, MeasurementParams, Millard2012Params, PassiveModel, PotentiationParams, Siebert2008Params,
     Thelen2003Curves, VanSoest1993Params,
 };
@@ -271,7 +271,7 @@ pub struct Mtc {
     /// Groups (`flexors`, `extensors`, …).
     pub groups: Vec<String>,
     /// Contraction model name.
-    pub contraction: String,
+    pub contraction: ContractionModel,
     /// Shared Hill parameters.
     pub hill: HillParameters,
     /// Thelen 2003 curve parameters (OpenSim defaults when the file has none).

@@ -8,8 +8,8 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::params::{
-    ActivationModel, ContractionParams, DeGroote2016Params, EffectsConfig, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params, Siebert2008Params,
-    Thelen2003Curves, VanSoest1993Params,
+    ActivationModel, ContractionModel, ContractionParams, DeGroote2016Params, EffectsConfig, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params,
+    Siebert2008Params, Thelen2003Curves, VanSoest1993Params,
 };
 use crate::error::{Error, Result, read_to_string};
 
@@ -27,8 +27,8 @@ pub struct MuscleFile {
     /// Where the parameters come from (paper, table, equation).
     #[serde(default)]
     pub source: Vec<String>,
-    /// Contraction model (see `brachium::muscle::CONTRACTION_MODELS`).
-    pub contraction: String,
+    /// Contraction model (see [`ContractionModel`]).
+    pub contraction: ContractionModel,
     /// Maximum isometric force F_max (N).
     pub max_isometric_force: f64,
     /// Optimal fibre (CE) length (m).
@@ -78,7 +78,7 @@ pub struct IsolatedMuscle {
     /// Name.
     pub name: String,
     /// Contraction model name.
-    pub contraction: String,
+    pub contraction: ContractionModel,
     /// Hill parameters.
     pub hill: HillParameters,
     /// Thelen curves (OpenSim defaults when absent).

@@ -14,12 +14,7 @@ pub use unit::{MtcUnit, UnitState};
 use crate::error::{Error, Result};
 use crate::model::muscle_file::IsolatedMuscle;
 use crate::model::params::{Arrangement, PassiveModel, Siebert2008Params, VanSoest1993Params};
-use crate::model::{ActivationModel, CalciumRelation, ContractionParams, EffectsConfig, FirstOrderActivation, HillParameters, Model, Mtc, Thelen2003Curves};
-
-/// Names of the contraction models brachium implements, as model files and
-/// `--muscle-model` spell them.
-pub const CONTRACTION_MODELS: &[&str] =
-    &["thelen2003", "degroote2016", "lloyd2003", "lloyd2003_integrated", "lloyd2003_stiff", "haeufle2014", "vansoest1993", "siebert2008", "siebert2008_cese", "siebert2008_linear", "hof1981"];
+use crate::model::{ActivationModel, CalciumRelation, ContractionModel, ContractionParams, EffectsConfig, FirstOrderActivation, HillParameters, Model, Mtc, Thelen2003Curves};
 
 /// Hatze's minimum active state q₀ (Hatze 1977; Haeufle 2014 standard set), used
 /// by the models whose activation is Hatze's q.
@@ -53,38 +48,39 @@ impl<'a> MuscleSpec<'a> {
 }
 
 /// Build the contraction model `name` for MTC `mtc`.
-pub fn build_contraction(mtc: &Mtc, name: &str, file: &str) -> Result<Box<dyn Contraction>> {
+pub fn build_contraction(mtc: &Mtc, name: ContractionModel, file: &str) -> Result<Box<dyn Contraction>> {
     build_contraction_from(&MuscleSpec::of_mtc(mtc), name, file)
 }
 
 /// Build the contraction model `name` from its parts.
-pub fn build_contraction_from(mtc: &MuscleSpec<'_>, name: &str, file: &str) -> Result<Box<dyn Contraction>> {
+pub fn build_contraction_from(mtc: &MuscleSpec<'_>, name: ContractionModel, file: &str) -> Result<Box<dyn Contraction>> {
+    use ContractionModel as M;
     let p = mtc.params;
     let hill = mtc.hill;
     let a_min = mtc.a_min;
     Ok(match name {
-        "thelen2003" => Box::new(contraction::thelen2003::Thelen2003::new(hill, mtc.thelen2003, a_min)),
-        "degroote2016" => Box::new(contraction::degroote2016::DeGroote2016::new(hill, p.degroote2016.unwrap_or_default(), a_min)),
-        "lloyd2003" | "lloyd2003_integrated" | "lloyd2003_stiff" => {
+        M::Thelen2003 => Box::new(contraction::thelen2003::Thelen2003::new(hill, mtc.thelen2003, a_min)),
+        M::DeGroote2016 => Box::new(contraction::degroote2016::DeGroote2016::new(hill, p.degroote2016.unwrap_or_default(), a_min)),
+        M::Lloyd2003 | M::Lloyd2003Integrated | M::Lloyd2003Stiff => {
             use contraction::lloyd2003::{Lloyd2003, TendonVariant};
             let variant = match name {
-                "lloyd2003" => TendonVariant::Equilibrium,
-                "lloyd2003_integrated" => TendonVariant::Integrated,
+                M::Lloyd2003 => TendonVariant::Equilibrium,
+                M::Lloyd2003Integrated => TendonVariant::Integrated,
                 _ => TendonVariant::Stiff,
             };
             Box::new(Lloyd2003::new(hill, p.lloyd2003.clone().unwrap_or_default(), variant, file, mtc.name)?)
         }
-        "haeufle2014" => Box::new(contraction::haeufle2014::Haeufle2014::new(hill, p.haeufle2014.unwrap_or_default(), HATZE_Q0)),
-        "vansoest1993" => Box::new(contraction::vansoest1993::VanSoest1993::new(hill, p.vansoest1993.unwrap_or_else(|| VanSoest1993Params::from_hill(&hill, &mtc.thelen2003)), HATZE_Q0)),
-        "siebert2008" | "siebert2008_cese" | "siebert2008_linear" => {
+        M::Haeufle2014 => Box::new(contraction::haeufle2014::Haeufle2014::new(hill, p.haeufle2014.unwrap_or_default(), HATZE_Q0)),
+        M::VanSoest1993 => Box::new(contraction::vansoest1993::VanSoest1993::new(hill, p.vansoest1993.unwrap_or_else(|| VanSoest1993Params::from_hill(&hill, &mtc.thelen2003)), HATZE_Q0)),
+        M::Siebert2008 | M::Siebert2008Cese | M::Siebert2008Linear => {
             let (arr, passive) = match name {
-                "siebert2008" => (Arrangement::CePe, PassiveModel::Nonlinear),
-                "siebert2008_cese" => (Arrangement::CeSe, PassiveModel::Nonlinear),
+                M::Siebert2008 => (Arrangement::CePe, PassiveModel::Nonlinear),
+                M::Siebert2008Cese => (Arrangement::CeSe, PassiveModel::Nonlinear),
                 _ => (Arrangement::CePe, PassiveModel::Linearised),
             };
             let params = match p.siebert2008 {
                 Some(mut s) => {
-                    if name != "siebert2008" {
+                    if name != M::Siebert2008 {
                         s.arrangement = arr;
                         s.passive = passive;
                     }
@@ -94,7 +90,7 @@ pub fn build_contraction_from(mtc: &MuscleSpec<'_>, name: &str, file: &str) -> R
             };
             Box::new(contraction::siebert2008::Siebert2008::new(hill, params, (0.0, 0.0), a_min))
         }
-        "hof1981" => {
+        M::Hof1981 => {
             let params = p.hof1981.ok_or_else(|| {
                 Error::invalid(
                     file,
@@ -125,7 +121,6 @@ pub fn build_contraction_from(mtc: &MuscleSpec<'_>, name: &str, file: &str) -> R
             }
             Box::new(contraction::hof1981::Hof1981::new(hill, params))
         }
-        other => return Err(Error::invalid(file, format!("mtcs[{}].contraction", mtc.name), format!("unknown contraction model `{other}`"), format!("use one of: {}", CONTRACTION_MODELS.join(", ")))),
     })
 }
 
@@ -194,7 +189,7 @@ pub fn build_activation(model: &ActivationModel, first_order: &FirstOrderActivat
 /// the `delay` effect on top of Buchanan's own delay d, and
 /// `length_dependent_activation` in Lloyd & Besier's form on a `lloyd2003*`
 /// contraction that already shifts l_opt(a) by its `percentage_change`.
-pub fn check_stacking(contraction: &str, params: &ContractionParams, activation: &ActivationModel, effects: &EffectsConfig, file: &str, field: &str) -> Result<()> {
+pub fn check_stacking(contraction: ContractionModel, params: &ContractionParams, activation: &ActivationModel, effects: &EffectsConfig, file: &str, field: &str) -> Result<()> {
     if let (Some(d), ActivationModel::Buchanan(b)) = (&effects.delay, activation)
         && d.delay_s > 0.0
         && b.delay_s > 0.0
@@ -208,7 +203,10 @@ pub fn check_stacking(contraction: &str, params: &ContractionParams, activation:
     }
     if let Some(l) = &effects.length_dependent_activation {
         let shift = params.lloyd2003.as_ref().map(|p| p.percentage_change).unwrap_or_else(|| crate::model::Lloyd2003Params::default().percentage_change);
-        if contraction.starts_with("lloyd2003") && l.form == crate::model::params::LengthDependenceForm::LloydBesier && shift != 0.0 {
+        if matches!(contraction, ContractionModel::Lloyd2003 | ContractionModel::Lloyd2003Integrated | ContractionModel::Lloyd2003Stiff)
+            && l.form == crate::model::params::LengthDependenceForm::LloydBesier
+            && shift != 0.0
+        {
             return Err(Error::invalid(
                 file,
                 format!("{field}.effects.length_dependent_activation"),
@@ -252,12 +250,12 @@ pub fn check_effects(e: &EffectsConfig, file: &str, field: &str) -> Result<()> {
 }
 
 /// Build every MTC's muscle for step `dt`; `override_model` replaces each MTC's contraction model.
-pub fn build(model: &Model, override_model: Option<&str>, dt: f64) -> Result<Vec<MtcUnit>> {
+pub fn build(model: &Model, override_model: Option<ContractionModel>, dt: f64) -> Result<Vec<MtcUnit>> {
     model
         .mtcs
         .iter()
         .map(|m| {
-            let name = override_model.unwrap_or(&m.contraction);
+            let name = override_model.unwrap_or(m.contraction);
             let file = if override_model.is_some() { "<muscle model override>" } else { "model.toml" };
             check_effects(&m.effects, "model.toml", &format!("mtcs[{}].effects", m.name))?;
             check_stacking(name, &m.contraction_params, &m.activation_model, &m.effects, file, &format!("mtcs[{}]", m.name))?;
@@ -269,8 +267,8 @@ pub fn build(model: &Model, override_model: Option<&str>, dt: f64) -> Result<Vec
 }
 
 /// Build an isolated muscle's pipeline for step `dt`, optionally with another contraction model.
-pub fn build_isolated(m: &IsolatedMuscle, override_model: Option<&str>, dt: f64, file: &str) -> Result<MtcUnit> {
-    let name = override_model.unwrap_or(&m.contraction);
+pub fn build_isolated(m: &IsolatedMuscle, override_model: Option<ContractionModel>, dt: f64, file: &str) -> Result<MtcUnit> {
+    let name = override_model.unwrap_or(m.contraction);
     check_effects(&m.effects, file, "effects")?;
     check_stacking(name, &m.contraction_params, &m.activation_model, &m.effects, file, "muscle")?;
     let activation = build_activation(&m.activation_model, &m.activation, dt, file, "activation_dynamics")?;

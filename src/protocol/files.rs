@@ -111,7 +111,7 @@ pub struct SimSection {
     pub dt_s: f64,
     /// Contraction model for every MTC.
     #[serde(default)]
-    pub muscle_model: Option<String>,
+    pub muscle_model: Option<crate::model::ContractionModel>,
     /// MTCs that exert no force.
     #[serde(default)]
     pub exclude: Vec<String>,

@@ -50,7 +50,7 @@ pub struct SimOptions {
     /// Record every n-th step.
     pub record_every: usize,
     /// Contraction model for every MTC instead of the model file's.
-    pub muscle_model: Option<String>,
+    pub muscle_model: Option<crate::model::ContractionModel>,
     /// MTCs that exert no force.
     pub exclude: Vec<String>,
     /// Elbow speed at the start of the trial (rad/s); muscles start in equilibrium at it.
@@ -135,7 +135,7 @@ impl<'m> Simulation<'m> {
         let popts = plant_options(model, &opts, dyno.as_ref())?;
         let (q, qdot0) = start_pose(model, &opts, elbow0)?;
         let plant = Plant::new(model, &popts, &q, &qdot0)?;
-        let units = muscle::build(model, opts.muscle_model.as_deref(), opts.dt)?;
+        let units = muscle::build(model, opts.muscle_model, opts.dt)?;
         let excluded = excluded_mtcs(model, &opts.exclude)?;
         let need: Vec<bool> = (0..nc).map(|c| plant.is_free(c)).collect();
         let hinge = plant.hinge(elbow);

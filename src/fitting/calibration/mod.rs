@@ -238,7 +238,7 @@ impl ParameterSet {
                 let spec = MuscleSpec { hill: v.hill, ..MuscleSpec::of_mtc(m) };
                 let activation = build_activation(&ActivationModel::Buchanan(buchanan), &m.activation, dt, "calibration", "buchanan")?;
                 let effects = Effects::new(v.effects, activation.steady_state(0.0));
-                Ok(MtcUnit { contraction: build_contraction_from(&spec, &m.contraction, "calibration")?, activation, effects })
+                Ok(MtcUnit { contraction: build_contraction_from(&spec, m.contraction, "calibration")?, activation, effects })
             })
             .collect()
     }

@@ -110,7 +110,7 @@ impl ReplayTrial {
             trial.file.dynamometer,
             model.coordinates[elbow].range,
         );
-        let mut opts = crate::sim::SimOptions { dt, muscle_model: Some("lloyd2003_stiff".into()), table: Some(table.clone()), ..Default::default() };
+        let mut opts = crate::sim::SimOptions { dt, muscle_model: Some(crate::model::ContractionModel::Lloyd2003Stiff), table: Some(table.clone()), ..Default::default() };
         opts.shoulder = Some(trial.file.dynamometer.shoulder_deg.to_radians());
         let mut ctl = Constant { values: vec![0.0; model.mtcs.len()], as_activation: true };
         let start = dyno.start_angle().unwrap_or(angle[0]);

@@ -8,7 +8,7 @@ use super::Skeleton;
 use super::xml::Ctx;
 use crate::error::Result;
 use crate::model::file::{ConditionFile, MtcFile, PathPointFile, PathWrapFile, WrapObjectFile};
-use crate::model::params::{FirstOrderActivation, Millard2012Params, Thelen2003Curves};
+use crate::model::params::{ContractionModel, FirstOrderActivation, Millard2012Params, Thelen2003Curves};
 
 /// What the muscle reader needs besides the XML.
 pub(super) struct MuscleContext<'s> {
@@ -19,23 +19,23 @@ pub(super) struct MuscleContext<'s> {
 }
 
 /// The MTCs and the model's default contraction model (the first muscle's).
-pub(super) fn read_muscles<'a>(ctx: &Ctx<'a>, m: Node<'a, 'a>, mc: &MuscleContext, warnings: &mut Vec<String>) -> Result<(Vec<MtcFile>, String)> {
+pub(super) fn read_muscles<'a>(ctx: &Ctx<'a>, m: Node<'a, 'a>, mc: &MuscleContext, warnings: &mut Vec<String>) -> Result<(Vec<MtcFile>, ContractionModel)> {
     let mut mtcs: Vec<MtcFile> = Vec::new();
-    let mut default_contraction = "thelen2003".to_string();
+    let mut default_contraction = ContractionModel::Thelen2003;
     let Some(fs) = ctx.child(m, "ForceSet") else { return Ok((mtcs, default_contraction)) };
     for f in ctx.objects(fs) {
         let (mut mtc, contraction) = read_muscle(ctx, f, mc, warnings)?;
         if mtcs.is_empty() {
-            default_contraction = contraction.to_string();
+            default_contraction = contraction;
         }
-        mtc.contraction = (contraction != default_contraction).then(|| contraction.to_string());
+        mtc.contraction = (contraction != default_contraction).then_some(contraction);
         mtcs.push(mtc);
     }
     Ok((mtcs, default_contraction))
 }
 
 /// One muscle and the name of the contraction model it is simulated with.
-fn read_muscle<'a>(ctx: &Ctx<'a>, f: Node<'a, 'a>, mc: &MuscleContext, warnings: &mut Vec<String>) -> Result<(MtcFile, &'static str)> {
+fn read_muscle<'a>(ctx: &Ctx<'a>, f: Node<'a, 'a>, mc: &MuscleContext, warnings: &mut Vec<String>) -> Result<(MtcFile, ContractionModel)> {
     let source_name = &mc.source_name;
     let kind = f.tag_name().name();
     if !matches!(kind, "Thelen2003Muscle" | "Millard2012EquilibriumMuscle") {
@@ -58,11 +58,11 @@ fn read_muscle<'a>(ctx: &Ctx<'a>, f: Node<'a, 'a>, mc: &MuscleContext, warnings:
     }
     let (thelen2003, millard2012, activation, contraction) = if kind == "Thelen2003Muscle" {
         let (t, a) = thelen(ctx, f)?;
-        (Some(t), None, a, "thelen2003")
+        (Some(t), None, a, ContractionModel::Thelen2003)
     } else {
         let (p, a) = millard(ctx, f)?;
         warnings.push(format!("{source_name}:{}: `{name}` is a Millard2012EquilibriumMuscle; its parameters are kept under [mtcs.millard2012] and it is simulated with degroote2016 (the analytic curves closest to Millard's defaults); choose another with --muscle-model", ctx.line(f)));
-        (None, Some(p), a, "degroote2016")
+        (None, Some(p), a, ContractionModel::DeGroote2016)
     };
     let mtc = MtcFile {
         name,

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 
 pub mod activation;
+pub mod contraction_model;
 pub mod degroote2016;
 pub mod effects;
 pub mod haeufle2014;
@@ -19,6 +20,7 @@ pub mod siebert2008;
 pub mod vansoest1993;
 
 pub use activation::{ActivationModel, ActivationSpec, BuchananParams, CalciumRelation, HatzeCalciumParams, HatzeGammaParams, HofActiveStateParams};
+pub use contraction_model::ContractionModel;
 pub use degroote2016::DeGroote2016Params;
 pub use effects::{ActivationDynamicsParams, DelayParams, EFFECT_NAMES, EffectsConfig, FatigueParams, HistoryParams, LengthDependenceForm, LengthDependentActivationParams, PotentiationParams};
 pub use haeufle2014::Haeufle2014Params;

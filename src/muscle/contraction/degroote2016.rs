@@ -13,6 +13,7 @@
 
 use super::{Contraction, Integrator, MtcInput, MtcOutput};
 use crate::error::{Error, Result};
+use crate::model::ContractionModel;
 use crate::model::{DeGroote2016Params, HillParameters};
 use crate::numerics::{brent_root, illinois_root};
 
@@ -143,8 +144,8 @@ impl DeGroote2016 {
 }
 
 impl Contraction for DeGroote2016 {
-    fn name(&self) -> &'static str {
-        "degroote2016"
+    fn model(&self) -> ContractionModel {
+        ContractionModel::DeGroote2016
     }
 
     fn hill(&self) -> HillParameters {

@@ -15,6 +15,7 @@
 
 use super::{Contraction, Integrator, MtcInput, MtcOutput};
 use crate::error::Result;
+use crate::model::ContractionModel;
 use crate::model::{Haeufle2014Params, HillParameters};
 use crate::numerics::falling_root;
 
@@ -201,8 +202,8 @@ impl Haeufle2014 {
 }
 
 impl Contraction for Haeufle2014 {
-    fn name(&self) -> &'static str {
-        "haeufle2014"
+    fn model(&self) -> ContractionModel {
+        ContractionModel::Haeufle2014
     }
 
     fn hill(&self) -> HillParameters {

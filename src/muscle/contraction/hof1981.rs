@@ -14,6 +14,7 @@
 
 use super::{Contraction, Integrator, MtcInput, MtcOutput};
 use crate::error::Result;
+use crate::model::ContractionModel;
 use crate::model::{HillParameters, Hof1981Params};
 use crate::numerics::brent_root;
 
@@ -102,8 +103,8 @@ impl Hof1981 {
 }
 
 impl Contraction for Hof1981 {
-    fn name(&self) -> &'static str {
-        "hof1981"
+    fn model(&self) -> ContractionModel {
+        ContractionModel::Hof1981
     }
 
     fn hill(&self) -> HillParameters {

@@ -17,6 +17,7 @@
 
 use super::{Contraction, Integrator, MtcInput, MtcOutput};
 use crate::error::{Error, Result};
+use crate::model::ContractionModel;
 use crate::model::{HillParameters, Lloyd2003Params};
 use crate::numerics::{FmmSpline, falling_root, illinois_root};
 
@@ -169,11 +170,11 @@ impl Lloyd2003 {
 }
 
 impl Contraction for Lloyd2003 {
-    fn name(&self) -> &'static str {
+    fn model(&self) -> ContractionModel {
         match self.variant {
-            TendonVariant::Equilibrium => "lloyd2003",
-            TendonVariant::Integrated => "lloyd2003_integrated",
-            TendonVariant::Stiff => "lloyd2003_stiff",
+            TendonVariant::Equilibrium => ContractionModel::Lloyd2003,
+            TendonVariant::Integrated => ContractionModel::Lloyd2003Integrated,
+            TendonVariant::Stiff => ContractionModel::Lloyd2003Stiff,
         }
     }
 

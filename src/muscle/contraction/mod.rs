@@ -13,6 +13,7 @@ pub mod thelen2003;
 pub mod vansoest1993;
 
 use crate::error::Result;
+use crate::model::ContractionModel;
 use crate::model::HillParameters;
 
 /// What the contraction model is driven by at one instant.
@@ -74,8 +75,12 @@ pub enum Integrator {
 
 /// One MTC contraction model.
 pub trait Contraction: Send + Sync + std::fmt::Debug {
+    /// Which model this is.
+    fn model(&self) -> ContractionModel;
     /// Model name as used in model files and `--muscle-model`.
-    fn name(&self) -> &'static str;
+    fn name(&self) -> &'static str {
+        self.model().name()
+    }
     /// Shared Hill parameters.
     fn hill(&self) -> HillParameters;
     /// Whether the model has a state.

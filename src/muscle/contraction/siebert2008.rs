@@ -12,7 +12,7 @@
 
 use super::{Contraction, Integrator, MtcInput, MtcOutput};
 use crate::error::Result;
-use crate::model::{Arrangement, HillParameters, PassiveModel, Siebert2008Params};
+use crate::model::{Arrangement, ContractionModel, HillParameters, PassiveModel, Siebert2008Params};
 use crate::numerics::falling_root;
 
 /// The elements of the Siebert 2008 model, shared with the Feldman model.
@@ -168,10 +168,11 @@ impl Siebert2008 {
 }
 
 impl Contraction for Siebert2008 {
-    fn name(&self) -> &'static str {
-        match self.elements.params.arrangement {
-            Arrangement::CePe => "siebert2008",
-            Arrangement::CeSe => "siebert2008_cese",
+    fn model(&self) -> ContractionModel {
+        match (self.elements.params.arrangement, self.elements.params.passive) {
+            (Arrangement::CePe, PassiveModel::Nonlinear) => ContractionModel::Siebert2008,
+            (Arrangement::CePe, PassiveModel::Linearised) => ContractionModel::Siebert2008Linear,
+            (Arrangement::CeSe, _) => ContractionModel::Siebert2008Cese,
         }
     }
 

@@ -11,6 +11,7 @@
 
 use super::{Contraction, Integrator, MtcInput, MtcOutput};
 use crate::error::Result;
+use crate::model::ContractionModel;
 use crate::model::{HillParameters, Thelen2003Curves};
 use crate::numerics::{brent_root, scan_bracket};
 
@@ -179,8 +180,8 @@ impl Thelen2003 {
 }
 
 impl Contraction for Thelen2003 {
-    fn name(&self) -> &'static str {
-        "thelen2003"
+    fn model(&self) -> ContractionModel {
+        ContractionModel::Thelen2003
     }
 
     fn hill(&self) -> HillParameters {

@@ -15,6 +15,7 @@
 
 use super::{Contraction, Integrator, MtcInput, MtcOutput};
 use crate::error::Result;
+use crate::model::ContractionModel;
 use crate::model::{HillParameters, VanSoest1993Params};
 use crate::numerics::falling_root;
 
@@ -128,8 +129,8 @@ impl VanSoest1993 {
 }
 
 impl Contraction for VanSoest1993 {
-    fn name(&self) -> &'static str {
-        "vansoest1993"
+    fn model(&self) -> ContractionModel {
+        ContractionModel::VanSoest1993
     }
 
     fn hill(&self) -> HillParameters {
