@@ -20,7 +20,10 @@ fn main() -> brachium::Result<()> {
     let mut config = CalibrationConfig::default_config();
     config.calibrate = vec!["isometric*".into()];
     config.validate = vec![];
-    config.parameters = ["flexors", "extensors"].iter().map(|g| ParameterSpec { name: "strength".into(), group: g.to_string(), range: [0.5, 2.5], relative: true, start: None }).collect();
+    config.parameters = ["flexors", "extensors"]
+        .iter()
+        .map(|g| ParameterSpec { name: brachium::fitting::calibration::Parameter::Strength, group: g.to_string(), range: [0.5, 2.5], relative: true, start: None })
+        .collect();
     config.annealing.max_evals = 60;
     let r = calibrate(&m, &trials, &config, &|_, _| {})?;
     for e in &r.estimates {

@@ -122,6 +122,11 @@ fn bad_sessions_are_refused_by_name(model: &Model, dir: &std::path::Path, paths:
     let cfg: CalibrationConfig = toml::from_str("format = \"brachium-calibration/1\"\n[annealing]\nmax_evals = 0\n").unwrap();
     let e = cfg.check("calib.toml", model).unwrap_err().to_string();
     assert!(e.contains("calib.toml") && e.contains("annealing.max_evals"), "{e}");
+    // A misspelt parameter is refused when the file is read, with its line and the names there are.
+    let calib = dir.join("misspelt_calib.toml");
+    std::fs::write(&calib, "format = \"brachium-calibration/1\"\n[[parameters]]\nname = \"strenght\"\nrange = [0.5, 2.0]\n").unwrap();
+    let e = CalibrationConfig::load(&calib, model).unwrap_err().to_string();
+    assert!(e.contains("misspelt_calib.toml") && e.contains("strenght") && e.contains("line 3") && e.contains("`strength`"), "{e}");
     let t = Trial::load(&paths[0], model).unwrap();
     let cfg = CalibrationConfig { validate: vec!["no_such_trial*".into()], ..CalibrationConfig::default_config() };
     let e = calibrate(model, &[t], &cfg, &|_, _| {}).unwrap_err().to_string();

@@ -9,47 +9,20 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::Parameter;
+
 use crate::error::{Error, Result, read_to_string};
 use crate::model::{BuchananParams, Model};
 
 /// Version tag of calibration files.
 pub const CALIBRATION_FORMAT: &str = "brachium-calibration/1";
 
-/// Names of the calibratable parameters.
-pub const PARAMETER_NAMES: &[&str] = &[
-    "strength",
-    "tendon_slack_length",
-    "optimal_fiber_length",
-    "delay",
-    "gamma1",
-    "gamma2",
-    "gamma",
-    "shape_factor",
-    "history.k_shortening",
-    "history.k_stretch",
-    "fatigue.f",
-    "potentiation.gain",
-    "activation_dynamics.tau_act",
-    "activation_dynamics.tau_deact",
-    "length_dependent_activation.lambda",
-    "session_fatigue.f",
-    "session_potentiation.gain",
-    "angle_offset_deg",
-    "torque_offset",
-    "torque_drift",
-    "gravity_correction_error",
-];
-
-/// Parameters shared by every MTC (the `group` of their spec is ignored):
-/// Buchanan's activation and the dynamometer-side errors.
-pub const SHARED_PARAMETERS: &[&str] = &["delay", "gamma1", "gamma2", "gamma", "shape_factor", "angle_offset_deg", "torque_offset", "torque_drift", "gravity_correction_error"];
-
 /// One free parameter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ParameterSpec {
-    /// One of [`PARAMETER_NAMES`].
-    pub name: String,
+    /// Which parameter (its name in the file, e.g. `strength`).
+    pub name: Parameter,
     /// MTCs it applies to: `all`, a group (`flexors`, `extensors`, …) or an MTC
     /// name; ignored by the shared activation parameters.
     #[serde(default = "all")]
@@ -207,16 +180,17 @@ impl CalibrationConfig {
     /// ×[0.85, 1.15] per group (flexors, extensors), d in [0, 0.1] s, γ₁, γ₂ in
     /// [−0.95, −0.05], A in [−2.999, −0.001].
     pub fn default_parameters() -> Vec<ParameterSpec> {
-        let p = |name: &str, group: &str, range: [f64; 2], relative: bool| ParameterSpec { name: name.into(), group: group.into(), range, relative, start: None };
+        use Parameter as P;
+        let p = |name: Parameter, group: &str, range: [f64; 2], relative: bool| ParameterSpec { name, group: group.into(), range, relative, start: None };
         vec![
-            p("strength", "flexors", [0.5, 2.5], true),
-            p("strength", "extensors", [0.5, 2.5], true),
-            p("tendon_slack_length", "flexors", [0.85, 1.15], true),
-            p("tendon_slack_length", "extensors", [0.85, 1.15], true),
-            p("delay", "all", [0.0, 0.1], false),
-            p("gamma1", "all", [-0.95, -0.05], false),
-            p("gamma2", "all", [-0.95, -0.05], false),
-            p("shape_factor", "all", [-2.999, -0.001], false),
+            p(P::Strength, "flexors", [0.5, 2.5], true),
+            p(P::Strength, "extensors", [0.5, 2.5], true),
+            p(P::TendonSlackLength, "flexors", [0.85, 1.15], true),
+            p(P::TendonSlackLength, "extensors", [0.85, 1.15], true),
+            p(P::Delay, "all", [0.0, 0.1], false),
+            p(P::Gamma1, "all", [-0.95, -0.05], false),
+            p(P::Gamma2, "all", [-0.95, -0.05], false),
+            p(P::ShapeFactor, "all", [-2.999, -0.001], false),
         ]
     }
 
@@ -252,16 +226,13 @@ impl CalibrationConfig {
         }
         for (i, p) in self.parameters.iter().enumerate() {
             let field = format!("parameters[{i}] ({})", p.name);
-            if !PARAMETER_NAMES.contains(&p.name.as_str()) {
-                return Err(Error::invalid(label, format!("{field}.name"), format!("unknown parameter `{}`", p.name), format!("use one of: {}", PARAMETER_NAMES.join(", "))));
-            }
             if !(p.range[0].is_finite() && p.range[1].is_finite() && p.range[0] < p.range[1]) {
                 return Err(Error::invalid(label, format!("{field}.range"), format!("{:?}", p.range), "give [lo, hi] with lo < hi"));
             }
             if p.relative && p.range[0] <= 0.0 {
                 return Err(Error::invalid(label, format!("{field}.range"), "a relative range must be positive", "e.g. [0.85, 1.15]"));
             }
-            if p.name == "gamma1" || p.name == "gamma2" || p.name == "gamma" {
+            if p.name.is_gamma() {
                 if p.range[0] <= -1.0 || p.range[1] >= 1.0 {
                     return Err(Error::invalid(
                         label,
@@ -279,8 +250,7 @@ impl CalibrationConfig {
             {
                 return Err(Error::invalid(label, format!("{field}.start"), format!("{s} is outside {:?}", p.range), "start inside the range"));
             }
-            let shared = SHARED_PARAMETERS.contains(&p.name.as_str());
-            if !shared && model.members(&p.group).iter().all(|m| !*m) {
+            if !p.name.is_shared() && model.members(&p.group).iter().all(|m| !*m) {
                 return Err(Error::invalid(label, format!("{field}.group"), format!("no MTC in `{}`", p.group), "use all, a group of the model (flexors, extensors, …) or an MTC name"));
             }
         }

@@ -12,6 +12,7 @@
 pub mod annealing;
 pub mod config;
 pub mod error_model;
+pub mod parameter;
 pub mod refine;
 pub mod replay;
 pub mod report;
@@ -19,8 +20,9 @@ pub mod report;
 use rayon::prelude::*;
 use serde::Serialize;
 
-pub use config::{CALIBRATION_FORMAT, CalibrationConfig, ParameterSpec, SHARED_PARAMETERS};
+pub use config::{CALIBRATION_FORMAT, CalibrationConfig, ParameterSpec};
 pub use error_model::ErrorModel;
+pub use parameter::Parameter;
 pub use replay::ReplayTrial;
 
 use crate::error::{Error, Result};
@@ -58,7 +60,7 @@ pub struct FreeParameter {
     /// Name, e.g. `strength[flexors]`.
     pub label: String,
     /// Parameter kind.
-    pub name: String,
+    pub name: Parameter,
     /// Group.
     pub group: String,
     /// Bounds in the parameter's own units (multipliers when relative).
@@ -79,18 +81,6 @@ pub struct ParameterSet {
     base_measurement: MeasurementParams,
 }
 
-/// Start value of an effect parameter that the configuration does not give:
-/// "off" for the effects (zero gain, no shift), typical time constants for
-/// the first-order activation stage (Thelen 2003: 15 ms / 50 ms).
-fn effect_start(name: &str) -> Option<f64> {
-    match name {
-        "activation_dynamics.tau_act" => Some(0.015),
-        "activation_dynamics.tau_deact" => Some(0.050),
-        "history.k_shortening" | "history.k_stretch" | "fatigue.f" | "potentiation.gain" | "length_dependent_activation.lambda" | "session_fatigue.f" | "session_potentiation.gain" => Some(0.0),
-        _ => None,
-    }
-}
-
 impl ParameterSet {
     /// Resolve `config`'s parameters against `model`.
     pub fn new(model: &Model, config: &CalibrationConfig) -> Self {
@@ -99,22 +89,22 @@ impl ParameterSet {
         let mut free = Vec::new();
         let mut masks = Vec::new();
         for p in &config.parameters {
-            let start = p.start.unwrap_or(match p.name.as_str() {
-                "delay" => base.delay_s,
-                "gamma1" => base.gamma1,
-                "gamma2" => base.gamma2,
-                "gamma" => 0.5 * (base.gamma1 + base.gamma2),
-                "shape_factor" => base.shape_factor,
-                "angle_offset_deg" => meas.angle_offset_deg,
-                "torque_offset" => meas.torque_offset_nm,
-                "torque_drift" => meas.torque_drift_nm_per_s,
-                "gravity_correction_error" => meas.gravity_correction_error,
-                other => effect_start(other).map(|v| v.clamp(p.range[0], p.range[1])).unwrap_or(1.0),
+            let start = p.start.unwrap_or(match p.name {
+                Parameter::Delay => base.delay_s,
+                Parameter::Gamma1 => base.gamma1,
+                Parameter::Gamma2 => base.gamma2,
+                Parameter::Gamma => 0.5 * (base.gamma1 + base.gamma2),
+                Parameter::ShapeFactor => base.shape_factor,
+                Parameter::AngleOffset => meas.angle_offset_deg,
+                Parameter::TorqueOffset => meas.torque_offset_nm,
+                Parameter::TorqueDrift => meas.torque_drift_nm_per_s,
+                Parameter::GravityCorrectionError => meas.gravity_correction_error,
+                other => other.effect_start().map(|v| v.clamp(p.range[0], p.range[1])).unwrap_or(1.0),
             });
-            let shared = SHARED_PARAMETERS.contains(&p.name.as_str());
+            let shared = p.name.is_shared();
             free.push(FreeParameter {
-                label: if shared { p.name.clone() } else { format!("{}[{}]", p.name, p.group) },
-                name: p.name.clone(),
+                label: if shared { p.name.to_string() } else { format!("{}[{}]", p.name, p.group) },
+                name: p.name,
                 group: p.group.clone(),
                 bounds: p.range,
                 relative: p.relative,
@@ -129,11 +119,11 @@ impl ParameterSet {
     pub fn measurement(&self, x: &[f64]) -> MeasurementParams {
         let mut m = self.base_measurement;
         for (p, v) in self.free.iter().zip(x) {
-            match p.name.as_str() {
-                "angle_offset_deg" => m.angle_offset_deg = *v,
-                "torque_offset" => m.torque_offset_nm = *v,
-                "torque_drift" => m.torque_drift_nm_per_s = *v,
-                "gravity_correction_error" => m.gravity_correction_error = *v,
+            match p.name {
+                Parameter::AngleOffset => m.angle_offset_deg = *v,
+                Parameter::TorqueOffset => m.torque_offset_nm = *v,
+                Parameter::TorqueDrift => m.torque_drift_nm_per_s = *v,
+                Parameter::GravityCorrectionError => m.gravity_correction_error = *v,
                 _ => {}
             }
         }
@@ -154,16 +144,16 @@ impl ParameterSet {
     pub fn buchanan(&self, x: &[f64]) -> BuchananParams {
         let mut b = self.base_buchanan;
         for (p, v) in self.free.iter().zip(x) {
-            match p.name.as_str() {
-                "delay" => b.delay_s = *v,
-                "gamma1" => b.gamma1 = *v,
-                "gamma2" => b.gamma2 = *v,
+            match p.name {
+                Parameter::Delay => b.delay_s = *v,
+                Parameter::Gamma1 => b.gamma1 = *v,
+                Parameter::Gamma2 => b.gamma2 = *v,
                 // One double pole: the critically damped filter (γ₁ = γ₂), without the pair's symmetry.
-                "gamma" => {
+                Parameter::Gamma => {
                     b.gamma1 = *v;
                     b.gamma2 = *v;
                 }
-                "shape_factor" => b.shape_factor = *v,
+                Parameter::ShapeFactor => b.shape_factor = *v,
                 _ => {}
             }
         }
@@ -183,11 +173,11 @@ impl ParameterSet {
                         continue;
                     }
                     let scale = |base: f64| if p.relative { base * val } else { *val };
-                    match p.name.as_str() {
-                        "strength" => v.hill.max_isometric_force = scale(m.hill.max_isometric_force),
-                        "tendon_slack_length" => v.hill.tendon_slack_length = scale(m.hill.tendon_slack_length),
-                        "optimal_fiber_length" => v.hill.optimal_fiber_length = scale(m.hill.optimal_fiber_length),
-                        "history.k_shortening" | "history.k_stretch" => {
+                    match p.name {
+                        Parameter::Strength => v.hill.max_isometric_force = scale(m.hill.max_isometric_force),
+                        Parameter::TendonSlackLength => v.hill.tendon_slack_length = scale(m.hill.tendon_slack_length),
+                        Parameter::OptimalFiberLength => v.hill.optimal_fiber_length = scale(m.hill.optimal_fiber_length),
+                        Parameter::HistoryShortening | Parameter::HistoryStretch => {
                             let h = v.effects.history.get_or_insert(HistoryParams {
                                 k_shortening: 0.0,
                                 k_stretch: 0.0,
@@ -195,29 +185,29 @@ impl ParameterSet {
                                 tau_stretch_s: None,
                                 ignore_stretch_before_shortening: false,
                             });
-                            if p.name.ends_with("shortening") {
+                            if p.name == Parameter::HistoryShortening {
                                 h.k_shortening = *val;
                             } else {
                                 h.k_stretch = *val;
                             }
                         }
-                        "fatigue.f" => v.effects.fatigue.get_or_insert(FatigueParams::default()).f = *val,
-                        "session_fatigue.f" => {
+                        Parameter::Fatigue => v.effects.fatigue.get_or_insert(FatigueParams::default()).f = *val,
+                        Parameter::SessionFatigue => {
                             let f = v.effects.fatigue.get_or_insert(replay::CARRY_FATIGUE);
                             f.f = *val;
                             f.across_trials = true;
                         }
-                        "potentiation.gain" => {
+                        Parameter::Potentiation => {
                             v.effects.potentiation.get_or_insert(crate::model::PotentiationParams { across_trials: false, ..replay::CARRY_POTENTIATION }).gain = *val;
                         }
-                        "session_potentiation.gain" => {
+                        Parameter::SessionPotentiation => {
                             let p = v.effects.potentiation.get_or_insert(replay::CARRY_POTENTIATION);
                             p.gain = *val;
                             p.across_trials = true;
                         }
-                        "activation_dynamics.tau_act" => v.effects.activation_dynamics.get_or_insert(ActivationDynamicsParams { tau_act_s: 0.015, tau_deact_s: 0.05 }).tau_act_s = *val,
-                        "activation_dynamics.tau_deact" => v.effects.activation_dynamics.get_or_insert(ActivationDynamicsParams { tau_act_s: 0.015, tau_deact_s: 0.05 }).tau_deact_s = *val,
-                        "length_dependent_activation.lambda" => v.effects.length_dependent_activation = Some(LengthDependentActivationParams::lloyd_besier(*val)),
+                        Parameter::TauAct => v.effects.activation_dynamics.get_or_insert(ActivationDynamicsParams { tau_act_s: 0.015, tau_deact_s: 0.05 }).tau_act_s = *val,
+                        Parameter::TauDeact => v.effects.activation_dynamics.get_or_insert(ActivationDynamicsParams { tau_act_s: 0.015, tau_deact_s: 0.05 }).tau_deact_s = *val,
+                        Parameter::LengthDependence => v.effects.length_dependent_activation = Some(LengthDependentActivationParams::lloyd_besier(*val)),
                         _ => {}
                     }
                 }

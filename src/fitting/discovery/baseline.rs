@@ -5,7 +5,7 @@
 use super::DiscoveryOptions;
 use super::candidates;
 use crate::error::{Error, Result};
-use crate::fitting::calibration::{CalibrationConfig, CalibrationResult, ErrorModel, ParameterSet, ParameterSpec, ReplayTrial, calibrate_replays, matches, prepare};
+use crate::fitting::calibration::{CalibrationConfig, CalibrationResult, ErrorModel, Parameter, ParameterSet, ParameterSpec, ReplayTrial, calibrate_replays, matches, prepare};
 use crate::model::Model;
 use crate::protocol::trial::Trial;
 
@@ -18,14 +18,14 @@ pub fn baseline_config(config: &CalibrationConfig, names: &[String]) -> Calibrat
     // The pair γ₁, γ₂ enters the filter symmetrically (their correlation is
     // −1) and lets the fit wander into slow-pole optima: discovery's baseline
     // has one double pole γ; the asymmetric shapes are a candidate's.
-    if let Some(i) = c.parameters.iter().position(|p| p.name == "gamma1") {
+    if let Some(i) = c.parameters.iter().position(|p| p.name == Parameter::Gamma1) {
         let range = c.parameters[i].range;
-        c.parameters.retain(|p| p.name != "gamma1" && p.name != "gamma2");
-        c.parameters.insert(i.min(c.parameters.len()), ParameterSpec { name: "gamma".into(), group: "all".into(), range, relative: false, start: None });
+        c.parameters.retain(|p| p.name != Parameter::Gamma1 && p.name != Parameter::Gamma2);
+        c.parameters.insert(i.min(c.parameters.len()), ParameterSpec { name: Parameter::Gamma, group: "all".into(), range, relative: false, start: None });
     }
     if defaults {
         for g in ["flexors", "extensors"] {
-            c.parameters.insert(4, ParameterSpec { name: "optimal_fiber_length".into(), group: g.into(), range: [0.8, 1.25], relative: true, start: None });
+            c.parameters.insert(4, ParameterSpec { name: Parameter::OptimalFiberLength, group: g.into(), range: [0.8, 1.25], relative: true, start: None });
         }
     }
     c.buchanan.delay_s = 0.0;

@@ -6,7 +6,7 @@
 
 use serde::Serialize;
 
-use crate::fitting::calibration::ParameterSpec;
+use crate::fitting::calibration::{Parameter, ParameterSpec};
 
 /// A candidate effect and the parameters that switch it on.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -41,8 +41,8 @@ impl Candidate {
     }
 }
 
-fn spec(name: &str, group: &str, range: [f64; 2], start: f64) -> ParameterSpec {
-    ParameterSpec { name: name.into(), group: group.into(), range, relative: false, start: Some(start) }
+fn spec(name: Parameter, group: &str, range: [f64; 2], start: f64) -> ParameterSpec {
+    ParameterSpec { name, group: group.into(), range, relative: false, start: Some(start) }
 }
 
 /// Every candidate, in a fixed order; `shape_factor` starts from the
@@ -52,7 +52,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
         Candidate {
             effect: "delay",
             description: "electromechanical delay between the EMG and the activation (Buchanan d)",
-            parameters: vec![spec("delay", "all", [0.0, 0.12], 0.03)],
+            parameters: vec![spec(Parameter::Delay, "all", [0.0, 0.12], 0.03)],
             needs_session_time: false,
             absorbed_by: &["gamma", "gamma1", "gamma2"],
             discriminating_trial: "fast isometric onsets and offsets at two efforts: a delay shifts both alike, activation dynamics change their shapes",
@@ -60,7 +60,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
         Candidate {
             effect: "activation_nonlinearity",
             description: "curved EMG-to-activation relation (Buchanan A)",
-            parameters: vec![spec("shape_factor", "all", [-2.999, -0.001], a0.clamp(-2.9, -0.01))],
+            parameters: vec![spec(Parameter::ShapeFactor, "all", [-2.999, -0.001], a0.clamp(-2.9, -0.01))],
             needs_session_time: false,
             absorbed_by: &[],
             discriminating_trial: "an effort ladder (25, 50, 75, 100 %) at one angle: plateaus not proportional to the EMG",
@@ -68,7 +68,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
         Candidate {
             effect: "activation_dynamics",
             description: "first-order activation after the neural filter, faster rise than fall (Thelen 2003 τ_act, τ_deact)",
-            parameters: vec![spec("activation_dynamics.tau_act", "all", [0.002, 0.1], 0.015), spec("activation_dynamics.tau_deact", "all", [0.005, 0.3], 0.05)],
+            parameters: vec![spec(Parameter::TauAct, "all", [0.002, 0.1], 0.015), spec(Parameter::TauDeact, "all", [0.005, 0.3], 0.05)],
             needs_session_time: false,
             absorbed_by: &["gamma", "gamma1", "gamma2"],
             discriminating_trial: "brief (100–200 ms) isometric bursts: rise and fall times differ, which a delay cannot do",
@@ -76,7 +76,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
         Candidate {
             effect: "length_dependent_activation",
             description: "optimal fibre length growing at low activation, l_opt(a) = l_opt(1 + λ(1 − a)) (Lloyd & Besier 2003)",
-            parameters: vec![spec("length_dependent_activation.lambda", "all", [-0.3, 0.6], 0.0)],
+            parameters: vec![spec(Parameter::LengthDependence, "all", [-0.3, 0.6], 0.0)],
             needs_session_time: false,
             absorbed_by: &[],
             discriminating_trial: "isometric holds at five or more angles at 25 % and at 100 % effort: the submaximal torque–angle curve peaks at a longer muscle",
@@ -85,10 +85,10 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             effect: "history",
             description: "force depression after shortening and enhancement after stretch, per direction and group (Kosterina 2012 K·W)",
             parameters: vec![
-                spec("history.k_shortening", "flexors", [-20.0, 20.0], 0.0),
-                spec("history.k_shortening", "extensors", [-20.0, 20.0], 0.0),
-                spec("history.k_stretch", "flexors", [-20.0, 20.0], 0.0),
-                spec("history.k_stretch", "extensors", [-20.0, 20.0], 0.0),
+                spec(Parameter::HistoryShortening, "flexors", [-20.0, 20.0], 0.0),
+                spec(Parameter::HistoryShortening, "extensors", [-20.0, 20.0], 0.0),
+                spec(Parameter::HistoryStretch, "flexors", [-20.0, 20.0], 0.0),
+                spec(Parameter::HistoryStretch, "extensors", [-20.0, 20.0], 0.0),
             ],
             needs_session_time: false,
             absorbed_by: &[],
@@ -97,7 +97,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
         Candidate {
             effect: "fatigue",
             description: "fatigue within a trial (Xia & Frey-Law 3CC rate F)",
-            parameters: vec![spec("fatigue.f", "all", [0.0, 0.5], 0.01)],
+            parameters: vec![spec(Parameter::Fatigue, "all", [0.0, 0.5], 0.01)],
             needs_session_time: false,
             absorbed_by: &[],
             discriminating_trial: "one long (20–30 s) maximal isometric hold: the torque falls while the EMG holds",
@@ -105,7 +105,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
         Candidate {
             effect: "session_fatigue",
             description: "fatigue carried from trial to trial, recovering in the rests (3CC across the session)",
-            parameters: vec![spec("session_fatigue.f", "all", [0.0, 0.05], 0.001)],
+            parameters: vec![spec(Parameter::SessionFatigue, "all", [0.0, 0.05], 0.001)],
             needs_session_time: true,
             absorbed_by: &[],
             discriminating_trial: "the same isometric hold at the start and at the end of the session, then again after a 10 min rest",
@@ -113,7 +113,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
         Candidate {
             effect: "session_potentiation",
             description: "post-activation potentiation carried from trial to trial, decaying in the rests",
-            parameters: vec![spec("session_potentiation.gain", "all", [0.0, 3.0], 0.05)],
+            parameters: vec![spec(Parameter::SessionPotentiation, "all", [0.0, 3.0], 0.05)],
             needs_session_time: true,
             absorbed_by: &[],
             discriminating_trial: "a submaximal hold before and seconds after a maximal contraction",
@@ -121,7 +121,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
         Candidate {
             effect: "angle_offset",
             description: "dynamometer and elbow axes misaligned: recorded angle = anatomical + δ",
-            parameters: vec![spec("angle_offset_deg", "all", [-15.0, 15.0], 0.0)],
+            parameters: vec![spec(Parameter::AngleOffset, "all", [-15.0, 15.0], 0.0)],
             needs_session_time: false,
             absorbed_by: &[],
             discriminating_trial: "a slow passive sweep over the whole range: the passive torque–angle curve shifts as a whole",
@@ -129,7 +129,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
         Candidate {
             effect: "torque_offset",
             description: "torque zero not tared, or drifting over the session",
-            parameters: vec![spec("torque_offset", "all", [-10.0, 10.0], 0.0), spec("torque_drift", "all", [-0.005, 0.005], 0.0)],
+            parameters: vec![spec(Parameter::TorqueOffset, "all", [-10.0, 10.0], 0.0), spec(Parameter::TorqueDrift, "all", [-0.005, 0.005], 0.0)],
             needs_session_time: false,
             absorbed_by: &[],
             discriminating_trial: "rest periods with relaxed muscles at several angles, early and late in the session",
@@ -137,7 +137,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
         Candidate {
             effect: "gravity_correction_error",
             description: "the machine's gravity correction leaves part of the limb's weight torque in",
-            parameters: vec![spec("gravity_correction_error", "all", [-1.0, 1.0], 0.0)],
+            parameters: vec![spec(Parameter::GravityCorrectionError, "all", [-1.0, 1.0], 0.0)],
             needs_session_time: false,
             absorbed_by: &[],
             discriminating_trial: "a relaxed passive sweep through horizontal: the residual follows the weight torque's cosine",
@@ -146,10 +146,10 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
 }
 
 /// Parameters a candidate owns: discovery removes them from the baseline set.
-pub fn owned_parameters() -> Vec<String> {
-    let mut v: Vec<String> = candidates(-0.1).into_iter().flat_map(|c| c.parameters.into_iter().map(|p| p.name)).collect();
-    v.extend(["potentiation.gain".to_string()]);
-    v.sort();
+pub fn owned_parameters() -> Vec<Parameter> {
+    let mut v: Vec<Parameter> = candidates(-0.1).into_iter().flat_map(|c| c.parameters.into_iter().map(|p| p.name)).collect();
+    v.push(Parameter::Potentiation);
+    v.sort_by_key(|p| p.name());
     v.dedup();
     v
 }

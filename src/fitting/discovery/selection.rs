@@ -7,7 +7,7 @@ use super::candidates::Candidate;
 use super::cross_validation::{Paired, linearise, paired};
 use super::{Answer, CandidateTest, DiscoveryOptions, EffectParameter, mean_rmse};
 use crate::error::{Error, Result};
-use crate::fitting::calibration::{CalibrationConfig, CalibrationResult, Objective, ParameterSet, ReplayTrial, calibrate_replays};
+use crate::fitting::calibration::{CalibrationConfig, CalibrationResult, Objective, Parameter, ParameterSet, ReplayTrial, calibrate_replays};
 use crate::model::Model;
 
 /// One model along the forward selection: its configuration and fit, and its
@@ -90,9 +90,9 @@ fn interior(cfg: &CalibrationConfig, x: &[f64]) -> Vec<usize> {
 fn off_values(c: &Candidate) -> Vec<f64> {
     c.parameters
         .iter()
-        .map(|p| match p.name.as_str() {
-            "shape_factor" => p.start.unwrap_or(-0.1),
-            "activation_dynamics.tau_act" | "activation_dynamics.tau_deact" => p.range[0],
+        .map(|p| match p.name {
+            Parameter::ShapeFactor => p.start.unwrap_or(-0.1),
+            Parameter::TauAct | Parameter::TauDeact => p.range[0],
             _ => 0.0f64.clamp(p.range[0], p.range[1]),
         })
         .collect()
@@ -237,9 +237,9 @@ impl<'a> Selection<'a> {
             let mut preset = default_start.clone();
             let b = crate::model::BuchananParams::default();
             for (j, p) in cfg.parameters.iter().enumerate() {
-                match p.name.as_str() {
-                    "delay" => preset[j] = b.delay_s,
-                    "gamma" => preset[j] = 0.5 * (b.gamma1 + b.gamma2),
+                match p.name {
+                    Parameter::Delay => preset[j] = b.delay_s,
+                    Parameter::Gamma => preset[j] = 0.5 * (b.gamma1 + b.gamma2),
                     _ => {}
                 }
             }
@@ -293,7 +293,7 @@ impl<'a> Selection<'a> {
         let off = off_values(c);
         let all_off = r.estimates[nb..].iter().zip(&off).zip(&c.parameters).all(|((e, o), p)| {
             let m = 1e-3 * (p.range[1] - p.range[0]);
-            (e.value - o).abs() <= m || (p.name == "shape_factor" && e.value >= p.range[1] - m)
+            (e.value - o).abs() <= m || (p.name == Parameter::ShapeFactor && e.value >= p.range[1] - m)
         });
         // The validation trials were never fitted: an effect that predicts
         // them worse is not named, whatever the folds say (the seed-2

@@ -1,0 +1,156 @@
+//! The calibratable parameters, by the names calibration files use.
+
+use serde::{Deserialize, Serialize};
+
+/// A parameter calibration can free.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Parameter {
+    /// F_max (per group; usually relative).
+    #[serde(rename = "strength")]
+    Strength,
+    /// Tendon slack length l_ts.
+    #[serde(rename = "tendon_slack_length")]
+    TendonSlackLength,
+    /// Optimal fibre length l_opt.
+    #[serde(rename = "optimal_fiber_length")]
+    OptimalFiberLength,
+    /// Buchanan's electromechanical delay d (s).
+    #[serde(rename = "delay")]
+    Delay,
+    /// Buchanan's first filter coefficient γ₁.
+    #[serde(rename = "gamma1")]
+    Gamma1,
+    /// Buchanan's second filter coefficient γ₂.
+    #[serde(rename = "gamma2")]
+    Gamma2,
+    /// One double pole γ = γ₁ = γ₂ (the critically damped filter).
+    #[serde(rename = "gamma")]
+    Gamma,
+    /// Buchanan's nonlinearity A.
+    #[serde(rename = "shape_factor")]
+    ShapeFactor,
+    /// History: force depression after shortening, k.
+    #[serde(rename = "history.k_shortening")]
+    HistoryShortening,
+    /// History: force enhancement after stretch, k.
+    #[serde(rename = "history.k_stretch")]
+    HistoryStretch,
+    /// Within-trial fatigue rate F.
+    #[serde(rename = "fatigue.f")]
+    Fatigue,
+    /// Within-trial potentiation gain.
+    #[serde(rename = "potentiation.gain")]
+    Potentiation,
+    /// First-order activation dynamics' activation time constant (s).
+    #[serde(rename = "activation_dynamics.tau_act")]
+    TauAct,
+    /// First-order activation dynamics' deactivation time constant (s).
+    #[serde(rename = "activation_dynamics.tau_deact")]
+    TauDeact,
+    /// Length-dependent activation λ (Lloyd & Besier 2003).
+    #[serde(rename = "length_dependent_activation.lambda")]
+    LengthDependence,
+    /// Fatigue carried across the session's trials, rate F.
+    #[serde(rename = "session_fatigue.f")]
+    SessionFatigue,
+    /// Potentiation carried across the session's trials, gain.
+    #[serde(rename = "session_potentiation.gain")]
+    SessionPotentiation,
+    /// Dynamometer angle offset (deg).
+    #[serde(rename = "angle_offset_deg")]
+    AngleOffset,
+    /// Dynamometer torque offset (N m).
+    #[serde(rename = "torque_offset")]
+    TorqueOffset,
+    /// Dynamometer torque drift (N m/s).
+    #[serde(rename = "torque_drift")]
+    TorqueDrift,
+    /// Fraction of the limb's weight torque the gravity correction missed.
+    #[serde(rename = "gravity_correction_error")]
+    GravityCorrectionError,
+}
+
+impl Parameter {
+    /// Every parameter, in a fixed order.
+    pub const ALL: [Parameter; 21] = [
+        Parameter::Strength,
+        Parameter::TendonSlackLength,
+        Parameter::OptimalFiberLength,
+        Parameter::Delay,
+        Parameter::Gamma1,
+        Parameter::Gamma2,
+        Parameter::Gamma,
+        Parameter::ShapeFactor,
+        Parameter::HistoryShortening,
+        Parameter::HistoryStretch,
+        Parameter::Fatigue,
+        Parameter::Potentiation,
+        Parameter::TauAct,
+        Parameter::TauDeact,
+        Parameter::LengthDependence,
+        Parameter::SessionFatigue,
+        Parameter::SessionPotentiation,
+        Parameter::AngleOffset,
+        Parameter::TorqueOffset,
+        Parameter::TorqueDrift,
+        Parameter::GravityCorrectionError,
+    ];
+
+    /// The name calibration files and reports use.
+    pub fn name(self) -> &'static str {
+        use Parameter as P;
+        match self {
+            P::Strength => "strength",
+            P::TendonSlackLength => "tendon_slack_length",
+            P::OptimalFiberLength => "optimal_fiber_length",
+            P::Delay => "delay",
+            P::Gamma1 => "gamma1",
+            P::Gamma2 => "gamma2",
+            P::Gamma => "gamma",
+            P::ShapeFactor => "shape_factor",
+            P::HistoryShortening => "history.k_shortening",
+            P::HistoryStretch => "history.k_stretch",
+            P::Fatigue => "fatigue.f",
+            P::Potentiation => "potentiation.gain",
+            P::TauAct => "activation_dynamics.tau_act",
+            P::TauDeact => "activation_dynamics.tau_deact",
+            P::LengthDependence => "length_dependent_activation.lambda",
+            P::SessionFatigue => "session_fatigue.f",
+            P::SessionPotentiation => "session_potentiation.gain",
+            P::AngleOffset => "angle_offset_deg",
+            P::TorqueOffset => "torque_offset",
+            P::TorqueDrift => "torque_drift",
+            P::GravityCorrectionError => "gravity_correction_error",
+        }
+    }
+
+    /// Shared by every MTC (the spec's `group` is ignored): Buchanan's
+    /// activation and the dynamometer-side errors.
+    pub fn is_shared(self) -> bool {
+        use Parameter as P;
+        matches!(self, P::Delay | P::Gamma1 | P::Gamma2 | P::Gamma | P::ShapeFactor | P::AngleOffset | P::TorqueOffset | P::TorqueDrift | P::GravityCorrectionError)
+    }
+
+    /// One of Buchanan's filter coefficients.
+    pub fn is_gamma(self) -> bool {
+        matches!(self, Parameter::Gamma1 | Parameter::Gamma2 | Parameter::Gamma)
+    }
+
+    /// The start of an effect's parameter when the model has none: the
+    /// effect off (0), or the time constants of seed 001's first-order dynamics.
+    pub fn effect_start(self) -> Option<f64> {
+        use Parameter as P;
+        match self {
+            P::TauAct => Some(0.015),
+            P::TauDeact => Some(0.050),
+            P::HistoryShortening | P::HistoryStretch | P::Fatigue | P::Potentiation | P::LengthDependence | P::SessionFatigue | P::SessionPotentiation => Some(0.0),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Parameter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
