@@ -187,102 +187,19 @@ pub fn calibration_session(model: &Model) -> Vec<SyntheticTrial> {
 /// the trials, so a session lasts about half an hour.
 pub fn discovery_session(model: &Model, seed: u64) -> Vec<SyntheticTrial> {
     let range = model.coordinates[model.elbow_coordinate()].range;
-    let (lo, hi) = (range[0].to_degrees().max(15.0), range[1].to_degrees().min(125.0));
-    let flex = ["biceps", "BRA", "BRD"];
-    let channels = ["biceps", "triceps", "BRA", "BRD"];
-    let rest_level = 0.02;
-    let co = 0.05;
-    let plateau = |t0: f64, t1: f64, level: f64| vec![(0.0, rest_level), (t0, rest_level), (t0 + 0.25, level), (t1, level), (t1 + 0.25, rest_level)];
-    let mut out = Vec::new();
-    out.push(SyntheticTrial {
+    let d = SessionDesign { lo: range[0].to_degrees().max(15.0), hi: range[1].to_degrees().min(125.0) };
+    let mut out = vec![SyntheticTrial {
         name: "passive_010".into(),
-        mode: Mode::Passive { from_deg: lo, to_deg: hi, velocity_dps: 10.0 },
-        duration_s: (hi - lo) / 10.0 + 0.5,
-        efforts: channels.iter().map(|c| (c.to_string(), vec![(0.0, rest_level)])).collect(),
+        mode: Mode::Passive { from_deg: d.lo, to_deg: d.hi, velocity_dps: 10.0 },
+        duration_s: (d.hi - d.lo) / 10.0 + 0.5,
+        efforts: CHANNELS.iter().map(|c| (c.to_string(), vec![(0.0, REST_LEVEL)])).collect(),
         rest_before_s: 0.0,
-    });
-    for effort in [0.5, 1.0] {
-        let pct = (effort * 100.0) as u32;
-        for a in [30.0f64, 60.0, 90.0, 120.0] {
-            let a = a.clamp(lo, hi);
-            let efforts = channels
-                .iter()
-                .map(|ch| {
-                    let is_flex = flex.contains(ch);
-                    let (first, second) = if is_flex { (effort, co) } else { (co, effort) };
-                    // "As fast and as hard as you can" at 100 % (a 0.1 s rise), a steady 0.25 s rise at 50 %.
-                    let rise = if effort >= 1.0 { 0.1 } else { 0.25 };
-                    (
-                        ch.to_string(),
-                        vec![
-                            (0.0, rest_level),
-                            (0.3, rest_level),
-                            (0.3 + rise, first),
-                            (1.6, first),
-                            (1.6 + rise, rest_level),
-                            (2.3, rest_level),
-                            (2.3 + rise, second),
-                            (3.6, second),
-                            (3.6 + rise, rest_level),
-                        ],
-                    )
-                })
-                .collect();
-            out.push(SyntheticTrial { name: format!("isometric_{a:03.0}_{pct:03}"), mode: Mode::Isometric { angle_deg: a }, duration_s: 4.2, efforts, rest_before_s: 60.0 });
-        }
-    }
-    for v in [60.0, 120.0, 180.0] {
-        for effort in [0.5, 1.0] {
-            let pct = (effort * 100.0) as u32;
-            for (dir, from, to) in [("flexion", lo, hi), ("extension", hi, lo)] {
-                let pre = 0.4;
-                let dur = pre + (hi - lo) / v + 0.4;
-                let efforts = channels
-                    .iter()
-                    .map(|ch| {
-                        let agonist = flex.contains(ch) == (dir == "flexion");
-                        (ch.to_string(), plateau(0.05, dur - 0.45, if agonist { effort } else { co }))
-                    })
-                    .collect();
-                out.push(SyntheticTrial {
-                    name: format!("isokinetic_{v:03.0}_{dir}_{pct:03}"),
-                    mode: Mode::Isokinetic { from_deg: from, to_deg: to, velocity_dps: v, ramp_s: 0.05, preactivate_s: pre, free_when_slower: true },
-                    duration_s: dur,
-                    efforts,
-                    rest_before_s: 60.0,
-                });
-            }
-        }
-    }
-    let (a, b) = (30.0f64.clamp(lo, hi), 90.0f64.clamp(lo, hi));
-    for effort in [0.5, 1.0] {
-        let pct = (effort * 100.0) as u32;
-        for (group, flexors_active) in [("flexors", true), ("extensors", false)] {
-            // Flexors shorten in flexion; extensors in extension.
-            for (kind, from, to) in
-                [("shortening", if flexors_active { a } else { b }, if flexors_active { b } else { a }), ("stretch", if flexors_active { b } else { a }, if flexors_active { a } else { b })]
-            {
-                let pre = 0.6;
-                let ramp = (to - from).abs() / 60.0;
-                let dur = pre + ramp + 1.8;
-                let efforts = channels
-                    .iter()
-                    .map(|ch| {
-                        let agonist = flex.contains(ch) == flexors_active;
-                        (ch.to_string(), plateau(0.1, dur - 0.5, if agonist { effort } else { co }))
-                    })
-                    .collect();
-                out.push(SyntheticTrial {
-                    name: format!("ramp_{group}_{kind}_{pct:03}"),
-                    mode: Mode::Isokinetic { from_deg: from, to_deg: to, velocity_dps: 60.0, ramp_s: 0.05, preactivate_s: pre, free_when_slower: false },
-                    duration_s: dur,
-                    efforts,
-                    rest_before_s: 60.0,
-                });
-            }
-        }
-    }
-    let efforts = channels.iter().map(|ch| (ch.to_string(), plateau(0.3, 3.0, if flex.contains(ch) { 1.0 } else { co }))).collect();
+    }];
+    d.isometric_trials(&mut out);
+    d.isokinetic_trials(&mut out);
+    d.ramp_trials(&mut out);
+    let b = 90.0f64.clamp(d.lo, d.hi);
+    let efforts = CHANNELS.iter().map(|ch| (ch.to_string(), plateau(0.3, 3.0, if FLEXOR_CHANNELS.contains(ch) { 1.0 } else { CO_CONTRACTION }))).collect();
     out.push(SyntheticTrial { name: "isometric_090_final".into(), mode: Mode::Isometric { angle_deg: b }, duration_s: 3.8, efforts, rest_before_s: 60.0 });
     // Rests drawn from the seed: 45–75 s.
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x4e57);
@@ -292,9 +209,123 @@ pub fn discovery_session(model: &Model, seed: u64) -> Vec<SyntheticTrial> {
     out
 }
 
+/// The benchmark session's EMG electrodes, and those over flexors.
+const CHANNELS: [&str; 4] = ["biceps", "triceps", "BRA", "BRD"];
+const FLEXOR_CHANNELS: [&str; 3] = ["biceps", "BRA", "BRD"];
+/// Effort at rest and the antagonists' co-contraction (fractions of MVC).
+const REST_LEVEL: f64 = 0.02;
+const CO_CONTRACTION: f64 = 0.05;
+
+/// An effort that rises over 0.25 s at `t0` to `level` and falls back at `t1`.
+fn plateau(t0: f64, t1: f64, level: f64) -> Vec<(f64, f64)> {
+    vec![(0.0, REST_LEVEL), (t0, REST_LEVEL), (t0 + 0.25, level), (t1, level), (t1 + 0.25, REST_LEVEL)]
+}
+
+/// The benchmark session's range of motion (deg).
+struct SessionDesign {
+    lo: f64,
+    hi: f64,
+}
+
+impl SessionDesign {
+    /// Isometric holds at 30, 60, 90 and 120°, a flexion then an extension effort each, at 50 % and 100 %.
+    fn isometric_trials(&self, out: &mut Vec<SyntheticTrial>) {
+        for effort in [0.5, 1.0] {
+            let pct = (effort * 100.0) as u32;
+            for a in [30.0f64, 60.0, 90.0, 120.0] {
+                let a = a.clamp(self.lo, self.hi);
+                let efforts = CHANNELS
+                    .iter()
+                    .map(|ch| {
+                        let is_flex = FLEXOR_CHANNELS.contains(ch);
+                        let (first, second) = if is_flex { (effort, CO_CONTRACTION) } else { (CO_CONTRACTION, effort) };
+                        // "As fast and as hard as you can" at 100 % (a 0.1 s rise), a steady 0.25 s rise at 50 %.
+                        let rise = if effort >= 1.0 { 0.1 } else { 0.25 };
+                        (
+                            ch.to_string(),
+                            vec![
+                                (0.0, REST_LEVEL),
+                                (0.3, REST_LEVEL),
+                                (0.3 + rise, first),
+                                (1.6, first),
+                                (1.6 + rise, REST_LEVEL),
+                                (2.3, REST_LEVEL),
+                                (2.3 + rise, second),
+                                (3.6, second),
+                                (3.6 + rise, REST_LEVEL),
+                            ],
+                        )
+                    })
+                    .collect();
+                out.push(SyntheticTrial { name: format!("isometric_{a:03.0}_{pct:03}"), mode: Mode::Isometric { angle_deg: a }, duration_s: 4.2, efforts, rest_before_s: 60.0 });
+            }
+        }
+    }
+
+    /// Isokinetic flexion and extension over the range at 60, 120 and 180 °/s, at both efforts.
+    fn isokinetic_trials(&self, out: &mut Vec<SyntheticTrial>) {
+        let (lo, hi) = (self.lo, self.hi);
+        for v in [60.0, 120.0, 180.0] {
+            for effort in [0.5, 1.0] {
+                let pct = (effort * 100.0) as u32;
+                for (dir, from, to) in [("flexion", lo, hi), ("extension", hi, lo)] {
+                    let pre = 0.4;
+                    let dur = pre + (hi - lo) / v + 0.4;
+                    let efforts = CHANNELS
+                        .iter()
+                        .map(|ch| {
+                            let agonist = FLEXOR_CHANNELS.contains(ch) == (dir == "flexion");
+                            (ch.to_string(), plateau(0.05, dur - 0.45, if agonist { effort } else { CO_CONTRACTION }))
+                        })
+                        .collect();
+                    out.push(SyntheticTrial {
+                        name: format!("isokinetic_{v:03.0}_{dir}_{pct:03}"),
+                        mode: Mode::Isokinetic { from_deg: from, to_deg: to, velocity_dps: v, ramp_s: 0.05, preactivate_s: pre, free_when_slower: true },
+                        duration_s: dur,
+                        efforts,
+                        rest_before_s: 60.0,
+                    });
+                }
+            }
+        }
+    }
+
+    /// Ramp-then-hold at 60 °/s between 30° and 90°, flexors or extensors
+    /// active, once shortening and once stretched, at both efforts.
+    fn ramp_trials(&self, out: &mut Vec<SyntheticTrial>) {
+        let (a, b) = (30.0f64.clamp(self.lo, self.hi), 90.0f64.clamp(self.lo, self.hi));
+        for effort in [0.5, 1.0] {
+            let pct = (effort * 100.0) as u32;
+            for (group, flexors_active) in [("flexors", true), ("extensors", false)] {
+                // Flexors shorten in flexion; extensors in extension.
+                let (short_from, short_to) = if flexors_active { (a, b) } else { (b, a) };
+                for (kind, from, to) in [("shortening", short_from, short_to), ("stretch", short_to, short_from)] {
+                    let pre = 0.6;
+                    let ramp = (to - from).abs() / 60.0;
+                    let dur = pre + ramp + 1.8;
+                    let efforts = CHANNELS
+                        .iter()
+                        .map(|ch| {
+                            let agonist = FLEXOR_CHANNELS.contains(ch) == flexors_active;
+                            (ch.to_string(), plateau(0.1, dur - 0.5, if agonist { effort } else { CO_CONTRACTION }))
+                        })
+                        .collect();
+                    out.push(SyntheticTrial {
+                        name: format!("ramp_{group}_{kind}_{pct:03}"),
+                        mode: Mode::Isokinetic { from_deg: from, to_deg: to, velocity_dps: 60.0, ramp_s: 0.05, preactivate_s: pre, free_when_slower: false },
+                        duration_s: dur,
+                        efforts,
+                        rest_before_s: 60.0,
+                    });
+                }
+            }
+        }
+    }
+}
+
 /// A hidden effect or control of the discovery benchmark: its name, what
 /// its value means and the value used when none is given.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub struct HiddenEffect {
     /// Name, as `synth-session --effect` and the discovery report spell it.
     pub name: &'static str,
@@ -304,25 +335,49 @@ pub struct HiddenEffect {
     pub default_value: f64,
     /// Whether it is a control (the answer is "no missing effect").
     pub control: bool,
+    /// Whether a value is usable.
+    pub valid: fn(f64) -> bool,
+    /// The usable values, in words.
+    pub valid_range: &'static str,
 }
 
 /// Every effect and control `synth-session --effect` can hide.
 pub const HIDDEN_EFFECTS: &[HiddenEffect] = &[
-    HiddenEffect { name: "none", value_meaning: "unused", default_value: 0.0, control: true },
-    HiddenEffect { name: "strength", value_meaning: "flexor F_max scale (extensors 1/value)", default_value: 1.25, control: true },
-    HiddenEffect { name: "tendon_slack", value_meaning: "flexor l_ts scale (extensors 2 − value)", default_value: 1.04, control: true },
-    HiddenEffect { name: "optimal_fiber", value_meaning: "flexor l_opt scale (extensors 2 − value)", default_value: 1.10, control: true },
-    HiddenEffect { name: "delay", value_meaning: "electromechanical delay d (s)", default_value: 0.050, control: false },
-    HiddenEffect { name: "activation_nonlinearity", value_meaning: "Buchanan shape factor A", default_value: -1.5, control: false },
-    HiddenEffect { name: "activation_dynamics", value_meaning: "τ_deact (s), τ_act = τ_deact/4", default_value: 0.10, control: false },
-    HiddenEffect { name: "length_dependent_activation", value_meaning: "Lloyd & Besier λ", default_value: 0.15, control: false },
-    HiddenEffect { name: "history", value_meaning: "K for shortening and stretch work (1/m)", default_value: -3.0, control: false },
-    HiddenEffect { name: "fatigue", value_meaning: "3CC fatigue rate F within trials (1/s)", default_value: 0.05, control: false },
-    HiddenEffect { name: "session_fatigue", value_meaning: "3CC fatigue rate F carried across the session (1/s)", default_value: 0.02, control: false },
-    HiddenEffect { name: "session_potentiation", value_meaning: "potentiation gain P_max carried across the session", default_value: 0.7, control: false },
-    HiddenEffect { name: "angle_offset", value_meaning: "recorded − anatomical elbow angle (deg)", default_value: 6.0, control: false },
-    HiddenEffect { name: "torque_offset", value_meaning: "torque offset c₀ (N m)", default_value: 1.5, control: false },
-    HiddenEffect { name: "gravity_correction_error", value_meaning: "fraction of the limb's weight torque left in", default_value: 0.3, control: false },
+    HiddenEffect { name: "none", value_meaning: "unused", default_value: 0.0, control: true, valid: |_| true, valid_range: "any" },
+    HiddenEffect { name: "strength", value_meaning: "flexor F_max scale (extensors 1/value)", default_value: 1.25, control: true, valid: |v| (0.2..=5.0).contains(&v), valid_range: "0.2–5" },
+    HiddenEffect {
+        name: "tendon_slack", value_meaning: "flexor l_ts scale (extensors 2 − value)", default_value: 1.04, control: true, valid: |v| (0.8..=1.2).contains(&v), valid_range: "0.8–1.2"
+    },
+    HiddenEffect {
+        name: "optimal_fiber", value_meaning: "flexor l_opt scale (extensors 2 − value)", default_value: 1.10, control: true, valid: |v| (0.8..=1.2).contains(&v), valid_range: "0.8–1.2"
+    },
+    HiddenEffect { name: "delay", value_meaning: "electromechanical delay d (s)", default_value: 0.050, control: false, valid: |v| (0.0..=0.1).contains(&v), valid_range: "0–0.1 s" },
+    HiddenEffect { name: "activation_nonlinearity", value_meaning: "Buchanan shape factor A", default_value: -1.5, control: false, valid: |v| (-3.0..0.0).contains(&v), valid_range: "[−3, 0)" },
+    HiddenEffect {
+        name: "activation_dynamics", value_meaning: "τ_deact (s), τ_act = τ_deact/4", default_value: 0.10, control: false, valid: |v| (0.005..=0.3).contains(&v), valid_range: "5–300 ms"
+    },
+    HiddenEffect { name: "length_dependent_activation", value_meaning: "Lloyd & Besier λ", default_value: 0.15, control: false, valid: |v| (0.0..=0.5).contains(&v), valid_range: "0–0.5" },
+    HiddenEffect { name: "history", value_meaning: "K for shortening and stretch work (1/m)", default_value: -3.0, control: false, valid: |v| (-50.0..=50.0).contains(&v), valid_range: "±50 1/m" },
+    HiddenEffect { name: "fatigue", value_meaning: "3CC fatigue rate F within trials (1/s)", default_value: 0.05, control: false, valid: |v| (0.0..=0.5).contains(&v), valid_range: "0–0.5 1/s" },
+    HiddenEffect {
+        name: "session_fatigue",
+        value_meaning: "3CC fatigue rate F carried across the session (1/s)",
+        default_value: 0.02,
+        control: false,
+        valid: |v| (0.0..=0.5).contains(&v),
+        valid_range: "0–0.5 1/s",
+    },
+    HiddenEffect {
+        name: "session_potentiation",
+        value_meaning: "potentiation gain P_max carried across the session",
+        default_value: 0.7,
+        control: false,
+        valid: |v| (0.0..=3.0).contains(&v),
+        valid_range: "0–3",
+    },
+    HiddenEffect { name: "angle_offset", value_meaning: "recorded − anatomical elbow angle (deg)", default_value: 6.0, control: false, valid: |v| v.abs() <= 20.0, valid_range: "±20°" },
+    HiddenEffect { name: "torque_offset", value_meaning: "torque offset c₀ (N m)", default_value: 1.5, control: false, valid: |v| v.abs() <= 20.0, valid_range: "±20 N m" },
+    HiddenEffect { name: "gravity_correction_error", value_meaning: "fraction of the limb's weight torque left in", default_value: 0.3, control: false, valid: |v| v.abs() <= 1.0, valid_range: "±1" },
 ];
 
 /// Parse `NAME[=VALUE]` into the hidden effect and its value.
@@ -368,21 +423,23 @@ pub fn benchmark_subject(effect: &HiddenEffect, value: f64, seed: u64) -> Result
         drive: TruthDrive::NeuralDrive,
         seed,
     };
-    let bad = |why: &str| Err(Error::invalid("<hidden effect>", effect.name, format!("{value}: {why}"), format!("give {}", effect.value_meaning)));
-    match effect.name {
+    if !(effect.valid)(value) {
+        return Err(Error::invalid("<hidden effect>", effect.name, format!("{value}: outside {}", effect.valid_range), format!("give {}", effect.value_meaning)));
+    }
+    hide(effect.name, value, &mut s)?;
+    Ok(s)
+}
+
+/// Give the synthetic subject `s` the hidden effect `name` at `value` (checked against the effect's range).
+fn hide(name: &str, value: f64, s: &mut SyntheticSubject) -> Result<()> {
+    match name {
         "none" => {}
         "strength" => {
-            if !(0.2..=5.0).contains(&value) {
-                return bad("outside 0.2–5");
-            }
             s.strength_flexors = value;
             s.strength_extensors = 1.0 / value;
         }
         "tendon_slack" | "optimal_fiber" => {
-            if !(0.8..=1.2).contains(&value) {
-                return bad("outside 0.8–1.2");
-            }
-            if effect.name == "tendon_slack" {
+            if name == "tendon_slack" {
                 s.tendon_slack_flexors = value;
                 s.tendon_slack_extensors = 2.0 - value;
             } else {
@@ -391,68 +448,38 @@ pub fn benchmark_subject(effect: &HiddenEffect, value: f64, seed: u64) -> Result
             }
         }
         "delay" => {
-            if !(0.0..=0.1).contains(&value) {
-                return bad("outside 0–0.1 s");
-            }
             s.buchanan.delay_s = value;
         }
         "activation_nonlinearity" => {
-            if !(-3.0..0.0).contains(&value) {
-                return bad("outside [−3, 0)");
-            }
             s.buchanan.shape_factor = value;
         }
         "activation_dynamics" => {
-            if !(0.005..=0.3).contains(&value) {
-                return bad("outside 5–300 ms");
-            }
             s.effects.activation_dynamics = Some(ActivationDynamicsParams { tau_act_s: value / 4.0, tau_deact_s: value });
         }
         "length_dependent_activation" => {
-            if !(0.0..=0.5).contains(&value) {
-                return bad("outside 0–0.5");
-            }
             s.effects.length_dependent_activation = Some(LengthDependentActivationParams::lloyd_besier(value));
         }
         "history" => {
-            if !(-50.0..=50.0).contains(&value) {
-                return bad("outside ±50 1/m");
-            }
             s.effects.history = Some(HistoryParams { k_shortening: value, k_stretch: value, tau_shortening_s: None, tau_stretch_s: None, ignore_stretch_before_shortening: false });
         }
         "fatigue" | "session_fatigue" => {
-            if !(0.0..=0.5).contains(&value) {
-                return bad("outside 0–0.5 1/s");
-            }
-            s.effects.fatigue = Some(FatigueParams { f: value, across_trials: effect.name == "session_fatigue", ..FatigueParams::default() });
+            s.effects.fatigue = Some(FatigueParams { f: value, across_trials: name == "session_fatigue", ..FatigueParams::default() });
         }
         "session_potentiation" => {
-            if !(0.0..=3.0).contains(&value) {
-                return bad("outside 0–3");
-            }
             s.effects.potentiation = Some(PotentiationParams { gain: value, tau_on_s: 1.0, tau_off_s: 60.0, across_trials: true });
         }
         "angle_offset" => {
-            if value.abs() > 20.0 {
-                return bad("beyond ±20°");
-            }
             s.measurement.angle_offset_deg = value;
         }
         "torque_offset" => {
-            if value.abs() > 20.0 {
-                return bad("beyond ±20 N m");
-            }
             s.measurement.torque_offset_nm = value;
         }
         "gravity_correction_error" => {
-            if value.abs() > 1.0 {
-                return bad("beyond ±1");
-            }
             s.measurement.gravity_correction_error = value;
         }
         other => return Err(Error::invalid("<hidden effect>", other, "unknown effect", "see --help")),
     }
-    Ok(s)
+    Ok(())
 }
 
 fn fmt(v: f64) -> String {
@@ -501,7 +528,6 @@ pub fn write_session(model: &Model, subject: &SyntheticSubject, trials: &[Synthe
     }
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let rate = subject.emg_rate_hz;
-    let record_hz: f64 = 500.0;
     let mut paths = Vec::new();
     let mut rng = ChaCha8Rng::seed_from_u64(subject.seed ^ 0x7e57);
     let mut session_time = 0.0;
@@ -509,107 +535,134 @@ pub fn write_session(model: &Model, subject: &SyntheticSubject, trials: &[Synthe
     for (ti, t) in trials.iter().enumerate() {
         session_time += if ti == 0 { 0.0 } else { t.rest_before_s };
         let trial_start = session_time;
-        // Raw EMG per channel and its MVC envelope value (seed 003 chain).
-        let mut raw = BTreeMap::new();
-        let mut mvc = BTreeMap::new();
-        for (ci, (ch, knots)) in t.efforts.iter().enumerate() {
-            let seed = subject.seed.wrapping_mul(7919).wrapping_add((ti * 16 + ci) as u64);
-            let mvc_raw = emg::synthetic::emg(ch, &emg::synthetic::Profile { knots: vec![(0.0, 1.0)] }, 3.0, rate, seed ^ 0x5eed, 0.0);
-            let env = Chain::preset("seed003", Normalisation::Mvc { value: 1.0 })?.apply(&mvc_raw)?;
-            let (a, b) = ((1.0 * rate) as usize, (2.0 * rate) as usize);
-            let mut mid: Vec<f64> = env.samples[a..b].to_vec();
-            mid.sort_by(|a, b| a.total_cmp(b));
-            mvc.insert(ch.clone(), mid[mid.len() / 2]);
-            raw.insert(ch.clone(), emg::synthetic::emg(ch, &emg::synthetic::Profile { knots: knots.clone() }, t.duration_s + 0.1, rate, seed, 0.01));
-        }
+        let (raw, mvc) = raw_emg(subject, ti, t)?;
         // Write the raw EMG with 9 significant digits, then process what was written, as the loader will.
         let emg_name = format!("{}_emg.csv", t.name);
-        let emg_path = dir.join(&emg_name);
-        let n = raw.values().next().map(|c| c.samples.len()).unwrap_or(0);
-        let mut s = String::from("# generated by brachium synth-session: synthetic raw EMG (V), not a measurement\ntime_s");
-        for ch in raw.keys() {
-            s.push(',');
-            s.push_str(ch);
-        }
-        s.push('\n');
-        let mut written: BTreeMap<String, Vec<f64>> = raw.keys().map(|k| (k.clone(), Vec::with_capacity(n))).collect();
-        for i in 0..n {
-            s.push_str(&fmt(i as f64 / rate));
-            for (ch, c) in &raw {
-                let v = fmt(c.samples[i]);
-                written.get_mut(ch).unwrap().push(v.parse().unwrap());
-                s.push(',');
-                s.push_str(&v);
-            }
-            s.push('\n');
-        }
-        crate::safe_write::write_atomic(&emg_path, s.as_bytes())?;
+        let written = write_emg_csv(&dir.join(&emg_name), &raw, rate)?;
         let envelopes: BTreeMap<String, emg::Channel> = written
             .iter()
             .map(|(ch, v)| Ok((ch.clone(), Chain::preset("seed003", Normalisation::Mvc { value: mvc[ch] })?.apply(&emg::Channel { name: ch.clone(), rate, samples: v.clone() })?)))
             .collect::<Result<_>>()?;
-        let drive: BTreeMap<String, emg::Channel> = match subject.drive {
+        let drive = match subject.drive {
             TruthDrive::ProcessedEmg => envelopes,
-            TruthDrive::NeuralDrive => t
-                .efforts
-                .iter()
-                .map(|(ch, knots)| {
-                    let p = emg::synthetic::Profile { knots: knots.clone() };
-                    let samples = (0..=((t.duration_s + 0.1) * 1000.0) as usize).map(|i| p.at(i as f64 / 1000.0)).collect();
-                    (ch.clone(), emg::Channel { name: ch.clone(), rate: 1000.0, samples })
-                })
-                .collect(),
+            TruthDrive::NeuralDrive => neural_drive(t),
         };
         let mut ctl = EmgPlayback { envelopes: (0..truth.mtcs.len()).map(|k| drive.get(&synthetic_channel(&truth, k)).cloned()).collect(), default: 0.0 };
-        let opts = SimOptions { record_every: (1.0 / (record_hz * 0.5e-3)).round() as usize, ..Default::default() };
+        let opts = SimOptions { record_every: (1.0 / (RECORD_HZ * 0.5e-3)).round() as usize, ..Default::default() };
         let (res, end_state, weight) = simulate_trial(&truth, t, &opts, &mut ctl, carry.as_deref().map(|c| (c, t.rest_before_s)))?;
         carry = Some(end_state);
         session_time += t.duration_s;
-        let me = &subject.measurement;
-        // Data CSV with torque noise.
         let data_name = format!("{}.csv", t.name);
-        let data_path = dir.join(&data_name);
-        let mut d = String::from("# generated by brachium synth-session: synthetic dynamometer data, not a measurement\ntime_s,elbow_deg,elbow_velocity_dps,torque_nm\n");
-        for i in 0..res.len() {
-            let (u1, u2): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random::<f64>());
-            let noise = subject.torque_noise_nm * (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
-            // The machine records the lever: angle offset, torque offset and drift, the weight torque its correction missed.
-            let recorded = res.torque[i] + me.torque_offset_nm + me.torque_drift_nm_per_s * (trial_start + res.time[i]) + me.gravity_correction_error * weight[i];
-            d.push_str(&format!("{},{},{},{}\n", fmt(res.time[i]), fmt(res.elbow[i].to_degrees() + me.angle_offset_deg), fmt(res.elbow_velocity[i].to_degrees()), fmt(recorded + noise)));
-        }
-        crate::safe_write::write_atomic(&data_path, d.as_bytes())?;
-        let mut channels: BTreeMap<String, Vec<String>> = BTreeMap::new();
-        for (k, m) in truth.mtcs.iter().enumerate() {
-            channels.entry(synthetic_channel(&truth, k)).or_default().push(m.name.clone());
-        }
-        let sidecar = TrialFile {
-            format: TRIAL_FORMAT.into(),
-            name: t.name.clone(),
-            subject: Some(format!("synthetic subject (seed {})", subject.seed)),
-            side: "right".into(),
-            data: PathBuf::from(&data_name),
-            sample_rate_hz: record_hz,
-            columns: Columns { time: "time_s".into(), angle: "elbow_deg".into(), velocity: Some("elbow_velocity_dps".into()), torque: Some("torque_nm".into()) },
-            units: Units::default(),
-            protocol: t.mode,
-            dynamometer: DynamometerSettings::default(),
-            effort: None,
-            session_time_s: Some(trial_start),
-            analysis_windows_s: None,
-            emg: EmgSection {
-                file: Some(PathBuf::from(&emg_name)),
-                time_column: Some("time_s".into()),
-                sample_rate_hz: rate,
-                chain: "seed003".into(),
-                normalisation: NormSpec::Mvc { values: mvc.clone() },
-                default_excitation: 0.0,
-                channels,
-            },
-        };
+        write_data_csv(&dir.join(&data_name), &res, &weight, subject, trial_start, &mut rng)?;
+        let sidecar = sidecar(&truth, subject, t, &data_name, &emg_name, mvc, trial_start);
         let side_path = dir.join(format!("{}.toml", t.name));
         let text = format!("# generated by brachium synthetic session (true subject: see the calibration docs)\n{}", toml::to_string(&sidecar).map_err(|e| Error::parse("trial sidecar", e))?);
         crate::safe_write::write_atomic(&side_path, text.as_bytes())?;
         paths.push(side_path);
     }
     Ok(paths)
+}
+
+/// Rows per second of the synthetic sessions' data CSVs.
+const RECORD_HZ: f64 = 500.0;
+
+/// Trial `ti`'s raw EMG per channel, and each channel's MVC envelope value (seed 003 chain).
+fn raw_emg(subject: &SyntheticSubject, ti: usize, t: &SyntheticTrial) -> Result<(BTreeMap<String, emg::Channel>, BTreeMap<String, f64>)> {
+    let rate = subject.emg_rate_hz;
+    let mut raw = BTreeMap::new();
+    let mut mvc = BTreeMap::new();
+    for (ci, (ch, knots)) in t.efforts.iter().enumerate() {
+        let seed = subject.seed.wrapping_mul(7919).wrapping_add((ti * 16 + ci) as u64);
+        let mvc_raw = emg::synthetic::emg(ch, &emg::synthetic::Profile { knots: vec![(0.0, 1.0)] }, 3.0, rate, seed ^ 0x5eed, 0.0);
+        let env = Chain::preset("seed003", Normalisation::Mvc { value: 1.0 })?.apply(&mvc_raw)?;
+        let (a, b) = ((1.0 * rate) as usize, (2.0 * rate) as usize);
+        let mut mid: Vec<f64> = env.samples[a..b].to_vec();
+        mid.sort_by(|a, b| a.total_cmp(b));
+        mvc.insert(ch.clone(), mid[mid.len() / 2]);
+        raw.insert(ch.clone(), emg::synthetic::emg(ch, &emg::synthetic::Profile { knots: knots.clone() }, t.duration_s + 0.1, rate, seed, 0.01));
+    }
+    Ok((raw, mvc))
+}
+
+/// Write the raw EMG CSV (9 significant digits); returns the values as written.
+fn write_emg_csv(path: &Path, raw: &BTreeMap<String, emg::Channel>, rate: f64) -> Result<BTreeMap<String, Vec<f64>>> {
+    let n = raw.values().next().map(|c| c.samples.len()).unwrap_or(0);
+    let mut s = String::from("# generated by brachium synth-session: synthetic raw EMG (V), not a measurement\ntime_s");
+    for ch in raw.keys() {
+        s.push(',');
+        s.push_str(ch);
+    }
+    s.push('\n');
+    let mut written: BTreeMap<String, Vec<f64>> = raw.keys().map(|k| (k.clone(), Vec::with_capacity(n))).collect();
+    for i in 0..n {
+        s.push_str(&fmt(i as f64 / rate));
+        for (ch, c) in raw {
+            let v = fmt(c.samples[i]);
+            written.get_mut(ch).unwrap().push(v.parse().unwrap());
+            s.push(',');
+            s.push_str(&v);
+        }
+        s.push('\n');
+    }
+    crate::safe_write::write_atomic(path, s.as_bytes())?;
+    Ok(written)
+}
+
+/// The neural drive itself (the effort profiles at 1 kHz), as the true subject's excitation.
+fn neural_drive(t: &SyntheticTrial) -> BTreeMap<String, emg::Channel> {
+    t.efforts
+        .iter()
+        .map(|(ch, knots)| {
+            let p = emg::synthetic::Profile { knots: knots.clone() };
+            let samples = (0..=((t.duration_s + 0.1) * 1000.0) as usize).map(|i| p.at(i as f64 / 1000.0)).collect();
+            (ch.clone(), emg::Channel { name: ch.clone(), rate: 1000.0, samples })
+        })
+        .collect()
+}
+
+/// Write the data CSV as the machine records it: angle offset, torque
+/// offset and drift, the weight torque its correction missed, and Gaussian
+/// torque noise (Box–Muller from `rng`).
+fn write_data_csv(path: &Path, res: &TrialResult, weight: &[f64], subject: &SyntheticSubject, trial_start: f64, rng: &mut ChaCha8Rng) -> Result<()> {
+    let me = &subject.measurement;
+    let mut d = String::from("# generated by brachium synth-session: synthetic dynamometer data, not a measurement\ntime_s,elbow_deg,elbow_velocity_dps,torque_nm\n");
+    for i in 0..res.len() {
+        let (u1, u2): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random::<f64>());
+        let noise = subject.torque_noise_nm * (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
+        let recorded = res.torque[i] + me.torque_offset_nm + me.torque_drift_nm_per_s * (trial_start + res.time[i]) + me.gravity_correction_error * weight[i];
+        d.push_str(&format!("{},{},{},{}\n", fmt(res.time[i]), fmt(res.elbow[i].to_degrees() + me.angle_offset_deg), fmt(res.elbow_velocity[i].to_degrees()), fmt(recorded + noise)));
+    }
+    crate::safe_write::write_atomic(path, d.as_bytes())
+}
+
+/// The trial's sidecar: its files, protocol, session time and EMG mapping.
+fn sidecar(truth: &Model, subject: &SyntheticSubject, t: &SyntheticTrial, data_name: &str, emg_name: &str, mvc: BTreeMap<String, f64>, trial_start: f64) -> TrialFile {
+    let mut channels: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for (k, m) in truth.mtcs.iter().enumerate() {
+        channels.entry(synthetic_channel(truth, k)).or_default().push(m.name.clone());
+    }
+    TrialFile {
+        format: TRIAL_FORMAT.into(),
+        name: t.name.clone(),
+        subject: Some(format!("synthetic subject (seed {})", subject.seed)),
+        side: "right".into(),
+        data: PathBuf::from(data_name),
+        sample_rate_hz: RECORD_HZ,
+        columns: Columns { time: "time_s".into(), angle: "elbow_deg".into(), velocity: Some("elbow_velocity_dps".into()), torque: Some("torque_nm".into()) },
+        units: Units::default(),
+        protocol: t.mode,
+        dynamometer: DynamometerSettings::default(),
+        effort: None,
+        session_time_s: Some(trial_start),
+        analysis_windows_s: None,
+        emg: EmgSection {
+            file: Some(PathBuf::from(emg_name)),
+            time_column: Some("time_s".into()),
+            sample_rate_hz: subject.emg_rate_hz,
+            chain: "seed003".into(),
+            normalisation: NormSpec::Mvc { values: mvc },
+            default_excitation: 0.0,
+            channels,
+        },
+    }
 }
