@@ -23,10 +23,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut cases: Vec<Case> = Vec::new();
     let mut options = DiscoveryOptions::default();
     if let Ok(e) = std::env::var("BRACHIUM_ENVELOPE") {
-        options.envelope = if e == "trial" { None } else { brachium::emg::Chain::preset_name(&e) };
+        options.envelope = if e == "trial" { None } else { Some(e.parse()?) };
     }
     options.error_model = !std::env::var("BRACHIUM_UNWEIGHTED").is_ok_and(|v| v == "1");
-    println!("EMG amplitude for discovery: {}; error model: {}", options.envelope.unwrap_or("each trial file's chain"), if options.error_model { "combined" } else { "none" });
+    println!("EMG amplitude for discovery: {}; error model: {}", options.envelope.map(|c| c.name()).unwrap_or("each trial file's chain"), if options.error_model { "combined" } else { "none" });
     for seed in seeds.clone() {
         for h in &effects {
             let dir = std::env::temp_dir().join(format!("brachium_bench_{}_{}_{}", std::process::id(), h.name, seed));

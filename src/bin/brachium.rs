@@ -183,7 +183,7 @@ impl SessionArgs {
     }
 
     /// As [`SessionArgs::load`], the EMG processed with `chain` (a preset) instead of each file's own.
-    fn load_with_chain(&self, chain: Option<&str>) -> Result<(Model, Vec<brachium::protocol::trial::Trial>, brachium::fitting::calibration::CalibrationConfig)> {
+    fn load_with_chain(&self, chain: Option<brachium::emg::ChainPreset>) -> Result<(Model, Vec<brachium::protocol::trial::Trial>, brachium::fitting::calibration::CalibrationConfig)> {
         use brachium::fitting::calibration::CalibrationConfig;
         let m = Model::load(&self.model)?;
         let trials = load_session(&self.session, &m, chain)?;
@@ -437,7 +437,7 @@ struct GeometryArgs {
 }
 
 /// Load the trial sidecars of a session (directories are searched for `*.toml`).
-fn load_session(session: &[PathBuf], m: &Model, chain: Option<&str>) -> Result<Vec<brachium::protocol::trial::Trial>> {
+fn load_session(session: &[PathBuf], m: &Model, chain: Option<brachium::emg::ChainPreset>) -> Result<Vec<brachium::protocol::trial::Trial>> {
     let mut sidecars = Vec::new();
     for p in session {
         if p.is_dir() {
@@ -671,10 +671,7 @@ fn discover(DiscoverArgs { args, envelope, unweighted }: DiscoverArgs) -> Result
     use brachium::fitting::discovery;
     let envelope = match envelope.as_str() {
         "trial" => None,
-        name => Some(
-            brachium::emg::Chain::preset_name(name)
-                .ok_or_else(|| Error::invalid("<cli>", "--envelope", format!("`{name}`"), format!("use trial or one of {}", brachium::emg::Chain::PRESETS.join(", "))))?,
-        ),
+        name => Some(name.parse::<brachium::emg::ChainPreset>().map_err(|e| Error::invalid("<cli>", "--envelope", e, "use trial or a chain preset"))?),
     };
     // Loaded once, with the chain discovery uses: discover then has nothing to re-process.
     let (m, trials, cfg) = args.load_with_chain(envelope)?;

@@ -53,6 +53,53 @@ pub enum Step {
     ClampUnit,
 }
 
+/// The processing chains brachium ships, by the names trial files, protocol
+/// files and `--envelope` use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum ChainPreset {
+    /// Seed 003's (Buchanan et al. 2004).
+    #[serde(rename = "seed003")]
+    Seed003,
+    /// CEINMS's.
+    #[serde(rename = "ceinms")]
+    Ceinms,
+    /// Hof & van den Berg 1981's (seed 002).
+    #[serde(rename = "hof1981")]
+    Hof1981,
+    /// Sanger 2007's Bayesian amplitude estimate.
+    #[serde(rename = "sanger2007")]
+    Sanger2007,
+}
+
+impl ChainPreset {
+    /// Every preset.
+    pub const ALL: [ChainPreset; 4] = [ChainPreset::Seed003, ChainPreset::Ceinms, ChainPreset::Hof1981, ChainPreset::Sanger2007];
+
+    /// The name files use.
+    pub fn name(self) -> &'static str {
+        match self {
+            ChainPreset::Seed003 => "seed003",
+            ChainPreset::Ceinms => "ceinms",
+            ChainPreset::Hof1981 => "hof1981",
+            ChainPreset::Sanger2007 => "sanger2007",
+        }
+    }
+}
+
+impl std::fmt::Display for ChainPreset {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for ChainPreset {
+    type Err = String;
+    /// A preset by name; the error lists the names.
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        Self::ALL.iter().copied().find(|p| p.name() == s.trim()).ok_or_else(|| format!("unknown EMG chain `{s}`: use one of {}", Self::ALL.map(|p| p.name()).join(", ")))
+    }
+}
+
 /// A processing chain.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -129,22 +176,13 @@ impl Chain {
         }
     }
 
-    /// The preset names [`Chain::preset`] knows.
-    pub const PRESETS: [&'static str; 4] = ["seed003", "ceinms", "hof1981", "sanger2007"];
-
-    /// The preset called `name`, as a `'static` name, if there is one.
-    pub fn preset_name(name: &str) -> Option<&'static str> {
-        Chain::PRESETS.iter().find(|p| **p == name).copied()
-    }
-
-    /// A preset by name (`seed003`, `ceinms`, `hof1981`, `sanger2007`).
-    pub fn preset(name: &str, normalisation: Normalisation) -> Result<Chain> {
-        match name {
-            "seed003" => Ok(Chain::seed003(normalisation)),
-            "ceinms" => Ok(Chain::ceinms(normalisation)),
-            "hof1981" => Ok(Chain::hof1981(normalisation)),
-            "sanger2007" => Ok(Chain::sanger2007(normalisation)),
-            other => Err(Error::invalid("<emg chain>", "chain", format!("unknown chain `{other}`"), format!("use one of {}, or give the steps", Chain::PRESETS.join(", ")))),
+    /// A preset chain.
+    pub fn preset(preset: ChainPreset, normalisation: Normalisation) -> Chain {
+        match preset {
+            ChainPreset::Seed003 => Chain::seed003(normalisation),
+            ChainPreset::Ceinms => Chain::ceinms(normalisation),
+            ChainPreset::Hof1981 => Chain::hof1981(normalisation),
+            ChainPreset::Sanger2007 => Chain::sanger2007(normalisation),
         }
     }
 

@@ -7,7 +7,7 @@ pub mod chain;
 pub mod filter;
 pub mod synthetic;
 
-pub use chain::{Chain, Normalisation, Step};
+pub use chain::{Chain, ChainPreset, Normalisation, Step};
 
 use crate::error::{Error, Result};
 

@@ -17,7 +17,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::control::emg::EmgPlayback;
 use crate::emg::synthetic::synthetic_channel;
-use crate::emg::{self, Chain, Normalisation};
+use crate::emg::{self, Chain, ChainPreset, Normalisation};
 use crate::error::{Error, Result};
 use crate::model::{
     ActivationDynamicsParams, ActivationModel, BuchananParams, EffectsConfig, FatigueParams, HistoryParams, LengthDependentActivationParams, MeasurementParams, Model, PotentiationParams,
@@ -541,7 +541,7 @@ pub fn write_session(model: &Model, subject: &SyntheticSubject, trials: &[Synthe
         let written = write_emg_csv(&dir.join(&emg_name), &raw, rate)?;
         let envelopes: BTreeMap<String, emg::Channel> = written
             .iter()
-            .map(|(ch, v)| Ok((ch.clone(), Chain::preset("seed003", Normalisation::Mvc { value: mvc[ch] })?.apply(&emg::Channel { name: ch.clone(), rate, samples: v.clone() })?)))
+            .map(|(ch, v)| Ok((ch.clone(), Chain::preset(ChainPreset::Seed003, Normalisation::Mvc { value: mvc[ch] }).apply(&emg::Channel { name: ch.clone(), rate, samples: v.clone() })?)))
             .collect::<Result<_>>()?;
         let drive = match subject.drive {
             TruthDrive::ProcessedEmg => envelopes,
@@ -574,7 +574,7 @@ fn raw_emg(subject: &SyntheticSubject, ti: usize, t: &SyntheticTrial) -> Result<
     for (ci, (ch, knots)) in t.efforts.iter().enumerate() {
         let seed = subject.seed.wrapping_mul(7919).wrapping_add((ti * 16 + ci) as u64);
         let mvc_raw = emg::synthetic::emg(ch, &emg::synthetic::Profile { knots: vec![(0.0, 1.0)] }, 3.0, rate, seed ^ 0x5eed, 0.0);
-        let env = Chain::preset("seed003", Normalisation::Mvc { value: 1.0 })?.apply(&mvc_raw)?;
+        let env = Chain::preset(ChainPreset::Seed003, Normalisation::Mvc { value: 1.0 }).apply(&mvc_raw)?;
         let (a, b) = ((1.0 * rate) as usize, (2.0 * rate) as usize);
         let mut mid: Vec<f64> = env.samples[a..b].to_vec();
         mid.sort_by(|a, b| a.total_cmp(b));
@@ -659,7 +659,7 @@ fn sidecar(truth: &Model, subject: &SyntheticSubject, t: &SyntheticTrial, data_n
             file: Some(PathBuf::from(emg_name)),
             time_column: Some("time_s".into()),
             sample_rate_hz: subject.emg_rate_hz,
-            chain: "seed003".into(),
+            chain: ChainPreset::Seed003,
             normalisation: NormSpec::Mvc { values: mvc },
             default_excitation: 0.0,
             channels,

@@ -47,9 +47,9 @@ pub enum Drive {
         /// Random seed of the noise.
         #[serde(default = "seed")]
         seed: u64,
-        /// Processing chain (`seed003`, `ceinms`, `hof1981`).
+        /// Processing chain (`seed003`, `ceinms`, `hof1981`, `sanger2007`).
         #[serde(default = "chain")]
-        chain: String,
+        chain: crate::emg::ChainPreset,
     },
     /// Recorded EMG (and measured data) from a trial file.
     Trial {
@@ -70,8 +70,8 @@ fn ramp() -> f64 {
 fn seed() -> u64 {
     1
 }
-fn chain() -> String {
-    "seed003".into()
+fn chain() -> crate::emg::ChainPreset {
+    crate::emg::ChainPreset::Seed003
 }
 
 /// One trial of a protocol.

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::dynamometer::{DynamometerSettings, Mode};
-use crate::emg::{self, Chain, Channel, Normalisation};
+use crate::emg::{self, Chain, ChainPreset, Channel, Normalisation};
 use crate::error::{Error, Result, read_to_string};
 use crate::model::Model;
 
@@ -91,7 +91,7 @@ pub struct EmgSection {
     pub sample_rate_hz: f64,
     /// Processing chain preset (`seed003`, `ceinms`, `hof1981`, `sanger2007`).
     #[serde(default = "seed003")]
-    pub chain: String,
+    pub chain: ChainPreset,
     /// Normalisation.
     #[serde(default = "trial_max")]
     pub normalisation: NormSpec,
@@ -102,8 +102,8 @@ pub struct EmgSection {
     pub channels: BTreeMap<String, Vec<String>>,
 }
 
-fn seed003() -> String {
-    "seed003".into()
+fn seed003() -> ChainPreset {
+    ChainPreset::Seed003
 }
 fn trial_max() -> NormSpec {
     NormSpec::TrialMax
@@ -189,7 +189,7 @@ impl Trial {
 
     /// The same trial, its raw EMG processed again with the chain preset
     /// `chain` instead of the sidecar's (read from its files again).
-    pub fn with_chain(&self, model: &Model, chain: &str) -> Result<Trial> {
+    pub fn with_chain(&self, model: &Model, chain: ChainPreset) -> Result<Trial> {
         if self.file.emg.chain == chain {
             return Ok(self.clone());
         }
@@ -197,11 +197,11 @@ impl Trial {
     }
 
     /// Load a trial, processing its EMG with `chain` (a preset name) if given, else with the sidecar's `emg.chain`.
-    pub fn load_with_chain(path: &Path, model: &Model, chain: Option<&str>) -> Result<Trial> {
+    pub fn load_with_chain(path: &Path, model: &Model, chain: Option<ChainPreset>) -> Result<Trial> {
         let label = path.display().to_string();
         let mut file: TrialFile = toml::from_str(&read_to_string(path)?).map_err(|e| Error::parse(&label, e))?;
         if let Some(c) = chain {
-            file.emg.chain = c.to_string();
+            file.emg.chain = c;
         }
         if file.format != TRIAL_FORMAT {
             return Err(Error::invalid(&label, "format", format!("unknown format `{}`", file.format), format!("set format = \"{TRIAL_FORMAT}\"")));
@@ -342,7 +342,7 @@ fn read_excitations(file: &TrialFile, label: &str, dir: &Path, model: &Model, co
                 Normalisation::Mvc { value: *values.get(ch).ok_or_else(|| Error::invalid(label, format!("emg.normalisation.values.{ch}"), "no MVC value for this channel", "add one"))? }
             }
         };
-        let env = Chain::preset(&e.chain, norm)?.apply(raw)?;
+        let env = Chain::preset(e.chain, norm).apply(raw)?;
         for m in mtcs {
             let k = model.mtc_index(m).ok_or_else(|| {
                 Error::invalid(

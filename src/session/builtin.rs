@@ -1,5 +1,6 @@
 //! The built-in Biodex session of seed 003.
 
+use crate::emg::ChainPreset;
 use crate::model::Model;
 use crate::protocol::files::{Drive, PROTOCOL_FORMAT, ProtocolFile, SimSection, TrialSpec};
 use crate::protocol::{DynamometerSettings, Mode};
@@ -28,7 +29,7 @@ pub fn builtin_session(model: &Model, seed: u64) -> ProtocolFile {
                     name: format!("isometric_{a:03.0}deg_{dir}_{pct}"),
                     duration_s: Some(2.0),
                     mode: Mode::Isometric { angle_deg: a },
-                    drive: Drive::SyntheticEmg { agonists: agonists.into(), effort, co_contraction: 0.05, start_s: 0.2, ramp_s: 0.3, end_s: Some(1.5), seed: next_seed(), chain: "seed003".into() },
+                    drive: Drive::SyntheticEmg { agonists: agonists.into(), effort, co_contraction: 0.05, start_s: 0.2, ramp_s: 0.3, end_s: Some(1.5), seed: next_seed(), chain: ChainPreset::Seed003 },
                     effort: Some(effort),
                 });
             }
@@ -50,7 +51,7 @@ pub fn builtin_session(model: &Model, seed: u64) -> ProtocolFile {
                         ramp_s: 0.25,
                         end_s: Some(dur - 0.2),
                         seed: next_seed(),
-                        chain: "seed003".into(),
+                        chain: ChainPreset::Seed003,
                     },
                     effort: Some(effort),
                 });
@@ -61,7 +62,7 @@ pub fn builtin_session(model: &Model, seed: u64) -> ProtocolFile {
         name: "passive_10dps".into(),
         duration_s: Some((hi - lo) / 10.0 + 0.5),
         mode: Mode::Passive { from_deg: lo, to_deg: hi, velocity_dps: 10.0 },
-        drive: Drive::SyntheticEmg { agonists: String::new(), effort: 0.0, co_contraction: 0.0, start_s: 0.2, ramp_s: 0.2, end_s: None, seed: next_seed(), chain: "seed003".into() },
+        drive: Drive::SyntheticEmg { agonists: String::new(), effort: 0.0, co_contraction: 0.0, start_s: 0.2, ramp_s: 0.2, end_s: None, seed: next_seed(), chain: ChainPreset::Seed003 },
         effort: None,
     });
     ProtocolFile {

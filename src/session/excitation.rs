@@ -36,13 +36,13 @@ pub fn synthetic_excitation(model: &Model, drive: &Drive, duration: f64) -> Resu
         };
         let s = seed.wrapping_mul(1000).wrapping_add(ci as u64);
         let mvc_raw = emg::synthetic::emg(ch, &emg::synthetic::Profile { knots: vec![(0.0, 1.0)] }, 3.0, rate, s ^ 0x5eed, 0.0);
-        let mvc_env = Chain::preset(chain, Normalisation::Mvc { value: 1.0 })?.apply(&mvc_raw)?;
+        let mvc_env = Chain::preset(*chain, Normalisation::Mvc { value: 1.0 }).apply(&mvc_raw)?;
         let mut mid: Vec<f64> = mvc_env.samples[2000..4000].to_vec();
         mid.sort_by(|a, b| a.total_cmp(b));
         let mvc = mid[mid.len() / 2];
         let profile = emg::synthetic::Profile::plateau(*start_s, *ramp_s, end, level, 0.0);
         let raw = emg::synthetic::emg(ch, &profile, duration + 0.1, rate, s, 0.01);
-        env_of.insert(ch.clone(), Chain::preset(chain, Normalisation::Mvc { value: mvc })?.apply(&raw)?);
+        env_of.insert(ch.clone(), Chain::preset(*chain, Normalisation::Mvc { value: mvc }).apply(&raw)?);
     }
     let envelopes = (0..model.mtcs.len()).map(|k| Some(env_of[&synthetic_channel(model, k)].clone())).collect();
     Ok(EmgPlayback { envelopes, default: 0.0 })

@@ -74,7 +74,7 @@ pub struct DiscoveryOptions {
     pub replay_dt_s: f64,
     /// EMG chain preset the raw EMG is processed with again before discovery
     /// (`None`: each trial file's own chain).
-    pub envelope: Option<&'static str>,
+    pub envelope: Option<crate::emg::ChainPreset>,
     /// Weight every step by a combined additive and proportional torque
     /// error model ([`ErrorModel::fit_with_noise`] on the baseline's residuals).
     /// On by default: on seed 1 of the benchmark it names the delay the
@@ -94,7 +94,17 @@ impl Default for DiscoveryOptions {
     /// away (errors in variables); the Bayesian estimate carries less of it
     /// (the seed-1 clean control's EMG floor: 2.05 → 1.47 N m).
     fn default() -> Self {
-        Self { z_threshold: 2.0, min_gain: 0.15, screened: 6, max_effects: 2, refine_evals: 150, baseline_annealing_evals: 1, replay_dt_s: 0.004, envelope: Some("sanger2007"), error_model: true }
+        Self {
+            z_threshold: 2.0,
+            min_gain: 0.15,
+            screened: 6,
+            max_effects: 2,
+            refine_evals: 150,
+            baseline_annealing_evals: 1,
+            replay_dt_s: 0.004,
+            envelope: Some(crate::emg::ChainPreset::Sanger2007),
+            error_model: true,
+        }
     }
 }
 
