@@ -67,11 +67,11 @@ pub fn main_parameter(effect: &str) -> Option<(&'static str, Tolerance)> {
 pub fn score(hidden: &HiddenEffect, value: f64, seed: u64, d: &Discovery) -> Case {
     let right = match &d.answer {
         Answer::NoMissingEffect => hidden.control,
-        Answer::Missing { effects } => !hidden.control && effects.len() == 1 && effects[0] == hidden.name,
+        Answer::Missing { effects } => !hidden.control && effects.len() == 1 && effects[0].name() == hidden.name,
         Answer::Ambiguous { .. } => false,
     };
     let parameter = main_parameter(hidden.name)
-        .filter(|_| d.missing.iter().any(|m| m == hidden.name))
+        .filter(|_| d.missing.iter().any(|m| m.name() == hidden.name))
         .and_then(|(label, _)| d.improved.estimates.iter().find(|e| e.label == label || e.label == format!("{label}[all]")).map(|e| (e.label.clone(), e.value, value)));
     let parameter_ok = parameter.as_ref().and_then(|(_, v, t)| main_parameter(hidden.name).map(|(_, tol)| (v - t).abs() <= tol(*t)));
     Case {

@@ -8,11 +8,75 @@ use serde::Serialize;
 
 use crate::fitting::calibration::{Parameter, ParameterSpec};
 
+/// An effect discovery can name: a model component (or dynamometer-side
+/// error) the model file switches on, by the name reports use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+pub enum Effect {
+    /// electromechanical delay (Buchanan d).
+    #[serde(rename = "delay")]
+    Delay,
+    /// Buchanan's nonlinearity A.
+    #[serde(rename = "activation_nonlinearity")]
+    ActivationNonlinearity,
+    /// first-order activation dynamics after the neural filter.
+    #[serde(rename = "activation_dynamics")]
+    ActivationDynamics,
+    /// length-dependent activation l_opt(a).
+    #[serde(rename = "length_dependent_activation")]
+    LengthDependentActivation,
+    /// force depression and enhancement.
+    #[serde(rename = "history")]
+    History,
+    /// fatigue within a trial.
+    #[serde(rename = "fatigue")]
+    Fatigue,
+    /// fatigue across the session.
+    #[serde(rename = "session_fatigue")]
+    SessionFatigue,
+    /// potentiation across the session.
+    #[serde(rename = "session_potentiation")]
+    SessionPotentiation,
+    /// dynamometer angle offset.
+    #[serde(rename = "angle_offset")]
+    AngleOffset,
+    /// dynamometer torque offset and drift.
+    #[serde(rename = "torque_offset")]
+    TorqueOffset,
+    /// gravity correction error.
+    #[serde(rename = "gravity_correction_error")]
+    GravityCorrectionError,
+}
+
+impl Effect {
+    /// The name reports and `synth-session --effect` use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Effect::Delay => "delay",
+            Effect::ActivationNonlinearity => "activation_nonlinearity",
+            Effect::ActivationDynamics => "activation_dynamics",
+            Effect::LengthDependentActivation => "length_dependent_activation",
+            Effect::History => "history",
+            Effect::Fatigue => "fatigue",
+            Effect::SessionFatigue => "session_fatigue",
+            Effect::SessionPotentiation => "session_potentiation",
+            Effect::AngleOffset => "angle_offset",
+            Effect::TorqueOffset => "torque_offset",
+            Effect::GravityCorrectionError => "gravity_correction_error",
+        }
+    }
+}
+
+impl std::fmt::Display for Effect {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// A candidate effect and the parameters that switch it on.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Candidate {
-    /// Effect name (as the discovery report and `synth-session --effect` spell it).
-    pub effect: &'static str,
+    /// The effect.
+    pub effect: Effect,
     /// What it is, in a line.
     pub description: &'static str,
     /// Parameters freed when it is tested, with their "off" value as start
@@ -35,8 +99,8 @@ impl Candidate {
     /// carried across trials), so at most one of them can be on.
     pub fn slot(&self) -> &'static str {
         match self.effect {
-            "fatigue" | "session_fatigue" => "fatigue",
-            e => e,
+            Effect::Fatigue | Effect::SessionFatigue => "fatigue",
+            e => e.name(),
         }
     }
 }
@@ -50,7 +114,7 @@ fn spec(name: Parameter, group: &str, range: [f64; 2], start: f64) -> ParameterS
 pub fn candidates(a0: f64) -> Vec<Candidate> {
     vec![
         Candidate {
-            effect: "delay",
+            effect: Effect::Delay,
             description: "electromechanical delay between the EMG and the activation (Buchanan d)",
             parameters: vec![spec(Parameter::Delay, "all", [0.0, 0.12], 0.03)],
             needs_session_time: false,
@@ -58,7 +122,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             discriminating_trial: "fast isometric onsets and offsets at two efforts: a delay shifts both alike, activation dynamics change their shapes",
         },
         Candidate {
-            effect: "activation_nonlinearity",
+            effect: Effect::ActivationNonlinearity,
             description: "curved EMG-to-activation relation (Buchanan A)",
             parameters: vec![spec(Parameter::ShapeFactor, "all", [-2.999, -0.001], a0.clamp(-2.9, -0.01))],
             needs_session_time: false,
@@ -66,7 +130,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             discriminating_trial: "an effort ladder (25, 50, 75, 100 %) at one angle: plateaus not proportional to the EMG",
         },
         Candidate {
-            effect: "activation_dynamics",
+            effect: Effect::ActivationDynamics,
             description: "first-order activation after the neural filter, faster rise than fall (Thelen 2003 τ_act, τ_deact)",
             parameters: vec![spec(Parameter::TauAct, "all", [0.002, 0.1], 0.015), spec(Parameter::TauDeact, "all", [0.005, 0.3], 0.05)],
             needs_session_time: false,
@@ -74,7 +138,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             discriminating_trial: "brief (100–200 ms) isometric bursts: rise and fall times differ, which a delay cannot do",
         },
         Candidate {
-            effect: "length_dependent_activation",
+            effect: Effect::LengthDependentActivation,
             description: "optimal fibre length growing at low activation, l_opt(a) = l_opt(1 + λ(1 − a)) (Lloyd & Besier 2003)",
             parameters: vec![spec(Parameter::LengthDependence, "all", [-0.3, 0.6], 0.0)],
             needs_session_time: false,
@@ -82,7 +146,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             discriminating_trial: "isometric holds at five or more angles at 25 % and at 100 % effort: the submaximal torque–angle curve peaks at a longer muscle",
         },
         Candidate {
-            effect: "history",
+            effect: Effect::History,
             description: "force depression after shortening and enhancement after stretch, per direction and group (Kosterina 2012 K·W)",
             parameters: vec![
                 spec(Parameter::HistoryShortening, "flexors", [-20.0, 20.0], 0.0),
@@ -95,7 +159,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             discriminating_trial: "ramp-then-hold trials ending at an angle that also has a plain isometric hold at the same effort",
         },
         Candidate {
-            effect: "fatigue",
+            effect: Effect::Fatigue,
             description: "fatigue within a trial (Xia & Frey-Law 3CC rate F)",
             parameters: vec![spec(Parameter::Fatigue, "all", [0.0, 0.5], 0.01)],
             needs_session_time: false,
@@ -103,7 +167,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             discriminating_trial: "one long (20–30 s) maximal isometric hold: the torque falls while the EMG holds",
         },
         Candidate {
-            effect: "session_fatigue",
+            effect: Effect::SessionFatigue,
             description: "fatigue carried from trial to trial, recovering in the rests (3CC across the session)",
             parameters: vec![spec(Parameter::SessionFatigue, "all", [0.0, 0.05], 0.001)],
             needs_session_time: true,
@@ -111,7 +175,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             discriminating_trial: "the same isometric hold at the start and at the end of the session, then again after a 10 min rest",
         },
         Candidate {
-            effect: "session_potentiation",
+            effect: Effect::SessionPotentiation,
             description: "post-activation potentiation carried from trial to trial, decaying in the rests",
             parameters: vec![spec(Parameter::SessionPotentiation, "all", [0.0, 3.0], 0.05)],
             needs_session_time: true,
@@ -119,7 +183,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             discriminating_trial: "a submaximal hold before and seconds after a maximal contraction",
         },
         Candidate {
-            effect: "angle_offset",
+            effect: Effect::AngleOffset,
             description: "dynamometer and elbow axes misaligned: recorded angle = anatomical + δ",
             parameters: vec![spec(Parameter::AngleOffset, "all", [-15.0, 15.0], 0.0)],
             needs_session_time: false,
@@ -127,7 +191,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             discriminating_trial: "a slow passive sweep over the whole range: the passive torque–angle curve shifts as a whole",
         },
         Candidate {
-            effect: "torque_offset",
+            effect: Effect::TorqueOffset,
             description: "torque zero not tared, or drifting over the session",
             parameters: vec![spec(Parameter::TorqueOffset, "all", [-10.0, 10.0], 0.0), spec(Parameter::TorqueDrift, "all", [-0.005, 0.005], 0.0)],
             needs_session_time: false,
@@ -135,7 +199,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             discriminating_trial: "rest periods with relaxed muscles at several angles, early and late in the session",
         },
         Candidate {
-            effect: "gravity_correction_error",
+            effect: Effect::GravityCorrectionError,
             description: "the machine's gravity correction leaves part of the limb's weight torque in",
             parameters: vec![spec(Parameter::GravityCorrectionError, "all", [-1.0, 1.0], 0.0)],
             needs_session_time: false,

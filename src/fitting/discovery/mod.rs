@@ -46,7 +46,7 @@ use serde::Serialize;
 
 pub use baseline::baseline_config;
 use baseline::{simulate_all, x_of};
-pub use candidates::{Candidate, candidates};
+pub use candidates::{Candidate, Effect, candidates};
 use cross_validation::Paired;
 use selection::{Current, Forward, Selection};
 
@@ -127,7 +127,7 @@ pub struct EffectParameter {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CandidateTest {
     /// Effect.
-    pub effect: String,
+    pub effect: Effect,
     /// Forward-selection round (0: on the baseline).
     pub round: usize,
     /// The screening's linearised held-out comparison with the current model.
@@ -158,7 +158,7 @@ pub enum Answer {
     /// These effects are missing (in the order they were added).
     Missing {
         /// Effect names.
-        effects: Vec<String>,
+        effects: Vec<Effect>,
     },
     /// No candidate predicts held-out trials better than the model as it is.
     NoMissingEffect,
@@ -177,7 +177,7 @@ impl Answer {
     /// The answer in a line: `history`, `delay + history`, `none`, `delay or activation_dynamics`.
     pub fn label(&self) -> String {
         match self {
-            Answer::Missing { effects } => effects.join(" + "),
+            Answer::Missing { effects } => effects.iter().map(|e| e.name()).collect::<Vec<_>>().join(" + "),
             Answer::NoMissingEffect => "none".into(),
             Answer::Ambiguous { effects, .. } => format!("{} or {}", effects[0], effects[1]),
         }
@@ -218,7 +218,7 @@ pub struct Discovery {
     /// The answer.
     pub answer: Answer,
     /// Effects named missing (empty for "none"; the better one for "X or Y").
-    pub missing: Vec<String>,
+    pub missing: Vec<Effect>,
     /// The decision's settings.
     pub options: DiscoveryOptions,
     /// Baseline parameters (labels).
@@ -234,7 +234,7 @@ pub struct Discovery {
     /// Residual RMS by protocol phase, before and after.
     pub phases: Vec<phases::PhaseRow>,
     /// An effect forward selection added and the backward pass dropped again.
-    pub dropped: Option<String>,
+    pub dropped: Option<Effect>,
     /// The torque error model the fits were weighted by (`None`: unweighted).
     pub error_model: Option<ErrorModel>,
     /// Timings.

@@ -3,7 +3,7 @@
 //! cross-validation, forward selection over rounds and the backward pass.
 
 use super::baseline::x_of;
-use super::candidates::Candidate;
+use super::candidates::{Candidate, Effect};
 use super::cross_validation::{Paired, linearise, paired};
 use super::{Answer, CandidateTest, DiscoveryOptions, EffectParameter, mean_rmse};
 use crate::error::{Error, Result};
@@ -24,7 +24,7 @@ pub(super) struct Forward {
     /// The model with the named effects.
     pub current: Current,
     /// Effects named, in the order added.
-    pub named: Vec<String>,
+    pub named: Vec<Effect>,
     /// Every candidate screened or tested.
     pub tests: Vec<CandidateTest>,
     /// "X or Y", when the evidence cannot tell two apart.
@@ -124,18 +124,18 @@ impl<'a> Selection<'a> {
     }
 
     /// The candidate of an effect name.
-    fn candidate(&self, effect: &str) -> &Candidate {
+    fn candidate(&self, effect: Effect) -> &Candidate {
         self.all.iter().find(|c| c.effect == effect).expect("candidate")
     }
 
     /// Forward selection from `current`, up to `options.max_effects` effects.
     pub fn forward(&self, mut current: Current, progress: &dyn Fn(&str)) -> Result<Forward> {
         let mut tests: Vec<CandidateTest> = Vec::new();
-        let mut named: Vec<String> = Vec::new();
+        let mut named: Vec<Effect> = Vec::new();
         let mut ambiguous: Option<Answer> = None;
         for round in 0..self.options.max_effects {
             // A candidate whose slot a named effect already holds cannot be added on top of it.
-            let held_slots: Vec<&str> = named.iter().map(|n| self.candidate(n).slot()).collect();
+            let held_slots: Vec<&str> = named.iter().map(|n| self.candidate(*n).slot()).collect();
             let pool: Vec<&Candidate> = self.all.iter().filter(|c| !held_slots.contains(&c.slot()) && (self.has_session_time || !c.needs_session_time)).collect();
             if pool.is_empty() {
                 break;
@@ -148,7 +148,7 @@ impl<'a> Selection<'a> {
                 let c = pool[s.index];
                 // Delay is always recalibrated: at d = 0 its linearisation sits on
                 // the bound, and a delay the filter poles absorbed looks like no gain.
-                if rank >= self.options.screened && c.effect != "delay" {
+                if rank >= self.options.screened && c.effect != Effect::Delay {
                     tests.push(untested(c, round, s.screen, &current));
                     continue;
                 }
@@ -163,7 +163,7 @@ impl<'a> Selection<'a> {
             match chosen {
                 Some(i) => {
                     let t = round_tests.swap_remove(i);
-                    named.push(t.test.effect.clone());
+                    named.push(t.test.effect);
                     current = Current { x: x_of(&t.result), config: t.config, result: t.result, held_out: t.errors };
                     if ambiguous.is_some() {
                         break;
@@ -231,7 +231,7 @@ impl<'a> Selection<'a> {
         let default_start = ps_start.start();
         let obj = Objective::new(self.model, &ps_start, &self.cal_replays, cfg.normalise_by_variance, cfg.fiber_length_penalty);
         let mut starts = vec![screened_start.to_vec(), default_start.clone()];
-        if c.effect == "delay" {
+        if c.effect == Effect::Delay {
             // A delay the poles absorbed sits in another basin: also start
             // from seed 003's presets (d = 40 ms, γ = −0.5) for the filter.
             let mut preset = default_start.clone();
@@ -306,7 +306,7 @@ impl<'a> Selection<'a> {
         let validation_ok = !(mean_rmse(&r, false) > mean_rmse(&current.result, false));
         let passes = converged && !all_off && validation_ok && cmp.gain >= self.options.min_gain && cmp.z >= self.options.z_threshold;
         let test = CandidateTest {
-            effect: c.effect.into(),
+            effect: c.effect,
             round,
             screening: s.screen,
             recalibrated: true,
@@ -332,9 +332,12 @@ impl<'a> Selection<'a> {
         if let (Some(&a), Some(&b)) = (passing.first(), passing.get(1)) {
             let between = paired(&round_tests[b].errors, &round_tests[a].errors);
             if between.z < 1.0 && round == 0 {
-                let ca = self.candidate(&round_tests[a].test.effect);
-                ambiguous =
-                    Some(Answer::Ambiguous { effects: [round_tests[a].test.effect.clone(), round_tests[b].test.effect.clone()], discriminating_trial: ca.discriminating_trial.into(), z: between.z });
+                let ca = self.candidate(round_tests[a].test.effect);
+                ambiguous = Some(Answer::Ambiguous {
+                    effects: [round_tests[a].test.effect.to_string(), round_tests[b].test.effect.to_string()],
+                    discriminating_trial: ca.discriminating_trial.into(),
+                    z: between.z,
+                });
             }
         }
         if chosen.is_none() && round == 0 {
@@ -347,7 +350,7 @@ impl<'a> Selection<'a> {
     /// baseline parameter known to stand in for it absorbed it: "X or Y".
     fn absorbed_alternative(&self, round_tests: &[RoundTest]) -> Option<Answer> {
         for RoundTest { test: t, .. } in round_tests {
-            let c = self.candidate(&t.effect);
+            let c = self.candidate(t.effect);
             let off = off_values(c);
             let clearly_on = t.parameters.iter().zip(&off).any(|(p, o)| p.jackknife_se.is_finite() && !p.at_bound && (p.interval[0] > *o || p.interval[1] < *o));
             let absorber = t.correlated.iter().find_map(|(a, b, r)| {
@@ -362,7 +365,7 @@ impl<'a> Selection<'a> {
             let as_good = t.held_out.is_some_and(|h| h.gain > 0.0 && h.z >= 1.0);
             if let (true, Some((other, _)), true) = (clearly_on, absorber, as_good) {
                 return Some(Answer::Ambiguous {
-                    effects: [t.effect.clone(), format!("{other} (the baseline's activation filter, slowed)")],
+                    effects: [t.effect.to_string(), format!("{other} (the baseline's activation filter, slowed)")],
                     discriminating_trial: c.discriminating_trial.into(),
                     z: t.held_out.map(|h| h.z).unwrap_or(f64::NAN),
                 });
@@ -374,10 +377,10 @@ impl<'a> Selection<'a> {
     /// Backward pass (DISCOVERY.md §6): with two effects named, drop the
     /// first when the second alone, refitted on the baseline, predicts the
     /// held-out trials as well. Returns the effect dropped.
-    pub fn backward(&self, forward: &mut Forward, baseline: Current, progress: &dyn Fn(&str)) -> Result<Option<String>> {
+    pub fn backward(&self, forward: &mut Forward, baseline: Current, progress: &dyn Fn(&str)) -> Result<Option<Effect>> {
         let named = &mut forward.named;
         progress(&format!("backward: {} without {}", named[1], named[0]));
-        let c = self.candidate(&named[1]);
+        let c = self.candidate(named[1]);
         let mut cfg = with_candidate(&baseline, c);
         // Start the second effect where the two-effect fit put it.
         let fitted_values: Vec<(String, f64)> = forward.current.result.estimates.iter().map(|e| (e.label.clone(), e.value)).collect();
@@ -404,7 +407,7 @@ impl<'a> Selection<'a> {
 /// The report's row for a candidate screened but not recalibrated.
 fn untested(c: &Candidate, round: usize, screen: Paired, current: &Current) -> CandidateTest {
     CandidateTest {
-        effect: c.effect.into(),
+        effect: c.effect,
         round,
         screening: screen,
         recalibrated: false,

@@ -4,9 +4,6 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Names of the effects, as model files and the discrepancy workflow spell them.
-pub const EFFECT_NAMES: &[&str] = &["history", "delay", "activation_dynamics", "fatigue", "length_dependent_activation", "potentiation"];
-
 /// Force depression and enhancement from the mechanical work done since
 /// stimulation onset (Kosterina et al. 2012, seed 001: F_mod = K_hist·W, added
 /// to the MTC force). brachium keeps the work of shortening W⁺ (done by the

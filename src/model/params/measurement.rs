@@ -32,9 +32,6 @@ pub struct MeasurementParams {
     pub gravity_correction_error: f64,
 }
 
-/// Names of the dynamometer-side effects, as the discrepancy workflow spells them.
-pub const MEASUREMENT_EFFECTS: &[&str] = &["angle_offset", "torque_offset", "gravity_correction_error"];
-
 impl MeasurementParams {
     /// Whether every error is zero.
     pub fn is_zero(&self) -> bool {
