@@ -9,7 +9,7 @@ mod common;
 use common::root;
 
 use brachium::fitting::discovery::DiscoveryOptions;
-use brachium::fitting::herzog_leonard::{cross_validate_history, fit_cat_soleus, fit_history};
+use brachium::fitting::history_fit::{cross_validate_history, fit_cat_soleus, fit_history};
 use brachium::protocol::herzog_leonard::{Direction, load};
 
 #[test]

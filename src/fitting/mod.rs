@@ -4,7 +4,7 @@
 pub mod benchmark;
 pub mod calibration;
 pub mod discovery;
-pub mod herzog_leonard;
+pub mod history_fit;
 pub mod synthetic;
 
 use argmin::core::{CostFunction, Executor, State};

@@ -9,7 +9,7 @@ use std::path::Path;
 use nalgebra::Vector3;
 
 use super::file::{self, ModelFile, MtcFile};
-use super::{Coordinate, Joint, JointKind, Link, Mtc, PathDef, PathPoint, PathWrap, PointCondition, Quadrant, WrapMethod, WrapObject, WrapShape, isometry_xyz};
+use super::{Coordinate, Joint, JointKind, Link, Mtc, PathDef, PathPoint, PathWrap, PointCondition, Quadrant, WrapMethod, WrapObject, isometry_xyz};
 use crate::error::{Error, Result};
 
 /// One coordinate per revolute joint, named by the model file where it says
@@ -86,17 +86,8 @@ impl<'a> Names<'a> {
     /// A `[[wrap_objects]]` entry: positive dimensions, finite pose, a known quadrant.
     pub fn wrap_object(&self, w: &file::WrapObjectFile) -> Result<WrapObject> {
         let body = self.link(&w.body, format!("wrap_objects[{}].body", w.name))?;
-        let shape = match w.shape {
-            file::WrapShapeFile::Cylinder { radius, length } => WrapShape::Cylinder { radius, length },
-            file::WrapShapeFile::Sphere { radius } => WrapShape::Sphere { radius },
-            file::WrapShapeFile::Ellipsoid { dimensions } => WrapShape::Ellipsoid { radii: Vector3::from(dimensions) },
-        };
-        let dims_ok = match shape {
-            WrapShape::Cylinder { radius, length } => radius > 0.0 && length > 0.0,
-            WrapShape::Sphere { radius } => radius > 0.0,
-            WrapShape::Ellipsoid { radii } => radii.iter().all(|r| *r > 0.0),
-        };
-        if !dims_ok || !w.translation.iter().chain(w.xyz_body_rotation.iter()).all(|v| v.is_finite()) {
+        let shape = w.shape;
+        if !shape.is_valid() || !w.translation.iter().chain(w.xyz_body_rotation.iter()).all(|v| v.is_finite()) {
             return Err(self.invalid(format!("wrap_objects[{}].shape", w.name), "dimensions must be positive and finite, pose finite", "give positive radii/lengths"));
         }
         let quadrant =

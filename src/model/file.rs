@@ -68,10 +68,11 @@ pub struct CoordinateFile {
 }
 
 /// Shape and size of a wrap surface (OpenSim semantics; the cylinder's axis is
-/// its local z, centred on z = 0).
+/// its local z, centred on z = 0), as the model file gives it and the
+/// geometry uses it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-pub enum WrapShapeFile {
+pub enum WrapShape {
     /// Cylinder of `radius` and `length` along local z.
     Cylinder {
         /// Radius (m).
@@ -79,16 +80,29 @@ pub enum WrapShapeFile {
         /// Length (m); tangent points beyond ±length/2 on both ends mean no wrap.
         length: f64,
     },
-    /// Sphere.
+    /// Sphere at the origin.
     Sphere {
         /// Radius (m).
         radius: f64,
     },
     /// Ellipsoid with semi-axes along local x, y, z.
     Ellipsoid {
-        /// Semi-axes (m).
-        dimensions: [f64; 3],
+        /// Semi-axes (m); `dimensions` in the file, as OpenSim names them.
+        #[serde(rename = "dimensions")]
+        radii: nalgebra::Vector3<f64>,
     },
+}
+
+impl WrapShape {
+    /// Every dimension positive and finite.
+    pub fn is_valid(&self) -> bool {
+        let ok = |v: f64| v.is_finite() && v > 0.0;
+        match *self {
+            WrapShape::Cylinder { radius, length } => ok(radius) && ok(length),
+            WrapShape::Sphere { radius } => ok(radius),
+            WrapShape::Ellipsoid { radii } => radii.iter().all(|r| ok(*r)),
+        }
+    }
 }
 
 /// A wrap surface fixed to a link.
@@ -100,7 +114,7 @@ pub struct WrapObjectFile {
     /// Link the surface is fixed to.
     pub body: String,
     /// Shape and dimensions.
-    pub shape: WrapShapeFile,
+    pub shape: WrapShape,
     /// Position of the surface frame in the link frame (m).
     pub translation: [f64; 3],
     /// Orientation as body-fixed X-Y-Z Euler angles (rad), as OpenSim's `xyz_body_rotation`.

@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::error::{Error, Result, read_to_string};
-pub use file::{MODEL_FORMAT, ModelFile};
+pub use file::{MODEL_FORMAT, ModelFile, WrapShape};
 pub use params::{
     ActivationDynamicsParams, ActivationModel, ActivationSpec, Arrangement, BuchananParams, CalciumRelation, ContractionModel, ContractionParams, CurveTable, DeGroote2016Params, DelayParams,
     EffectsConfig, FatigueParams, FirstOrderActivation, Haeufle2014Params, HatzeCalciumParams, HatzeGammaParams, HillParameters, HistoryParams, Hof1981Params, HofActiveStateParams,
@@ -137,28 +137,6 @@ impl Quadrant {
         let ax = ["x", "y", "z"][self.axis];
         if self.sign > 0 { ax.to_string() } else { format!("-{ax}") }
     }
-}
-
-/// Shape of a wrap surface.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum WrapShape {
-    /// Cylinder along local z, centred at the origin.
-    Cylinder {
-        /// Radius (m).
-        radius: f64,
-        /// Length (m).
-        length: f64,
-    },
-    /// Sphere at the origin.
-    Sphere {
-        /// Radius (m).
-        radius: f64,
-    },
-    /// Ellipsoid with semi-axes along the local axes.
-    Ellipsoid {
-        /// Semi-axes (m).
-        radii: Vector3<f64>,
-    },
 }
 
 /// A wrap surface fixed to a link.

@@ -6,7 +6,7 @@ use roxmltree::Node;
 use super::Skeleton;
 use super::xml::Ctx;
 use crate::error::Result;
-use crate::model::file::{MarkerFile, WrapObjectFile, WrapShapeFile};
+use crate::model::file::{MarkerFile, WrapObjectFile, WrapShape};
 use crate::model::{Quadrant, body_fixed_xyz_angles, isometry_xyz};
 
 /// The wrap objects of every body's `<WrapObjectSet>`, posed in the link frames.
@@ -24,17 +24,12 @@ pub(super) fn read_wrap_objects(ctx: &Ctx, sk: &Skeleton) -> Result<Vec<WrapObje
 fn read_wrap_object<'a>(ctx: &Ctx<'a>, w: Node<'a, 'a>, body: &str, link_from_body: &Isometry3<f64>) -> Result<WrapObjectFile> {
     let name = w.attribute("name").unwrap_or("").to_string();
     let shape = match w.tag_name().name() {
-        "WrapCylinder" => WrapShapeFile::Cylinder { radius: ctx.f64_req(w, "radius")?, length: ctx.f64_req(w, "length")? },
-        "WrapSphere" => WrapShapeFile::Sphere { radius: ctx.f64_req(w, "radius")? },
-        "WrapEllipsoid" => WrapShapeFile::Ellipsoid { dimensions: ctx.vec3_or(w, "dimensions", [-1.0; 3])? },
+        "WrapCylinder" => WrapShape::Cylinder { radius: ctx.f64_req(w, "radius")?, length: ctx.f64_req(w, "length")? },
+        "WrapSphere" => WrapShape::Sphere { radius: ctx.f64_req(w, "radius")? },
+        "WrapEllipsoid" => WrapShape::Ellipsoid { radii: ctx.vec3_or(w, "dimensions", [-1.0; 3])?.into() },
         other => return Err(ctx.err(w, format!("{other} is not supported (supported: WrapCylinder, WrapSphere, WrapEllipsoid)"))),
     };
-    let ok = match shape {
-        WrapShapeFile::Cylinder { radius, length } => radius > 0.0 && length > 0.0,
-        WrapShapeFile::Sphere { radius } => radius > 0.0,
-        WrapShapeFile::Ellipsoid { dimensions } => dimensions.iter().all(|d| *d > 0.0),
-    };
-    if !ok {
+    if !shape.is_valid() {
         return Err(ctx.err(w, "wrap object dimensions must be positive"));
     }
     let (translation, rotation) = (ctx.vec3_or(w, "translation", [0.0; 3])?, ctx.vec3_or(w, "xyz_body_rotation", [0.0; 3])?);
