@@ -5,10 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::params::{
-    ActivationModel, ContractionModel, ContractionParams, DeGroote2016Params, EffectsConfig, FirstOrderActivation, Haeufle2014Params, HillParameters, Hof1981Params, Lloyd2003Params,
-    MeasurementParams, Millard2012Params, Siebert2008Params, Thelen2003Curves, VanSoest1993Params,
-};
+use super::params::{ContractionModel, EffectsConfig, MeasurementParams, Millard2012Params};
 
 /// Version tag written into every model file.
 pub const MODEL_FORMAT: &str = "brachium-model/1";
@@ -142,69 +139,36 @@ pub struct MarkerFile {
     pub location: [f64; 3],
 }
 
-/// One MTC.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MtcFile {
-    /// MTC name.
-    pub name: String,
-    /// Groups it belongs to (`flexors`, `extensors`, anatomical groups…).
-    #[serde(default)]
-    pub groups: Vec<String>,
-    /// Contraction model for this MTC; absent means the model's default.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub contraction: Option<ContractionModel>,
-    /// Maximum isometric force F_max (N).
-    pub max_isometric_force: f64,
-    /// Optimal fibre length l_opt (m).
-    pub optimal_fiber_length: f64,
-    /// Tendon slack length l_ts (m).
-    pub tendon_slack_length: f64,
-    /// Pennation angle at optimal fibre length φ₀ (rad).
-    pub pennation_angle_at_optimal: f64,
-    /// Maximum contraction velocity (optimal fibre lengths per second).
-    pub max_contraction_velocity: f64,
-    /// Thelen 2003 curve parameters (used by `thelen2003`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub thelen2003: Option<Thelen2003Curves>,
-    /// Millard 2012 parameters kept from an OpenSim import.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub millard2012: Option<Millard2012Params>,
-    /// DeGroote–Fregly 2016 parameters (`degroote2016`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub degroote2016: Option<DeGroote2016Params>,
-    /// Lloyd & Besier 2003 / CEINMS parameters (`lloyd2003`, `lloyd2003_integrated`, `lloyd2003_stiff`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub lloyd2003: Option<Lloyd2003Params>,
-    /// Günther 2007 / Haeufle 2014 parameters (`haeufle2014`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub haeufle2014: Option<Haeufle2014Params>,
-    /// van Soest & Bobbert 1993 parameters (`vansoest1993`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub vansoest1993: Option<VanSoest1993Params>,
-    /// Hof & van den Berg 1981 parameters (`hof1981`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub hof1981: Option<Hof1981Params>,
-    /// Siebert et al. 2008 parameters (`siebert2008`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub siebert2008: Option<Siebert2008Params>,
-    /// Excitation→activation dynamics: OpenSim's first-order constants (a_min is used by every model).
-    #[serde(default)]
-    pub activation: FirstOrderActivation,
-    /// Excitation→activation model, when not OpenSim's first-order one.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub activation_dynamics: Option<ActivationModel>,
-    /// Physiological effects switched on for this MTC (replaces the model-wide `[effects]`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub effects: Option<EffectsConfig>,
-    /// Provenance of this MTC's definition.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub source: Option<String>,
-    /// Path points, origin first, insertion last.
-    pub path: Vec<PathPointFile>,
-    /// Wrap surfaces this path may wrap over, in the order OpenSim applies them.
-    #[serde(default)]
-    pub wraps: Vec<PathWrapFile>,
+super::muscle_fields::muscle_file_struct! {
+    /// One MTC of the model file.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct MtcFile {
+        /// MTC name.
+        pub name: String,
+        /// Groups it belongs to (`flexors`, `extensors`, anatomical groups…).
+        #[serde(default)]
+        pub groups: Vec<String>,
+        /// Contraction model for this MTC; absent means the model's default.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub contraction: Option<ContractionModel>,
+    }
+    then {
+        /// Millard 2012 parameters kept from an OpenSim import.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub millard2012: Option<Millard2012Params>,
+        /// Physiological effects switched on for this MTC (replaces the model-wide `[effects]`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub effects: Option<EffectsConfig>,
+        /// Provenance of this MTC's definition.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub source: Option<String>,
+        /// Path points, origin first, insertion last.
+        pub path: Vec<PathPointFile>,
+        /// Wrap surfaces this path may wrap over, in the order OpenSim applies them.
+        #[serde(default)]
+        pub wraps: Vec<PathWrapFile>,
+    }
 }
 
 /// A path point; `conditional` makes it a via point that is active only while
@@ -245,31 +209,6 @@ pub struct PathWrapFile {
     /// 1-based first and last path point considered (−1 = path end), OpenSim `range`.
     #[serde(default = "full_range")]
     pub range: [i32; 2],
-}
-
-impl MtcFile {
-    /// The model-specific parameter blocks of this MTC.
-    pub fn contraction_params(&self) -> ContractionParams {
-        ContractionParams {
-            degroote2016: self.degroote2016,
-            lloyd2003: self.lloyd2003.clone(),
-            haeufle2014: self.haeufle2014,
-            vansoest1993: self.vansoest1993,
-            hof1981: self.hof1981,
-            siebert2008: self.siebert2008,
-        }
-    }
-
-    /// The shared Hill parameters of this MTC.
-    pub fn hill(&self) -> HillParameters {
-        HillParameters {
-            max_isometric_force: self.max_isometric_force,
-            optimal_fiber_length: self.optimal_fiber_length,
-            tendon_slack_length: self.tendon_slack_length,
-            pennation_angle_at_optimal: self.pennation_angle_at_optimal,
-            max_contraction_velocity: self.max_contraction_velocity,
-        }
-    }
 }
 
 fn hybrid() -> String {

@@ -8,6 +8,7 @@
 pub mod addition;
 mod build;
 pub mod file;
+mod muscle_fields;
 pub mod muscle_file;
 pub mod osim;
 pub mod params;
