@@ -161,3 +161,56 @@ pub fn relative_path(from: &Path, to: &Path) -> String {
     parts.extend(bc[common..].iter().map(|c| c.as_os_str().to_string_lossy().to_string()));
     parts.join("/")
 }
+
+/// The file in a plots folder that lists the PNGs brachium wrote there, each
+/// with its SHA-256: a PNG has no room for a provenance mark in its header.
+pub const PLOT_MANIFEST: &str = ".brachium-plots";
+
+/// PNGs larger than this are never hashed (and so never taken for brachium's).
+const PLOT_HASH_LIMIT: u64 = 64 << 20;
+
+fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The (hash, file name) entries of the manifest beside `path`.
+fn plot_manifest(path: &Path) -> Vec<(String, String)> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let Some(bytes) = head_of(&dir.join(PLOT_MANIFEST), 1 << 20) else { return Vec::new() };
+    String::from_utf8_lossy(&bytes).lines().filter_map(|l| l.split_once("  ").map(|(h, f)| (h.to_string(), f.to_string()))).collect()
+}
+
+/// Refuse to replace a plot brachium did not write: it is missing, listed in
+/// the folder's [`PLOT_MANIFEST`] with its current SHA-256 (so a plot the
+/// user edited is kept), or `force` is set.
+pub fn check_overwrite_plot(path: &Path, force: bool) -> Result<()> {
+    if path.is_dir() {
+        return Err(Error::invalid(path.display().to_string(), "output", "is a directory", "give a file path"));
+    }
+    if force || !path.exists() || is_stream(path) {
+        return Ok(());
+    }
+    let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+    let ours = std::fs::metadata(path).is_ok_and(|m| m.is_file() && m.len() <= PLOT_HASH_LIMIT)
+        && head_of(path, PLOT_HASH_LIMIT as usize).is_some_and(|bytes| {
+            let h = sha256_hex(&bytes);
+            plot_manifest(path).iter().any(|(mh, f)| *f == name && *mh == h)
+        });
+    if ours { Ok(()) } else { Err(Error::WouldOverwrite { path: path.to_path_buf() }) }
+}
+
+/// Record the plot just written at `path` in its folder's [`PLOT_MANIFEST`].
+pub fn record_plot(path: &Path) -> Result<()> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+    let mut entries: Vec<(String, String)> = plot_manifest(path).into_iter().filter(|(_, f)| *f != name).collect();
+    entries.push((sha256_hex(&bytes), name));
+    entries.sort_by(|a, b| a.1.cmp(&b.1));
+    let mut text = format!("# {MARK}: the plots it wrote here (SHA-256, file); a plot changed since is never overwritten\n");
+    for (h, f) in &entries {
+        text.push_str(&format!("{h}  {f}\n"));
+    }
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    write_atomic(&dir.join(PLOT_MANIFEST), text.as_bytes())
+}

@@ -120,3 +120,24 @@ fn numerical_fallbacks_are_counted() {
     assert!(brachium::numerics::fallbacks::counts().get(kind).copied().unwrap_or(0) > before);
     assert!(brachium::numerics::fallbacks::summary().contains("illinois_root"));
 }
+
+#[test]
+fn a_users_plot_is_never_overwritten_and_brachiums_own_is() {
+    // The case: `calibrate --out` replaced a user's PNG in plots/.
+    use brachium::safe_write::{check_overwrite_plot, record_plot};
+    let d = scratch("plots");
+    let png = b"\x89PNG\r\n\x1a\nnot brachium's";
+    let users = d.join("isometric_045.png");
+    std::fs::write(&users, png).unwrap();
+    assert!(matches!(check_overwrite_plot(&users, false), Err(brachium::Error::WouldOverwrite { .. })));
+    // A plot brachium wrote and recorded may be replaced by the next run…
+    let ours = d.join("isokinetic_120.png");
+    std::fs::write(&ours, b"\x89PNG\r\n\x1a\nbrachium's plot").unwrap();
+    record_plot(&ours).unwrap();
+    assert!(check_overwrite_plot(&ours, false).is_ok());
+    // …unless the user changed it since; the user's own stays refused; --force overrides.
+    std::fs::write(&ours, b"\x89PNG\r\n\x1a\nedited by the user").unwrap();
+    assert!(check_overwrite_plot(&ours, false).is_err());
+    assert!(check_overwrite_plot(&users, false).is_err());
+    assert!(check_overwrite_plot(&users, true).is_ok());
+}

@@ -655,9 +655,8 @@ fn calibrate(CalibrateArgs { args }: CalibrateArgs) -> Result<()> {
         pb.set_message(format!("best {best:.5}"));
     })?;
     pb.finish_and_clear();
-    calibration::report::write_model(&m, &r, &out, force)?;
     let sims = calibration::replay_estimates(&m, replays, &cfg, &r)?;
-    calibration::report::write_outputs(&r, &sims, &out, force)?;
+    calibration::report::write_all(&m, &r, &sims, &out, force)?;
     println!("parameter,value,std_error,start,lo,hi");
     for e in &r.estimates {
         println!("{},{:.6},{},{:.6},{},{}", e.label, e.value, e.std_error.map(|s| format!("{s:.6}")).unwrap_or_default(), e.start, e.bounds[0], e.bounds[1]);

@@ -117,13 +117,17 @@ pub fn write_outputs(model: &Model, d: &Discovery, out: &Path, force: bool) -> R
     let md = out.join("discovery.md");
     let json = out.join("discovery.json");
     let plot_files: Vec<(String, String)> = d.series.iter().map(|t| (t.name.clone(), format!("plots/discovery_{}.png", t.name))).collect();
-    for p in [&md, &json].into_iter().cloned().chain(plot_files.iter().map(|(_, f)| out.join(f))) {
-        check_overwrite_data(&p, force)?;
+    for p in [&md, &json] {
+        check_overwrite_data(p, force)?;
+    }
+    for (_, f) in &plot_files {
+        crate::safe_write::check_overwrite_plot(&out.join(f), force)?;
     }
     crate::safe_write::check_overwrite(&out.join("model.toml"), force)?;
     std::fs::create_dir_all(out.join("plots")).map_err(|e| Error::io(out, e))?;
     for (t, (_, f)) in d.series.iter().zip(&plot_files) {
         plot_series(&out.join(f), &t.name, &t.time, &[("measured", &t.measured, BLACK), ("baseline", &t.baseline, BLUE), ("with the effects", &t.improved, RED)])?;
+        crate::safe_write::record_plot(&out.join(f))?;
     }
     crate::safe_write::write_atomic(&md, markdown(d, &plot_files).as_bytes())?;
     let mut v = serde_json::to_value(d).map_err(|e| Error::parse("discovery.json", e))?;
