@@ -32,7 +32,7 @@ use crate::geometry::GeometryState;
 use crate::model::Model;
 use crate::muscle::{self, ActivationDynamics, MtcUnit, UnitState};
 use crate::plant::{HingeDynamics, MassProps, Plant, PlantOptions, RangeStops};
-use crate::protocol::Dynamometer;
+use crate::protocol::{Dynamometer, DynamometerSettings};
 
 pub use crate::geometry::table::TABLE_STEP;
 
@@ -132,7 +132,7 @@ impl<'m> Simulation<'m> {
     pub fn new(model: &'m Model, opts: SimOptions, dyno: Option<Dynamometer>, elbow0: f64, ctl: &mut dyn Controller) -> Result<Self> {
         let elbow = model.elbow_coordinate();
         let nc = model.coordinates.len();
-        let popts = plant_options(model, &opts, dyno.as_ref())?;
+        let popts = plant_options(model, &opts, dyno.as_ref().map(|d| &d.settings))?;
         let (q, qdot0) = start_pose(model, &opts, elbow0)?;
         let plant = Plant::new(model, &popts, &q, &qdot0)?;
         let units = muscle::build(model, opts.muscle_model, opts.dt)?;
@@ -306,10 +306,21 @@ impl<'m> Simulation<'m> {
     }
 }
 
+/// The elbow's hinge dynamics (inertia about the axis, gravity torque) on a
+/// dynamometer with `settings`, the elbow starting at `elbow0` (rad): the
+/// plant a dynamometer trial runs on, built without muscles or geometry.
+pub fn dynamometer_hinge(model: &Model, settings: &DynamometerSettings, dt: f64, elbow0: f64) -> Result<HingeDynamics> {
+    let opts = SimOptions { dt, shoulder: Some(settings.shoulder_deg.to_radians()), ..Default::default() };
+    let popts = plant_options(model, &opts, Some(settings))?;
+    let (q, qdot0) = start_pose(model, &opts, elbow0)?;
+    let plant = Plant::new(model, &popts, &q, &qdot0)?;
+    plant.hinge(model.elbow_coordinate()).ok_or_else(|| Error::invalid("<model>", "elbow", "the elbow is not a hinge", "use a model with a revolute elbow"))
+}
+
 /// The plant's options for a trial: every coordinate but the elbow locked
 /// (the shoulder at the trial's angle), the machine's stops and lever mass
 /// with a dynamometer, the plant's own range stops without.
-fn plant_options(model: &Model, opts: &SimOptions, dyno: Option<&Dynamometer>) -> Result<PlantOptions> {
+fn plant_options(model: &Model, opts: &SimOptions, dyno: Option<&DynamometerSettings>) -> Result<PlantOptions> {
     let elbow = model.elbow_coordinate();
     let mut popts = PlantOptions::new(model);
     popts.dt = opts.dt;
@@ -324,14 +335,13 @@ fn plant_options(model: &Model, opts: &SimOptions, dyno: Option<&Dynamometer>) -
             };
         }
     }
-    let Some(d) = dyno else {
+    let Some(s) = dyno else {
         popts.stops = Some(RangeStops::default());
         return Ok(popts);
     };
     if model.shoulder_coordinate().is_some() && opts.shoulder.is_none() {
         return Err(Error::invalid("<trial>", "shoulder", "a dynamometer trial needs the shoulder locked", "set the shoulder angle of the trial"));
     }
-    let s = &d.settings;
     // The machine's own stops replace the plant's.
     popts.stops = None;
     if s.lever_mass > 0.0 || s.lever_inertia > 0.0 {

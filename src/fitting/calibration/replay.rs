@@ -17,7 +17,6 @@
 
 use std::sync::Arc;
 
-use crate::control::Constant;
 use crate::emg::Channel;
 use crate::error::{Error, Result};
 use crate::geometry::JointTable;
@@ -26,7 +25,6 @@ use crate::muscle::MtcUnit;
 use crate::numerics::sample_at;
 use crate::protocol::Dynamometer;
 use crate::protocol::trial::Trial;
-use crate::sim::Simulation;
 
 /// A measured trial prepared for replay on a fixed time grid.
 #[derive(Debug, Clone)]
@@ -103,19 +101,15 @@ impl ReplayTrial {
             None => vec![1.0; time.len()],
             Some(ws) => time.iter().map(|t| if ws.iter().any(|w| (w[0]..=w[1]).contains(t)) { 1.0 } else { 0.0 }).collect(),
         };
-        // The machine's plant at the trial's shoulder angle: the hinge (arm + lever) and the geometry table.
+        // The machine's plant at the trial's shoulder angle: the hinge (arm + lever), without muscles.
         let elbow = model.elbow_coordinate();
         let dyno = Dynamometer::new(
             crate::protocol::Mode::Isometric { angle_deg: angle[0].to_degrees().clamp(model.coordinates[elbow].range[0].to_degrees(), model.coordinates[elbow].range[1].to_degrees()) },
             trial.file.dynamometer,
             model.coordinates[elbow].range,
         );
-        let mut opts = crate::sim::SimOptions { dt, muscle_model: Some(crate::model::ContractionModel::Lloyd2003Stiff), table: Some(table.clone()), ..Default::default() };
-        opts.shoulder = Some(trial.file.dynamometer.shoulder_deg.to_radians());
-        let mut ctl = Constant { values: vec![0.0; model.mtcs.len()], as_activation: true };
         let start = dyno.start_angle().unwrap_or(angle[0]);
-        let sim = Simulation::new(model, opts, Some(dyno), start, &mut ctl)?;
-        let hinge = sim.hinge().cloned().ok_or_else(|| Error::invalid(&label, "model", "the elbow is not a hinge", "use a model with a revolute elbow"))?;
+        let hinge = crate::sim::dynamometer_hinge(model, &trial.file.dynamometer, dt, start)?;
         let corr = if trial.file.dynamometer.gravity_correction { 1.0 } else { 0.0 };
         let rigid_torque: Vec<f64> = (0..=n).map(|i| hinge.gravity_torque(angle[i]) * (1.0 - corr) - hinge.inertia * accel[i]).collect();
         let m = model.mtcs.len();
