@@ -60,6 +60,10 @@ fn write_results(model: &Model, results: &[TrialResult], efforts: &[Option<f64>]
     let Outputs { csv_dir, csv_file, rrd, inputs, force, quiet } = *o;
     let RecordingPose { dt, shoulder } = pose;
     // Every output is checked before the first write: never an input, never a file brachium did not write.
+    #[cfg(not(feature = "rerun"))]
+    if rrd.is_some() {
+        return Err(Error::invalid("<cli --rrd>", "rerun", "this build has no rerun support", "build with the default `rerun` feature, or leave out --rrd"));
+    }
     let mut outputs: Vec<std::path::PathBuf> = Vec::new();
     if let Some(dir) = csv_dir {
         outputs.extend(results.iter().map(|r| dir.join(format!("{}.csv", r.name))));
@@ -99,10 +103,7 @@ fn write_results(model: &Model, results: &[TrialResult], efforts: &[Option<f64>]
             pb.finish_and_clear();
         }
         #[cfg(not(feature = "rerun"))]
-        {
-            let _ = (path, dt, shoulder, quiet);
-            return Err(Error::invalid("<cli --rrd>", "rerun", "this build has no rerun support", "build with the default `rerun` feature"));
-        }
+        let _ = (path, dt, shoulder, quiet);
     }
     let _ = model;
     println!("{:<34} {:>7} {:>12} {:>9} {:>12} {:>9}", "trial", "effort", "peak flex", "at", "peak ext", "at");
