@@ -49,3 +49,38 @@ fn tendon_force_at_equilibrium_matches_opensim() {
     println!("{n} states: max relative tendon-force error {worst_f:.2e}, max fibre-velocity error {worst_v:.2e} m/s");
     assert!(n >= 20);
 }
+
+#[test]
+fn force_velocity_inverse_is_exact_on_every_branch() {
+    // Analytic: afalfv_for is the closed-form inverse of Thelen eqs 6–7 with
+    // OpenSim's extrapolations (`calcdlceN`), so dlcen(afalfv_for(v)) = v to
+    // rounding, on each branch: below zero force, shortening, lengthening,
+    // and beyond 0.95 f_len.
+    let m = arm26_thelen("BRA");
+    let mut worst: f64 = 0.0;
+    let mut branches = [0usize; 4];
+    for a in [0.01, 0.3, 1.0] {
+        for fal in [0.05, 0.6, 1.0] {
+            let afl = a * fal;
+            for k in 0..=400 {
+                // f_M from −0.5 a f_L to 2.2 a f_L: every branch.
+                let fm = afl * (-0.5 + 2.7 * k as f64 / 400.0);
+                let v = m.dlcen(a, fal, fm);
+                let back = m.afalfv_for(a, fal, v);
+                worst = worst.max((back - fm).abs() / afl);
+                let b = if fm <= 0.0 {
+                    0
+                } else if fm <= afl {
+                    1
+                } else if fm < 0.95 * 1.8 * afl {
+                    2
+                } else {
+                    3
+                };
+                branches[b] += 1;
+            }
+        }
+    }
+    assert!(branches.iter().all(|n| *n > 0), "every branch sampled: {branches:?}");
+    assert!(worst < 1e-12, "worst relative round-trip error {worst:e}");
+}

@@ -33,6 +33,10 @@ pub struct Thelen2003 {
     min_fiber_length: f64,
     e_toe: f64,
     k_lin: f64,
+    /// F_toe / (e^{k_toe} − 1), the toe region's scale (eq 1).
+    toe_scale: f64,
+    /// e^{k_PE} − 1, the passive curve's denominator (eq 2).
+    passive_denominator: f64,
 }
 
 const K_TOE: f64 = 3.0;
@@ -47,7 +51,9 @@ impl Thelen2003 {
         let k_lin = 0.67 / (e0 - e_toe);
         let height = hill.optimal_fiber_length * hill.pennation_angle_at_optimal.sin();
         let min_fiber_length = (height / MAX_PENNATION.sin()).max(0.01 * hill.optimal_fiber_length);
-        Thelen2003 { hill, curves, a_min, height, min_fiber_length, e_toe, k_lin }
+        let toe_scale = F_TOE / (K_TOE.exp() - 1.0);
+        let passive_denominator = curves.kshape_passive.exp() - 1.0;
+        Thelen2003 { hill, curves, a_min, height, min_fiber_length, e_toe, k_lin, toe_scale, passive_denominator }
     }
 
     /// Normalised tendon force f_SE(l̃_T) (Thelen eq 1, OpenSim constants).
@@ -56,7 +62,7 @@ impl Thelen2003 {
         if x > self.e_toe {
             self.k_lin * (x - self.e_toe) + F_TOE
         } else if x > 0.0 {
-            F_TOE / (K_TOE.exp() - 1.0) * ((K_TOE * x / self.e_toe).exp() - 1.0)
+            self.toe_scale * ((K_TOE * x / self.e_toe).exp() - 1.0)
         } else {
             0.0
         }
@@ -67,7 +73,7 @@ impl Thelen2003 {
         if x > self.e_toe {
             self.k_lin
         } else if x > 0.0 {
-            F_TOE / (K_TOE.exp() - 1.0) * (K_TOE / self.e_toe) * (K_TOE * x / self.e_toe).exp()
+            self.toe_scale * (K_TOE / self.e_toe) * (K_TOE * x / self.e_toe).exp()
         } else {
             0.0
         }
@@ -85,12 +91,12 @@ impl Thelen2003 {
     /// Passive force–length multiplier (Thelen eq 2).
     pub fn fpe(&self, lcen: f64) -> f64 {
         let (e0, k) = (self.curves.fmax_muscle_strain, self.curves.kshape_passive);
-        if lcen > 1.0 { ((k * (lcen - 1.0) / e0).exp() - 1.0) / (k.exp() - 1.0) } else { 0.0 }
+        if lcen > 1.0 { ((k * (lcen - 1.0) / e0).exp() - 1.0) / self.passive_denominator } else { 0.0 }
     }
 
     fn dfpe(&self, lcen: f64) -> f64 {
         let (e0, k) = (self.curves.fmax_muscle_strain, self.curves.kshape_passive);
-        if lcen > 1.0 { k / e0 * (k * (lcen - 1.0) / e0).exp() / (k.exp() - 1.0) } else { 0.0 }
+        if lcen > 1.0 { k / e0 * (k * (lcen - 1.0) / e0).exp() / self.passive_denominator } else { 0.0 }
     }
 
     /// Normalised fibre velocity from a·f_L·f_V (Thelen eqs 6–7, OpenSim's `calcdlceN`).
@@ -115,27 +121,34 @@ impl Thelen2003 {
         }
     }
 
-    /// a·f_L·f_V that gives normalised fibre velocity `vn` (inverse of [`Self::dlcen`]).
-    fn afalfv_for(&self, a: f64, fal: f64, vn: f64) -> f64 {
-        let f = |fm: f64| self.dlcen(a, fal, fm) - vn;
+    /// a·f_L·f_V that gives normalised fibre velocity `vn`: the inverse of
+    /// [`Self::dlcen`] in closed form, branch by branch (each branch of
+    /// Thelen eqs 6–7 is linear-fractional in f_M, each extrapolation linear).
+    pub fn afalfv_for(&self, a: f64, fal: f64, vn: f64) -> f64 {
+        let (af, flen) = (self.curves.af, self.curves.flen);
         let afl = a * fal;
-        let (mut lo, mut hi) = (-afl, afl * self.curves.flen);
-        for _ in 0..60 {
-            if f(lo) <= 0.0 {
-                break;
-            }
-            lo = lo * 2.0 - 1.0;
+        let g = 0.25 + 0.75 * a;
+        // Eq 7's slope factor above isometric: b = c (a f_L f_len − f_M).
+        let c = (2.0 + 2.0 / af) / (flen - 1.0);
+        let fm_e = FV_EXTRAPOLATION_THRESHOLD * afl * flen;
+        // The velocities where the curve turns linear: −g at f_M = 0, v_e at f_M = fm_e.
+        let v_e = g * (fm_e - afl) / (c * (afl * flen - fm_e));
+        if vn <= -g {
+            // Below zero force: slope g/(a f_L) · (1 + 1/A_f).
+            let slope = g / afl * (1.0 + 1.0 / af);
+            (vn + g) / slope
+        } else if vn <= 0.0 {
+            // Shortening (eq 6): v (a f_L + f_M/A_f) = g (f_M − a f_L).
+            afl * (vn + g) / (g - vn / af)
+        } else if vn < v_e {
+            // Lengthening (eq 7): v c (a f_L f_len − f_M) = g (f_M − a f_L).
+            afl * (g + vn * c * flen) / (g + vn * c)
+        } else {
+            // Beyond 0.95 f_len: OpenSim's linear extrapolation.
+            let b = c * (afl * flen - fm_e);
+            let slope = g / b + g * (fm_e - afl) / (b * b) * c;
+            fm_e + (vn - v_e) / slope
         }
-        for _ in 0..60 {
-            if f(hi) >= 0.0 {
-                break;
-            }
-            hi = hi * 2.0 + 1.0;
-        }
-        brent_root(&f, lo, hi, 1e-14, "thelen2003 force-velocity inverse").unwrap_or_else(|_| {
-            crate::numerics::fallbacks::note("thelen2003 force-velocity inverse without a root: a·f_L");
-            afl
-        })
     }
 
     fn pennation(&self, lce: f64) -> f64 {
