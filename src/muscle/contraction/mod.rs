@@ -133,7 +133,7 @@ pub fn integrate(model: &dyn Contraction, a: &MtcInput, b: &MtcInput, dt: f64, x
             model.evaluate(b, *x).1
         }
         Integrator::BackwardEuler => {
-            let k = implicit_stage(model, b, *x, dt);
+            let k = implicit_stage(model, b, *x, dt, None);
             *x = model.clamp(*x + dt * k);
             model.evaluate(b, *x).1
         }
@@ -141,9 +141,10 @@ pub fn integrate(model: &dyn Contraction, a: &MtcInput, b: &MtcInput, dt: f64, x
             const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
             let x0 = *x;
             let i1 = lerp(GAMMA);
-            let k1 = implicit_stage(model, &i1, x0, GAMMA * dt);
+            let k1 = implicit_stage(model, &i1, x0, GAMMA * dt, None);
             let base = x0 + (1.0 - GAMMA) * dt * k1;
-            let k2 = implicit_stage(model, b, base, GAMMA * dt);
+            // The first stage's slope is the second's prediction.
+            let k2 = implicit_stage(model, b, base, GAMMA * dt, Some(k1));
             *x = model.clamp(base + GAMMA * dt * k2);
             model.evaluate(b, *x).1
         }
@@ -153,12 +154,14 @@ pub fn integrate(model: &dyn Contraction, a: &MtcInput, b: &MtcInput, dt: f64, x
 /// Solve k = f(base + h k) for the stage slope k (safeguarded Newton on
 /// y = base + h k, derivative by a one-sided difference; the stage residual
 /// is solved to 1e-11 of the state's scale, well below the integration error).
-fn implicit_stage(model: &dyn Contraction, input: &MtcInput, base: f64, h: f64) -> f64 {
+/// Newton starts from `predicted` (a slope known to be close: the previous
+/// stage's), else from the explicit Euler step.
+fn implicit_stage(model: &dyn Contraction, input: &MtcInput, base: f64, h: f64, predicted: Option<f64>) -> f64 {
     let f = |y: f64| model.derivative(input, model.clamp(y));
     let scale = model.state_scale();
     let eps = 1e-7 * scale;
     let tol = 1e-11 * scale;
-    let mut y = model.clamp(base + h * f(base));
+    let mut y = model.clamp(base + h * predicted.unwrap_or_else(|| f(base)));
     for _ in 0..30 {
         let fy = f(y);
         let ry = y - base - h * fy;
