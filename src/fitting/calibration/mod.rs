@@ -17,6 +17,8 @@ pub mod refine;
 pub mod replay;
 pub mod report;
 
+use std::sync::Arc;
+
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -244,6 +246,13 @@ pub struct MtcValues {
 }
 
 /// The objective over a set of replay trials.
+///
+/// Each MTC's replay depends on the parameters only through that MTC's
+/// values, the activation filter and the angle offset ([`MtcKey`]); the
+/// objective keeps the last few replays of every MTC and re-runs only the
+/// MTCs whose key changed. A finite-difference column in one group's
+/// strength re-runs that group's MTCs alone, one in a torque offset none.
+/// The torque is summed in MTC order either way: the same bits as a full replay.
 pub struct Objective<'a> {
     /// The model.
     pub model: &'a Model,
@@ -255,7 +264,26 @@ pub struct Objective<'a> {
     pub weights: Vec<f64>,
     /// Add the fibre-length penalty.
     pub penalty: bool,
+    cache: std::sync::Mutex<Vec<Vec<Arc<MtcReplays>>>>,
 }
+
+/// What one MTC's replay depends on at a parameter vector.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct MtcKey {
+    values: MtcValues,
+    buchanan: BuchananParams,
+    angle_offset_deg: f64,
+}
+
+/// One MTC's part of every trial at one key.
+struct MtcReplays {
+    key: MtcKey,
+    per_trial: Vec<replay::MtcContribution>,
+}
+
+/// Replays kept per MTC: a finite-difference Jacobian alternates between
+/// the base point and one perturbed column.
+const CACHED_PER_MTC: usize = 3;
 
 impl<'a> Objective<'a> {
     /// Set up weights for `trials`.
@@ -277,7 +305,8 @@ impl<'a> Objective<'a> {
                 1.0 / (var.max(1e-6) * n)
             })
             .collect();
-        Self { model, params, trials, weights, penalty }
+        let cache = std::sync::Mutex::new(vec![Vec::new(); model.mtcs.len()]);
+        Self { model, params, trials, weights, penalty, cache }
     }
 
     /// Simulated torque of every trial at `x`.
@@ -285,7 +314,39 @@ impl<'a> Objective<'a> {
         let dt = self.trials.first().map(|t| t.dt).unwrap_or(0.002);
         let units = self.params.units(self.model, x, dt)?;
         let measurement = self.params.measurement(x);
-        self.trials.par_iter().map(|t| t.run(&units, &measurement)).collect()
+        let buchanan = self.params.buchanan(x);
+        let keys: Vec<MtcKey> = self.params.mtc_values(self.model, x).into_iter().map(|values| MtcKey { values, buchanan, angle_offset_deg: measurement.angle_offset_deg }).collect();
+        let mut runs: Vec<Option<Arc<MtcReplays>>> = {
+            let cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
+            keys.iter().zip(cache.iter()).map(|(key, kept)| kept.iter().find(|r| r.key == *key).cloned()).collect()
+        };
+        // The MTCs to re-run, every trial of each, in parallel.
+        let missing: Vec<usize> = (0..keys.len()).filter(|&k| runs[k].is_none()).collect();
+        let jobs: Vec<(usize, usize)> = missing.iter().flat_map(|&k| (0..self.trials.len()).map(move |t| (k, t))).collect();
+        let mut done: Vec<replay::MtcContribution> =
+            jobs.par_iter().map(|&(k, t)| self.trials[t].run_mtc(k, &units[k], measurement.angle_offset_deg)).collect::<Result<Vec<_>>>()?.into_iter().rev().collect();
+        let mut cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
+        for &k in &missing {
+            let per_trial: Vec<replay::MtcContribution> = (0..self.trials.len()).map(|_| done.pop().expect("one part per job")).collect();
+            let run = Arc::new(MtcReplays { key: keys[k], per_trial });
+            let kept = &mut cache[k];
+            if kept.len() >= CACHED_PER_MTC {
+                kept.remove(0);
+            }
+            kept.push(run.clone());
+            runs[k] = Some(run);
+        }
+        drop(cache);
+        let runs: Vec<Arc<MtcReplays>> = runs.into_iter().map(|r| r.expect("every MTC replayed")).collect();
+        Ok(self
+            .trials
+            .iter()
+            .enumerate()
+            .map(|(t, trial)| {
+                let parts: Vec<&replay::MtcContribution> = runs.iter().map(|r| &r.per_trial[t]).collect();
+                trial.combine(&parts, &measurement)
+            })
+            .collect())
     }
 
     /// Objective value at `x` (seed 003 eq 8.13, CEINMS weighting and penalty).

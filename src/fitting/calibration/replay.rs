@@ -186,7 +186,60 @@ impl ReplayTrial {
     /// Replay with muscle pipelines `units` (one per MTC, built for step `dt`)
     /// and the dynamometer-side errors `measurement`.
     pub fn run(&self, units: &[MtcUnit], measurement: &MeasurementParams) -> Result<ReplayOutput> {
+        let parts: Vec<MtcContribution> = units.iter().enumerate().map(|(k, u)| self.run_mtc(k, u, measurement.angle_offset_deg)).collect::<Result<_>>()?;
+        Ok(self.combine(&parts.iter().collect::<Vec<_>>(), measurement))
+    }
+
+    /// MTC `k`'s part of the replay with pipeline `unit`, the elbow angle
+    /// read `angle_offset_deg` off the anatomical one: its torque r·F at each
+    /// step and its fibre-length penalty.
+    pub fn run_mtc(&self, k: usize, unit: &MtcUnit, angle_offset_deg: f64) -> Result<MtcContribution> {
         let n = self.len();
+        let offset = angle_offset_deg.to_radians();
+        let (mut l_buf, mut v_buf, mut r_buf) = (Vec::new(), Vec::new(), Vec::new());
+        let (l, v, r) = if offset != 0.0 {
+            // The anatomical angle is the recorded one less the offset.
+            for i in 0..n {
+                let q = self.angle[i] - offset;
+                let arm = self.table.lever_arm(k, q);
+                l_buf.push(self.table.length(k, q));
+                v_buf.push(-arm * self.velocity[i]);
+                r_buf.push(arm);
+            }
+            (&l_buf, &v_buf, &r_buf)
+        } else {
+            (&self.length[k], &self.speed[k], &self.lever_arm[k])
+        };
+        let u = &self.excitation[k];
+        let lopt = unit.contraction.hill().optimal_fiber_length;
+        let mut torque = Vec::with_capacity(n);
+        let mut penalty = 0.0;
+        let mut st = unit.start(u[0], l[0], v[0], self.dt)?;
+        let (fatigue_x, potentiation_y) = self.carry_in[k];
+        if let Some(p) = unit.effects.config.fatigue.filter(|p| p.across_trials) {
+            st.effects.fatigue.fatigued = (p.f * fatigue_x).clamp(0.0, 1.0);
+        }
+        if let Some(p) = unit.effects.config.potentiation.filter(|p| p.across_trials) {
+            st.effects.potentiation.p = p.gain * potentiation_y;
+        }
+        torque.push(r[0] * st.out.force);
+        for i in 1..n {
+            let out = unit.advance(&mut st, u[i], l[i - 1], v[i - 1], l[i], v[i], self.dt);
+            torque.push(r[i] * out.force);
+            let ratio = out.fiber_length / lopt;
+            if (ratio - 1.0).abs() > 0.5 {
+                penalty += 100.0 * ratio * ratio;
+            }
+        }
+        if !torque.iter().all(|t| t.is_finite()) {
+            return Err(Error::Numerical { context: format!("replay of `{}`", self.name), message: format!("MTC {k} produced a non-finite force") });
+        }
+        Ok(MtcContribution { torque, penalty })
+    }
+
+    /// The machine's torque from every MTC's part (in MTC order) and the
+    /// dynamometer-side errors `measurement`.
+    pub fn combine(&self, parts: &[&MtcContribution], measurement: &MeasurementParams) -> ReplayOutput {
         let mut torque = self.rigid_torque.clone();
         let t0 = self.session_time_s.unwrap_or(0.0);
         let m = measurement;
@@ -195,51 +248,24 @@ impl ReplayTrial {
                 *t += m.torque_offset_nm + m.torque_drift_nm_per_s * (t0 + self.time[i]) + m.gravity_correction_error * self.gravity[i];
             }
         }
-        let offset = m.angle_offset_deg.to_radians();
         let mut penalty = 0.0;
-        let (mut l_buf, mut v_buf, mut r_buf) = (Vec::new(), Vec::new(), Vec::new());
-        for (k, unit) in units.iter().enumerate() {
-            let (l, v, r) = if offset != 0.0 {
-                // The anatomical angle is the recorded one less the offset.
-                l_buf.clear();
-                v_buf.clear();
-                r_buf.clear();
-                for i in 0..n {
-                    let q = self.angle[i] - offset;
-                    let arm = self.table.lever_arm(k, q);
-                    l_buf.push(self.table.length(k, q));
-                    v_buf.push(-arm * self.velocity[i]);
-                    r_buf.push(arm);
-                }
-                (&l_buf, &v_buf, &r_buf)
-            } else {
-                (&self.length[k], &self.speed[k], &self.lever_arm[k])
-            };
-            let u = &self.excitation[k];
-            let lopt = unit.contraction.hill().optimal_fiber_length;
-            let mut st = unit.start(u[0], l[0], v[0], self.dt)?;
-            let (fatigue_x, potentiation_y) = self.carry_in[k];
-            if let Some(p) = unit.effects.config.fatigue.filter(|p| p.across_trials) {
-                st.effects.fatigue.fatigued = (p.f * fatigue_x).clamp(0.0, 1.0);
+        for part in parts {
+            for (t, c) in torque.iter_mut().zip(&part.torque) {
+                *t += c;
             }
-            if let Some(p) = unit.effects.config.potentiation.filter(|p| p.across_trials) {
-                st.effects.potentiation.p = p.gain * potentiation_y;
-            }
-            torque[0] += r[0] * st.out.force;
-            for i in 1..n {
-                let out = unit.advance(&mut st, u[i], l[i - 1], v[i - 1], l[i], v[i], self.dt);
-                torque[i] += r[i] * out.force;
-                let ratio = out.fiber_length / lopt;
-                if (ratio - 1.0).abs() > 0.5 {
-                    penalty += 100.0 * ratio * ratio;
-                }
-            }
-            if !torque.iter().all(|t| t.is_finite()) {
-                return Err(Error::Numerical { context: format!("replay of `{}`", self.name), message: format!("MTC {k} produced a non-finite force") });
-            }
+            penalty += part.penalty;
         }
-        Ok(ReplayOutput { torque, penalty: penalty / n as f64 })
+        ReplayOutput { torque, penalty: penalty / self.len() as f64 }
     }
+}
+
+/// One MTC's part of a replay.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MtcContribution {
+    /// Its torque r·F at each step (N m).
+    pub torque: Vec<f64>,
+    /// Σ over steps of 100 (l/l_opt)² where |l/l_opt − 1| > 0.5.
+    pub penalty: f64,
 }
 
 /// Fatigue rates the across-trial carry is computed with (Frey-Law et al.
