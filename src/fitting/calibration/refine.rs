@@ -1,10 +1,21 @@
-//! Local least-squares refinement by Levenberg–Marquardt (the
-//! `levenberg-marquardt` crate, Moré's MINPACK algorithm) on the residual
-//! vector whose squared sum is the objective. Bounds by transformation: the
-//! optimiser works on z with θ = lo + (hi − lo)/(1 + e^{−z}). The Jacobian is
-//! by forward finite differences (seed 000 used sensitivity equations; with
-//! delays, splines and clamps in the pipeline, finite differences are the
-//! robust choice — step 1e-5 of z).
+//! Local least-squares refinement by a projected Levenberg–Marquardt
+//! method on the residual vector whose squared sum is the objective (Kanzow,
+//! Yamashita & Fukushima 2004, J Comput Appl Math 172:375, the box as the
+//! convex set; Marquardt's diagonal scaling; Nielsen's 1999 damping update).
+//! The bounds are kept by projection, not by a transformation: with the
+//! logistic map θ = lo + (hi − lo)/(1 + e^{−z}) the optimiser only crawls to
+//! an optimum on a bound (an effect that is absent, F → 0), each iteration
+//! shrinking θ − lo by a constant factor, and one that reached a bound could
+//! not leave it (on a 30-trial session: 82–223 evaluations per discovery
+//! recalibration with the map, 37–124 by projection, and the baseline's
+//! extensor tendon slack freed from its bound, objective 59.885 → 59.850).
+//! A parameter on a bound whose gradient points out of the box
+//! is held there for the step (the active set). The Jacobian is by forward
+//! finite differences of 10⁻⁶ of each parameter's range, stepping inwards at
+//! an upper bound (seed 000 used sensitivity equations; with delays, splines
+//! and clamps in the pipeline, finite differences are the robust choice).
+//! (The `levenberg-marquardt` crate, used before, has no bounds; the bounded
+//! solvers of `basin` or `scirs2-optimize` bring an ndarray stack for one routine.)
 //!
 //! Uncertainty (seed 000 Table 2 style): at the optimum, with the Jacobian J
 //! of the unweighted torque residuals in the natural parameters,
@@ -12,78 +23,111 @@
 //! (±1.96 SE) and the correlation matrix follow. The residual samples are
 //! serially correlated, so these intervals are optimistic lower bounds.
 
-use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
-use nalgebra_lm::{DMatrix, DVector, Dyn, Owned};
+use nalgebra::{DMatrix, DVector};
 
-/// Map z ↦ θ within [lo, hi].
-pub fn to_bounded(z: f64, b: [f64; 2]) -> f64 {
-    b[0] + (b[1] - b[0]) / (1.0 + (-z).exp())
-}
+/// Relative tolerance on the objective's reduction and on the step (MINPACK
+/// `lmder1`'s recommended √ε, Moré et al. 1980 §2): the Jacobian is by
+/// forward differences, so the objective is not known to better than that.
+pub const MINPACK_TOLERANCE: f64 = 1.490_116_119_384_765_6e-8;
 
-/// Map θ ↦ z (θ clamped just inside the bounds).
-pub fn to_free(x: f64, b: [f64; 2]) -> f64 {
-    let s = ((x - b[0]) / (b[1] - b[0])).clamp(1e-6, 1.0 - 1e-6);
-    (s / (1.0 - s)).ln()
-}
+/// Forward-difference step, as a fraction of each parameter's range.
+const JACOBIAN_STEP: f64 = 1e-6;
 
-struct Problem<'a> {
-    residuals: &'a (dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync),
-    bounds: &'a [[f64; 2]],
-    z: DVector<f64>,
-    evals: &'a std::cell::Cell<usize>,
-}
-
-impl Problem<'_> {
-    fn theta(&self, z: &DVector<f64>) -> Vec<f64> {
-        z.iter().zip(self.bounds).map(|(z, b)| to_bounded(*z, *b)).collect()
-    }
-}
-
-impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
-    type ResidualStorage = Owned<f64, Dyn>;
-    type JacobianStorage = Owned<f64, Dyn, Dyn>;
-    type ParameterStorage = Owned<f64, Dyn>;
-
-    fn set_params(&mut self, z: &DVector<f64>) {
-        self.z.copy_from(z);
-    }
-
-    fn params(&self) -> DVector<f64> {
-        self.z.clone()
-    }
-
-    fn residuals(&self) -> Option<DVector<f64>> {
-        self.evals.set(self.evals.get() + 1);
-        (self.residuals)(&self.theta(&self.z)).map(DVector::from_vec)
-    }
-
-    fn jacobian(&self) -> Option<DMatrix<f64>> {
-        let r0 = (self.residuals)(&self.theta(&self.z))?;
-        let p = self.z.len();
-        let mut j = DMatrix::zeros(r0.len(), p);
+/// Refine `x0` (natural parameters within `bounds`) with at most
+/// `max_evals` residual evaluations (Jacobian columns included); returns the
+/// refined point, the evaluations used and why the iteration stopped.
+pub fn refine(residuals: &(dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync), x0: &[f64], bounds: &[[f64; 2]], max_evals: usize) -> (Vec<f64>, usize, String) {
+    let p = x0.len();
+    let mut x: Vec<f64> = x0.iter().zip(bounds).map(|(v, b)| v.clamp(b[0], b[1])).collect();
+    let Some(r0) = residuals(&x) else { return (x, 1, "the residuals failed at the start".into()) };
+    let mut evals = 1;
+    let mut r = DVector::from_vec(r0);
+    let mut f = r.norm_squared();
+    let range: Vec<f64> = bounds.iter().map(|b| b[1] - b[0]).collect();
+    let mut mu: Option<f64> = None;
+    let mut nu = 2.0;
+    loop {
+        if evals + p + 1 > max_evals {
+            return (x, evals, format!("evaluation budget ({max_evals}) reached"));
+        }
+        // Jacobian in units of each parameter's range (columns comparable).
+        let mut j = DMatrix::zeros(r.len(), p);
         for c in 0..p {
-            let mut z = self.z.clone();
-            let h = 1e-5;
-            z[c] += h;
-            let r = (self.residuals)(&self.theta(&z))?;
-            self.evals.set(self.evals.get() + 1);
-            for i in 0..r0.len() {
-                j[(i, c)] = (r[i] - r0[i]) / h;
+            let mut h = JACOBIAN_STEP * range[c];
+            if x[c] + h > bounds[c][1] {
+                h = -h;
+            }
+            let mut xp = x.clone();
+            xp[c] += h;
+            evals += 1;
+            let Some(rc) = residuals(&xp) else { return (x, evals, "the residuals failed in a Jacobian column".into()) };
+            for (i, v) in rc.iter().enumerate() {
+                j[(i, c)] = (v - r[i]) / h * range[c];
             }
         }
-        Some(j)
+        let g = j.transpose() * &r;
+        // Active set: on a bound, pushed outwards by the gradient (a descent step −g).
+        let at_lo = |c: usize| x[c] <= bounds[c][0];
+        let at_hi = |c: usize| x[c] >= bounds[c][1];
+        let free: Vec<usize> = (0..p).filter(|&c| !(at_lo(c) && g[c] > 0.0) && !(at_hi(c) && g[c] < 0.0)).collect();
+        if free.is_empty() || free.iter().all(|&c| g[c] == 0.0) {
+            return (x, evals, "converged: projected gradient zero".into());
+        }
+        let jf = j.select_columns(free.iter());
+        let a = jf.transpose() * &jf;
+        let gf = DVector::from_iterator(free.len(), free.iter().map(|&c| g[c]));
+        let diag: Vec<f64> = (0..free.len()).map(|i| a[(i, i)].max(1e-12 * a.diagonal().max())).collect();
+        let mut m = mu.unwrap_or(1e-3);
+        loop {
+            let mut damped = a.clone();
+            for (i, d) in diag.iter().enumerate() {
+                damped[(i, i)] += m * d;
+            }
+            let Some(step) = damped.cholesky().map(|ch| ch.solve(&(-&gf))) else {
+                m *= nu;
+                nu *= 2.0;
+                continue;
+            };
+            // The projected trial point and the step actually taken.
+            let mut xt = x.clone();
+            for (i, &c) in free.iter().enumerate() {
+                xt[c] = (x[c] + step[i] * range[c]).clamp(bounds[c][0], bounds[c][1]);
+            }
+            let taken = DVector::from_iterator(free.len(), free.iter().map(|&c| (xt[c] - x[c]) / range[c]));
+            let predicted = -2.0 * gf.dot(&taken) - (&a * &taken).dot(&taken);
+            if evals + 1 > max_evals {
+                return (x, evals, format!("evaluation budget ({max_evals}) reached"));
+            }
+            evals += 1;
+            let trial = residuals(&xt).map(DVector::from_vec);
+            let ft = trial.as_ref().map(|t| t.norm_squared()).filter(|v| v.is_finite()).unwrap_or(f64::INFINITY);
+            if ft < f && predicted > 0.0 {
+                let rho = (f - ft) / predicted;
+                m *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
+                nu = 2.0;
+                mu = Some(m);
+                // MINPACK's tests: actual and predicted relative reductions, and the relative step.
+                let (reduction, predicted_reduction) = ((f - ft) / f, predicted / f);
+                let moved = taken.norm();
+                let size = free.iter().map(|&c| ((x[c] - bounds[c][0]) / range[c]).powi(2)).sum::<f64>().sqrt();
+                x = xt;
+                r = trial.expect("a finite trial");
+                f = ft;
+                if reduction <= MINPACK_TOLERANCE && predicted_reduction <= MINPACK_TOLERANCE {
+                    return (x, evals, "converged: relative reduction below tolerance".into());
+                }
+                if moved <= MINPACK_TOLERANCE * (size + MINPACK_TOLERANCE) {
+                    return (x, evals, "converged: step below tolerance".into());
+                }
+                break;
+            }
+            m *= nu;
+            nu *= 2.0;
+            if !m.is_finite() || m > 1e16 {
+                return (x, evals, "converged: no reducing step (damping exhausted)".into());
+            }
+        }
     }
-}
-
-/// Refine `x0` (natural parameters within `bounds`); returns the refined
-/// point, the evaluations used and why the iteration stopped.
-pub fn refine(residuals: &(dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync), x0: &[f64], bounds: &[[f64; 2]], max_evals: usize) -> (Vec<f64>, usize, String) {
-    let evals = std::cell::Cell::new(0);
-    let z0 = DVector::from_iterator(x0.len(), x0.iter().zip(bounds).map(|(x, b)| to_free(*x, *b)));
-    let problem = Problem { residuals, bounds, z: z0, evals: &evals };
-    let (problem, report) = LevenbergMarquardt::new().with_patience((max_evals / (x0.len() + 1)).max(1)).minimize(problem);
-    let x = problem.theta(&problem.z);
-    (x, evals.get(), format!("{:?}", report.termination))
 }
 
 /// Standard errors and correlations at `x` from the unweighted residuals.
