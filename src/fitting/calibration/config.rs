@@ -96,7 +96,7 @@ impl Default for AnnealingSettings {
     }
 }
 
-/// Local refinement settings (Levenberg–Marquardt).
+/// Local refinement settings (projected Levenberg–Marquardt).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RefineSettings {
@@ -106,6 +106,10 @@ pub struct RefineSettings {
     /// Maximum objective evaluations of the refinement.
     #[serde(default = "refine_evals")]
     pub max_evals: usize,
+    /// Stop when the objective's actual and predicted relative reductions
+    /// fall below this (default MINPACK's √ε).
+    #[serde(default = "refine_tolerance")]
+    pub tolerance: f64,
 }
 
 fn yes() -> bool {
@@ -114,10 +118,13 @@ fn yes() -> bool {
 fn refine_evals() -> usize {
     900
 }
+fn refine_tolerance() -> f64 {
+    super::refine::MINPACK_TOLERANCE
+}
 
 impl Default for RefineSettings {
     fn default() -> Self {
-        Self { enabled: true, max_evals: refine_evals() }
+        Self { enabled: true, max_evals: refine_evals(), tolerance: refine_tolerance() }
     }
 }
 
@@ -217,6 +224,9 @@ impl CalibrationConfig {
         }
         if self.annealing.max_evals == 0 {
             return Err(Error::invalid(label, "annealing.max_evals", "0 evaluations calibrate nothing", "give at least 1 (1 evaluates the start only; the default searches)"));
+        }
+        if !(self.refine.tolerance > 0.0 && self.refine.tolerance < 1.0) {
+            return Err(Error::invalid(label, "refine.tolerance", format!("{}", self.refine.tolerance), "give a relative tolerance in (0, 1), e.g. 1.5e-8 (the default)"));
         }
         if self.refine.enabled && self.refine.max_evals == 0 {
             return Err(Error::invalid(label, "refine.max_evals", "0 evaluations with refine.enabled = true", "give at least 1, or set refine.enabled = false"));

@@ -546,7 +546,7 @@ pub fn calibrate_replays(model: &Model, replays: &[ReplayTrial], config: &Calibr
     let sa = annealing::anneal(&f, &x0, &bounds, &config.annealing, config.seed, progress);
     let (x, refine_evals, refine_termination) = if config.refine.enabled {
         let res = |x: &[f64]| objective.residuals(x);
-        let (xr, n, why) = refine::refine(&res, &sa.x, &bounds, config.refine.max_evals);
+        let (xr, n, why) = refine::refine(&res, &sa.x, &bounds, config.refine.max_evals, config.refine.tolerance);
         let fr = objective.value(&xr);
         if fr <= sa.f { (xr, n, why) } else { (sa.x.clone(), n, format!("{why}; kept the annealing's point ({fr} > {})", sa.f)) }
     } else {

@@ -34,9 +34,11 @@ pub const MINPACK_TOLERANCE: f64 = 1.490_116_119_384_765_6e-8;
 const JACOBIAN_STEP: f64 = 1e-6;
 
 /// Refine `x0` (natural parameters within `bounds`) with at most
-/// `max_evals` residual evaluations (Jacobian columns included); returns the
-/// refined point, the evaluations used and why the iteration stopped.
-pub fn refine(residuals: &(dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync), x0: &[f64], bounds: &[[f64; 2]], max_evals: usize) -> (Vec<f64>, usize, String) {
+/// `max_evals` residual evaluations (Jacobian columns included), until the
+/// objective's relative reduction (actual and predicted) or the relative
+/// step falls below `tolerance`; returns the refined point, the evaluations
+/// used and why the iteration stopped.
+pub fn refine(residuals: &(dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync), x0: &[f64], bounds: &[[f64; 2]], max_evals: usize, tolerance: f64) -> (Vec<f64>, usize, String) {
     let p = x0.len();
     let mut x: Vec<f64> = x0.iter().zip(bounds).map(|(v, b)| v.clamp(b[0], b[1])).collect();
     let Some(r0) = residuals(&x) else { return (x, 1, "the residuals failed at the start".into()) };
@@ -113,10 +115,10 @@ pub fn refine(residuals: &(dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync), x0: &[f64
                 x = xt;
                 r = trial.expect("a finite trial");
                 f = ft;
-                if reduction <= MINPACK_TOLERANCE && predicted_reduction <= MINPACK_TOLERANCE {
+                if reduction <= tolerance && predicted_reduction <= tolerance {
                     return (x, evals, "converged: relative reduction below tolerance".into());
                 }
-                if moved <= MINPACK_TOLERANCE * (size + MINPACK_TOLERANCE) {
+                if moved <= tolerance * (size + tolerance) {
                     return (x, evals, "converged: step below tolerance".into());
                 }
                 break;

@@ -66,8 +66,11 @@ pub struct DiscoveryOptions {
     pub screened: usize,
     /// Effects named at most (forward selection rounds).
     pub max_effects: usize,
-    /// Levenberg–Marquardt evaluations of a candidate's recalibration.
+    /// Levenberg–Marquardt evaluations (Jacobian columns included) of a candidate's recalibration.
     pub refine_evals: usize,
+    /// Relative reduction of the objective at which every refinement of
+    /// discovery stops (the baseline's included).
+    pub refine_tolerance: f64,
     /// Annealing evaluations of the baseline calibration (at most the file's).
     pub baseline_annealing_evals: usize,
     /// Step of the kinematic replay (s); replaces the calibration file's.
@@ -86,7 +89,11 @@ pub struct DiscoveryOptions {
 impl Default for DiscoveryOptions {
     /// A 15 % held-out gain with z ≥ 2: the effect must explain a good part
     /// of what the EMG floor leaves and do so on most trials; six candidates per round; two effects at most;
-    /// 150 refinement and 1 annealing evaluations (the baseline is refined
+    /// 300 refinement evaluations stopped at a relative reduction of 10⁻⁶
+    /// (the decision turns on held-out differences of per cent, and the
+    /// folds refit by a Gauss–Newton step from the optimum: the last
+    /// MINPACK-tolerance iterations, a fifth of the evaluations, changed
+    /// no answer) and 1 annealing evaluation (the baseline is refined
     /// from the model's own values); a 4 ms replay (the EMG envelope is
     /// band-limited to 6 Hz); the EMG amplitude re-estimated with Sanger's
     /// Bayesian filter (`sanger2007`): a 6 Hz envelope's plateau fluctuation
@@ -99,7 +106,8 @@ impl Default for DiscoveryOptions {
             min_gain: 0.15,
             screened: 6,
             max_effects: 2,
-            refine_evals: 150,
+            refine_evals: 300,
+            refine_tolerance: 1e-6,
             baseline_annealing_evals: 1,
             replay_dt_s: 0.004,
             envelope: Some(crate::emg::ChainPreset::Sanger2007),
@@ -263,6 +271,7 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
     let names: Vec<String> = replays.iter().map(|t| t.name.clone()).collect();
     let mut base_cfg = baseline_config(config, &names);
     base_cfg.annealing.max_evals = base_cfg.annealing.max_evals.min(options.baseline_annealing_evals);
+    base_cfg.refine.tolerance = options.refine_tolerance;
     let fitted = baseline::fitted_trials(&base_cfg, &names)?;
     progress("baseline calibration");
     let t_base = std::time::Instant::now();
