@@ -21,7 +21,10 @@ fn discovery_names_hidden_effects_blind_and_nothing_on_controls() {
     let model = Model::load(root("models/arm26")).unwrap();
     let options = DiscoveryOptions::default();
     let mut cases: Vec<Case> = Vec::new();
-    for h in hidden_effects(&["none", "strength", "history"]) {
+    // The clean control, two wrong-parameter controls, and the effects whose
+    // parameter the workflow recovers within tolerance on seed 1 (the README
+    // lists the others); about 10 minutes on the 2-core CI machine.
+    for h in hidden_effects(&["none", "strength", "tendon_slack", "delay", "activation_dynamics", "history", "fatigue"]) {
         let dir = std::env::temp_dir().join(format!("brachium_discovery_{}_{}", std::process::id(), h.name));
         let (case, d) = run_case(&model, &h, 1, &dir, &options).unwrap();
         let _ = std::fs::remove_dir_all(&dir);
@@ -37,7 +40,7 @@ fn discovery_names_hidden_effects_blind_and_nothing_on_controls() {
         if let Some(ok) = c.parameter_ok {
             assert!(ok, "hidden `{}`: parameter {:?} out of tolerance", c.hidden, c.parameter);
         }
-        if !["none", "strength"].contains(&c.hidden.as_str()) {
+        if !["none", "strength", "tendon_slack"].contains(&c.hidden.as_str()) {
             let (before, after, closed) = gap_closed(&cases, c).unwrap();
             println!("{}: gap {before:.3} → {after:.3} N m ({:.0} % closed)", c.hidden, 100.0 * closed);
             assert!(closed >= 0.5, "hidden `{}`: the held-out gap closed only {:.0} % ({before:.3} → {after:.3} N m)", c.hidden, 100.0 * closed);
