@@ -171,7 +171,10 @@ fn implicit_stage(model: &dyn Contraction, input: &MtcInput, base: f64, h: f64, 
         let d = 1.0 - h * (f(y + eps) - fy) / eps;
         let step = if d.is_finite() && d > 1e-12 { -ry / d } else { -ry };
         let y_new = model.clamp(y + step.clamp(-0.2 * scale, 0.2 * scale));
-        if (y_new - y).abs() < 1e-15 * scale {
+        // A full Newton step this small leaves an error of order its square
+        // (and 1e-7 of it from the difference quotient): converged, without
+        // another evaluation to confirm it.
+        if (y_new - y).abs() < 1e-15 * scale || (step.abs() < 1e-7 * scale && y_new == y + step) {
             y = y_new;
             break;
         }
