@@ -50,10 +50,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 case.validation_rmse.1,
                 case.seconds
             );
-            if !case.right {
-                for t in &d.tests {
-                    println!("      {:<28} screen {:+.3} held-out {:?} passes {}", t.effect, t.screening.gain, t.held_out.map(|h| (h.gain, h.z)), t.passes);
-                }
+            // Every recalibrated candidate's evidence (all of them when the answer is wrong).
+            for t in d.tests.iter().filter(|t| !case.right || t.held_out.is_some()) {
+                println!(
+                    "      {:<28} round {} screen {:+.3} held-out {} validation RMSE {:.3} → {:.3} passes {}",
+                    t.effect,
+                    t.round + 1,
+                    t.screening.gain,
+                    t.held_out.map(|h| format!("gain {:+.3} z {:.2}", h.gain, h.z)).unwrap_or_else(|| "—".into()),
+                    t.validation_rmse.0,
+                    t.validation_rmse.1,
+                    t.passes
+                );
             }
             cases.push(case);
         }
