@@ -312,7 +312,6 @@ impl<'a> Objective<'a> {
     /// Simulated torque of every trial at `x`.
     pub fn simulate(&self, x: &[f64]) -> Result<Vec<replay::ReplayOutput>> {
         let dt = self.trials.first().map(|t| t.dt).unwrap_or(0.002);
-        let units = self.params.units(self.model, x, dt)?;
         let measurement = self.params.measurement(x);
         let buchanan = self.params.buchanan(x);
         let keys: Vec<MtcKey> = self.params.mtc_values(self.model, x).into_iter().map(|values| MtcKey { values, buchanan, angle_offset_deg: measurement.angle_offset_deg }).collect();
@@ -322,6 +321,8 @@ impl<'a> Objective<'a> {
         };
         // The MTCs to re-run, every trial of each, in parallel.
         let missing: Vec<usize> = (0..keys.len()).filter(|&k| runs[k].is_none()).collect();
+        // The pipelines are built only when some MTC must be replayed.
+        let units = if missing.is_empty() { Vec::new() } else { self.params.units(self.model, x, dt)? };
         let jobs: Vec<(usize, usize)> = missing.iter().flat_map(|&k| (0..self.trials.len()).map(move |t| (k, t))).collect();
         let mut done: Vec<replay::MtcContribution> =
             jobs.par_iter().map(|&(k, t)| self.trials[t].run_mtc(k, &units[k], measurement.angle_offset_deg)).collect::<Result<Vec<_>>>()?.into_iter().rev().collect();
