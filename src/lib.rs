@@ -15,7 +15,9 @@
 //! * [`sim`] — the step loop and the ergometer loop;
 //! * [`record`] — CSV and rerun outputs;
 //! * [`analysis`], [`fitting`] — time-series analyses, calibration and the
-//!   discrepancy workflow; [`session`] ties them into the CLI's jobs.
+//!   discrepancy workflow; [`session`] ties them into the CLI's jobs;
+//! * [`verify`] — every published number brachium claims, recomputed and set
+//!   beside its source (`brachium verify`).
 //!
 //! [`error`] and [`safe_write`] (writing without losing the user's files)
 //! serve every stage.
@@ -40,5 +42,6 @@ pub mod record;
 pub mod safe_write;
 pub mod session;
 pub mod sim;
+pub mod verify;
 
 pub use error::{Error, Result};

@@ -222,6 +222,10 @@ enum Command {
     SynthSession(SynthSessionArgs),
     /// Print MTC lengths and elbow lever arms as CSV.
     Geometry(GeometryArgs),
+    /// Reproduce every published number brachium claims (seed papers, OpenSim
+    /// 4.6 parity) and print the table: quantity, source, published value,
+    /// brachium's value, tolerance, pass/fail. Exits non-zero on a failure.
+    Verify(VerifyArgs),
 }
 
 /// Run the built-in Biodex session (seed 003) on a model: writes an .rrd recording,
@@ -437,6 +441,20 @@ struct GeometryArgs {
     opensim46_lengths: bool,
 }
 
+/// Reproduce every published number brachium claims.
+#[derive(clap::Args)]
+struct VerifyArgs {
+    /// The shipped arm26 model directory (the OpenSim parity and seed 003 checks run on it).
+    #[arg(long, default_value = "models/arm26")]
+    model: PathBuf,
+    /// Only these groups (repeatable); all by default.
+    #[arg(long = "only", value_enum)]
+    only: Vec<brachium::verify::Reference>,
+    /// Print JSON (an array of checks) instead of the table.
+    #[arg(long)]
+    json: bool,
+}
+
 /// Load the trial sidecars of a session (directories are searched for `*.toml`).
 fn load_session(session: &[PathBuf], m: &Model, chain: Option<brachium::emg::ChainPreset>) -> Result<Vec<brachium::protocol::trial::Trial>> {
     let mut sidecars = Vec::new();
@@ -490,7 +508,26 @@ fn run(cli: Cli) -> Result<()> {
         Command::Discover(a) => discover(a),
         Command::SynthSession(a) => synth_session(a),
         Command::Geometry(a) => geometry(a),
+        Command::Verify(a) => verify(a),
     }
+}
+
+/// `brachium verify`: the table (or JSON) of every check; an error when any fails.
+fn verify(VerifyArgs { model, only, json }: VerifyArgs) -> Result<()> {
+    use brachium::verify::{self, Reference, VerifyInputs};
+    let groups: Vec<Reference> = if only.is_empty() { Reference::ALL.to_vec() } else { only };
+    let checks = verify::run(&groups, &VerifyInputs { arm26: &model });
+    if json {
+        let text = serde_json::to_string_pretty(&checks).map_err(|e| Error::parse("<verify json>", e))?;
+        println!("{text}");
+    } else {
+        print!("{}", verify::table(&checks));
+    }
+    let failed = checks.iter().filter(|c| !c.pass).count();
+    if failed > 0 {
+        return Err(Error::Numerical { context: "verify".into(), message: format!("{failed} of {} checks failed (marked FAIL above)", checks.len()) });
+    }
+    Ok(())
 }
 
 /// `brachium session`.
