@@ -5,7 +5,8 @@
 //! threshold ramp from l_opt to l_th,final of eq 14.
 //!
 //! - Nonlinear passive elements give a higher peak isometric force than the
-//!   same elements linearised at the start length (seed 004 Fig 5: 20.47 N vs 17.68 N).
+//!   same elements linearised at the start length, by the ratio of seed 004
+//!   Fig 5 (20.47 N vs 17.68 N) within 5 %.
 //! - Feldman + Hill force–velocity rises faster than Hill (time constants
 //!   0.09 s vs 0.21 s), and its own velocity term shortens it further (0.12 s without).
 //! - With Hill's force–velocity the Feldman model is stable for reflex delays
@@ -35,15 +36,20 @@ fn peak(f: &[f64]) -> f64 {
     f.iter().cloned().fold(f64::MIN, f64::max)
 }
 
+/// Seed 004 Fig 5 with the BRA substitute elements: the paper's cat soleus
+/// peaks at 20.47 N with nonlinear passive elements and 17.68 N with them
+/// linearised (ratio 1.158). This measures brachium with the substitute
+/// parameters (970 N / 819 N, ratio 1.184) and asserts the paper's ratio
+/// within 5 %, a judgement band (the paper gives one muscle).
 #[test]
-fn nonlinear_passive_elements_give_a_higher_peak_force() {
+fn nonlinear_passive_elements_raise_the_peak_force_as_in_fig5_with_substitute_parameters() {
     let act = Ramp { from: 0.0, to: 1.0, duration: 0.1 };
     let nl = MassMuscle { elements: elements(PassiveModel::Nonlinear, (0.0, 0.0)), mass: MASS, law: CeLaw::Hill };
     let lin = MassMuscle { elements: elements(PassiveModel::Linearised, (0.0, 0.0)), mass: MASS, law: CeLaw::Hill };
     let (a, b) = (nl.simulate(l_mtc(), &act, 1.0, DT), lin.simulate(l_mtc(), &act, 1.0, DT));
     let (pa, pb) = (peak(&a.force), peak(&b.force));
     println!("peak isometric force: nonlinear {pa:.1} N, linearised {pb:.1} N (seed 004: 20.47 vs 17.68 N, ratio 1.158); ratio {:.3}", pa / pb);
-    assert!(pa > pb);
+    assert!((pa / pb / (20.47 / 17.68) - 1.0).abs() < 0.05, "ratio {}", pa / pb);
 }
 
 #[test]

@@ -23,9 +23,8 @@ fn hill(fmax: f64, lopt: f64, lts: f64) -> HillParameters {
     HillParameters { max_isometric_force: fmax, optimal_fiber_length: lopt, tendon_slack_length: lts, pennation_angle_at_optimal: 0.0, max_contraction_velocity: 10.0 }
 }
 
-/// The seed 001 checks.
-pub fn checks() -> Result<Vec<Check>> {
-    let mut out = Vec::new();
+/// Table 1 and the Günther/Haeufle MTC constants.
+fn model_constants(out: &mut Vec<Check>) -> Result<()> {
     // The Günther/Haeufle MTC's derived constants, against Haeufle et al. 2014's ESM (muscle_param_mus01.m).
     let mus01 = Haeufle2014::new(hill(1420.0, 0.092, 0.172), Haeufle2014Params::mus01(), 0.005);
     let src = "Haeufle 2014 ESM muscle_param_mus01.m (the MTC of Kosterina 2012 eq 7)";
@@ -61,6 +60,11 @@ pub fn checks() -> Result<Vec<Check>> {
     ));
     out.push(Check::new(R, "SOL: PEE force at l_CE = (1 + ΔW_des) l_opt / F₀", "Kosterina 2012 Table 1 (ΔW_des 0.3, F_PEE 1)", 1.0, sol.f_pee((1.0 + p.dw_des) * lopt), "", Tolerance::Relative(1e-9)));
 
+    Ok(())
+}
+
+/// The state-space method on analytic first-order histories.
+fn state_space_method(out: &mut Vec<Check>) -> Result<()> {
     // The state-space method (§2.3) on first-order force histories: slope −1/τ.
     let dt = 0.002;
     let t: Vec<f64> = (0..600).map(|i| i as f64 * dt).collect();
@@ -94,6 +98,12 @@ pub fn checks() -> Result<Vec<Check>> {
         Check::new(R, "state-space fall time constant of an exponential decay (τ = 0.08 s)", "Kosterina 2012 §2.3 (slope −1/τ₁)", 0.08, ss.fall.tau, "s", Tolerance::Relative(0.02)).with_note(note),
     );
 
+    Ok(())
+}
+
+/// The SOL model in an isometric tetanus against Table 2 and §3.
+fn soleus_tetanus(out: &mut Vec<Check>) -> Result<()> {
+    let lm = 0.010;
     // The SOL model in an isometric tetanus, activation rising with τ₀ and falling with τ₁ (Table 2):
     // the force's time constants and t_Δ against Table 2 / §3's muscles (mean ± 2 SD, n = 5–6).
     let (on, off) = (0.1, 0.7);
@@ -137,5 +147,14 @@ pub fn checks() -> Result<Vec<Check>> {
         Check::new(R, "SOL model: time of the maximal force rate of rise t_Δ", "Kosterina 2012 §3 (SOL 0.037 ± 0.012 s)", T_DELTA.0, ss.t_delta, "s", Tolerance::Absolute(2.0 * T_DELTA.1))
             .with_note(note),
     );
+    Ok(())
+}
+
+/// The seed 001 checks.
+pub fn checks() -> Result<Vec<Check>> {
+    let mut out = Vec::new();
+    model_constants(&mut out)?;
+    state_space_method(&mut out)?;
+    soleus_tetanus(&mut out)?;
     Ok(out)
 }

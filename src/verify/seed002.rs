@@ -51,9 +51,8 @@ fn impulses(starts: &[f64]) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>)> {
     Ok((r.time.clone(), r.activation.iter().map(|a| 100.0 * a).collect(), r.force()))
 }
 
-/// The seed 002 checks.
-pub fn checks() -> Result<Vec<Check>> {
-    let mut out = Vec::new();
+/// Eqs 3, 5, 6 and the averaging filter.
+fn relations(out: &mut Vec<Check>) -> Result<()> {
     let (m, p) = fig11_model();
     let eq3 = "Hof & van den Berg 1981 eq 3 with Fig 7's φ₁ = 159°, φ₁ − φ₂ = 31°";
     out.push(Check::new(R, "torque–angle factor f at φ_c = 120° (below φ₂)", eq3, 1.0, m.torque_angle(120f64.to_radians()), "", Tolerance::Absolute(1e-12)));
@@ -95,6 +94,11 @@ pub fn checks() -> Result<Vec<Check>> {
         "s",
         Tolerance::Relative(0.01),
     ));
+    Ok(())
+}
+
+/// Fig 11: one impulse, two 100 ms apart, a series 50 ms apart.
+fn fig11(out: &mut Vec<Check>) -> Result<()> {
     // Fig 11: one impulse, two 100 ms apart, a series 50 ms apart.
     let (t, a, torque) = impulses(&[0.05])?;
     let none = || crate::Error::Numerical { context: "seed 002 Fig 11".into(), message: "no peak in the response".into() };
@@ -124,6 +128,11 @@ pub fn checks() -> Result<Vec<Check>> {
     out.push(
         Check::new(R, "impulses 50 ms apart: lowest torque 0.2–0.4 s / one impulse's peak", "Hof & van den Berg 1981 Fig 11d: twitch fusion", 1.0, trough / pm, "", Tolerance::AtLeast).with_note(fig),
     );
+    Ok(())
+}
+
+/// The accuracy measures and the work split, on analytic histories.
+fn accuracy(out: &mut Vec<Check>) -> Result<()> {
     // Accuracy measures, analytic: M_m = 10 sin 2πt, M = 10 sin 2π(t − 0.05), φ̇ = 1 over two periods.
     let n = 20_001;
     let time: Vec<f64> = (0..n).map(|i| i as f64 * 1e-4).collect();
@@ -155,5 +164,14 @@ pub fn checks() -> Result<Vec<Check>> {
         Tolerance::Relative(1e-6),
     ));
     out.push(Check::new(R, "negative work of the same", "Hof & van den Berg 1981 eq 11; analytic −1/(2π)", -1.0 / tau, w.negative, "J", Tolerance::Relative(1e-6)));
+    Ok(())
+}
+
+/// The seed 002 checks.
+pub fn checks() -> Result<Vec<Check>> {
+    let mut out = Vec::new();
+    relations(&mut out)?;
+    fig11(&mut out)?;
+    accuracy(&mut out)?;
     Ok(out)
 }

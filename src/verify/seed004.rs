@@ -38,9 +38,8 @@ fn peak(f: &[f64]) -> f64 {
     f.iter().cloned().fold(f64::MIN, f64::max)
 }
 
-/// The seed 004 checks.
-pub fn checks() -> Result<Vec<Check>> {
-    let mut out = Vec::new();
+/// The Siebert elements' force–velocity (eqs 3–5) and the 63.2 % time constant.
+fn element_checks(out: &mut Vec<Check>) -> Result<()> {
     let e = elements(PassiveModel::Nonlinear);
     let vmax = e.params.v_max;
     // Eq 3 is Hill's hyperbola with curv = F₀/a: with a/F₀ = 0.3, F_V(−v_max/2) = 0.5/(1 + 0.5/0.3) (audit D3).
@@ -83,6 +82,11 @@ pub fn checks() -> Result<Vec<Check>> {
         "s",
         Tolerance::Relative(1e-3),
     ));
+    Ok(())
+}
+
+/// Feldman's λ model on the 3.4 g mass, and Fig 5's passive nonlinearity.
+fn feldman_checks(out: &mut Vec<Check>) -> Result<()> {
     // Eq 14: the λ model settles where λ = l − l_c ln(F/F_max + 1) (l_c 8.93 mm), no delay.
     let fp = FeldmanParams { delay: 0.0, ..FeldmanParams::default() };
     let lam = Ramp { from: 0.0858, to: 0.0858 - 0.004, duration: 0.1 };
@@ -145,5 +149,13 @@ pub fn checks() -> Result<Vec<Check>> {
         )
         .with_note(format!("{SUBSTITUTE}; with these elements 38 ms destabilises the loop (the paper's cat soleus is stable to 100 ms): measured, not claimed")),
     );
+    Ok(())
+}
+
+/// The seed 004 checks.
+pub fn checks() -> Result<Vec<Check>> {
+    let mut out = Vec::new();
+    element_checks(&mut out)?;
+    feldman_checks(&mut out)?;
     Ok(out)
 }
