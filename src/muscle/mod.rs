@@ -174,6 +174,14 @@ pub fn build_activation(model: &ActivationModel, first_order: &FirstOrderActivat
             if !(p.m > 0.0 && p.k > 1.0 && p.nu > 0.0 && p.c * p.eta > 0.0) {
                 return Err(Error::invalid(file, field, "m, c·η and ν must be positive and k > 1", "use the standard set: m 11.3, c 1.37e-4, η 5.27e4, k 2.9, q0 0.005, ν 3"));
             }
+            if !(p.beta_q > 0.0 && p.beta_q.is_finite()) {
+                return Err(Error::invalid(
+                    file,
+                    format!("{field}.beta_q"),
+                    format!("{} is not a positive rate ratio", p.beta_q),
+                    "give β_q = τ₀/τ₁ > 0 (Kosterina 2012 SOL: 0.076/0.100 = 0.76), or 1 for Hatze's single rate",
+                ));
+            }
             ActivationDynamics::HatzeGamma(*p)
         }
         ActivationModel::Hof(p) => {

@@ -26,7 +26,7 @@ fn mtc_optimum(animal: usize) -> Result<(VanSoest1993, f64)> {
 }
 
 /// Plateau mean, ripple (peak-to-peak / mean) over the train's last 100 ms, and the peak (N).
-fn tetanus(model: &VanSoest1993, l_mtc: f64, rate_hz: f64, train_s: f64, duration_s: f64) -> Result<(f64, f64, f64)> {
+fn tetanus(model: &VanSoest1993, excitation: HatzeCalciumParams, l_mtc: f64, rate_hz: f64, train_s: f64, duration_s: f64) -> Result<(f64, f64, f64)> {
     let protocol = ErgometerProtocol {
         format: ERGOMETER_FORMAT.into(),
         name: format!("{rate_hz} Hz"),
@@ -39,7 +39,7 @@ fn tetanus(model: &VanSoest1993, l_mtc: f64, rate_hz: f64, train_s: f64, duratio
         stimulus: Stimulus::PulseTrain { rate_hz, on_s: 0.05, off_s: 0.05 + train_s, pulse_s: 1e-3, amplitude: 1.0 },
     };
     protocol.check("seed 000 check")?;
-    let act = build_activation(&ActivationModel::HatzeCalcium(HatzeCalciumParams::van_zandwijk1996_modified()), &Default::default(), protocol.dt_s, "seed 000", "hatze")?;
+    let act = build_activation(&ActivationModel::HatzeCalcium(excitation), &Default::default(), protocol.dt_s, "seed 000", "hatze")?;
     let fx = Effects::default();
     let r = run_unit(UnitRef { contraction: model, activation: &act, effects: &fx }, &protocol)?;
     let f = r.force();
@@ -126,7 +126,7 @@ pub fn checks() -> Result<Vec<Check>> {
     // Fig 9: 80 Hz is (virtually) maximal and fused; 20 Hz is unfused; the plateau rises with the rate.
     let mut plateaus = Vec::new();
     for rate in [20.0, 40.0, 60.0, 80.0] {
-        plateaus.push(tetanus(&m, l_opt_mtc, rate, 0.5, 0.6)?);
+        plateaus.push(tetanus(&m, HatzeCalciumParams::van_zandwijk1996_modified(), l_opt_mtc, rate, 0.5, 0.6)?);
     }
     let note = "Table 2 modified-model excitation parameters (fitted to animal 1's twitch), 1 ms half-sine pulses (eq A3), plateau = the train's last 100 ms";
     out.push(
@@ -140,6 +140,25 @@ pub fn checks() -> Result<Vec<Check>> {
     out.push(
         Check::new(R, "rate steps 20→40→60→80 Hz at which the plateau rises", "van Zandwijk 1996 Fig 9: force rises with stimulation rate", 3.0, rises as f64, "", Tolerance::Absolute(0.0))
             .with_note(note),
+    );
+    // §3.2 / Figs 9–10: the standard model (Hatze's relation A4, Table 2 standard values) run the same
+    // way predicts the high-rate tetanus less well than the modified one, and both stay below F_max at 80 Hz.
+    let standard = tetanus(&m, HatzeCalciumParams::van_zandwijk1996_standard(), l_opt_mtc, 80.0, 0.5, 0.6)?;
+    let note = "Table 2 standard-model excitation parameters with Table A1's relation (A4), run dynamically like the modified model";
+    out.push(
+        Check::new(R, "standard model: 80 Hz plateau / F_max", "van Zandwijk 1996 §3.2: both models underestimate tetanic force at 80 Hz", 1.0, standard.0 / f0, "", Tolerance::AtMost).with_note(note),
+    );
+    out.push(
+        Check::new(
+            R,
+            "80 Hz plateau, modified − standard model / F_max",
+            "van Zandwijk 1996 §3.2, Fig 9: the modified model predicts high-rate forces better",
+            0.0,
+            (plateaus[3].0 - standard.0) / f0,
+            "",
+            Tolerance::AtLeast,
+        )
+        .with_note(note),
     );
     Ok(out)
 }

@@ -5,8 +5,9 @@
 use super::{Check, Reference, Tolerance};
 use crate::analysis::{StateSpaceOptions, state_space};
 use crate::error::Result;
-use crate::model::{Haeufle2014Params, HillParameters};
+use crate::model::{Haeufle2014Params, HatzeGammaParams, HillParameters};
 use crate::muscle::ActivationDynamics;
+use crate::muscle::activation::hatze::gamma_step;
 use crate::muscle::contraction::haeufle2014::Haeufle2014;
 use crate::protocol::ergometer::{ERGOMETER_FORMAT, ErgometerProtocol, LengthProgram, Stimulus, StimulusMeaning};
 use crate::sim::ergometer::run;
@@ -140,6 +141,15 @@ fn soleus_tetanus(out: &mut Vec<Check>) -> Result<()> {
     out.push(
         Check::new(R, "SOL model: isometric force rise time constant τ₀", "Kosterina 2012 Table 2 (SOL 0.076 ± 0.018 s)", TAU0.0, ss.rise.tau, "s", Tolerance::Absolute(2.0 * TAU0.1)).with_note(note),
     );
+    out.push(Check::new(
+        R,
+        "SOL model: isometric force rise time constant / the activation's",
+        "Kosterina 2012 §3: the SEE (40 % of l_m) slows the isometric force rise, the model's time constant \"approximately 40 % longer\"",
+        1.4,
+        ss.rise.tau / TAU0.0,
+        "",
+        Tolerance::Absolute(0.1),
+    ));
     out.push(
         Check::new(R, "SOL model: isometric force fall time constant τ₁", "Kosterina 2012 Table 2 (SOL 0.100 ± 0.025 s)", TAU1.0, ss.fall.tau, "s", Tolerance::Absolute(2.0 * TAU1.1)).with_note(note),
     );
@@ -156,5 +166,29 @@ pub fn checks() -> Result<Vec<Check>> {
     model_constants(&mut out)?;
     state_space_method(&mut out)?;
     soleus_tetanus(&mut out)?;
+    activation_rates(&mut out);
     Ok(out)
+}
+
+/// Table 1's β_q = τ₀/τ₁ on Hatze's γ dynamics: γ rises with τ₀ and falls with τ₁ (Table 2, SOL).
+fn activation_rates(out: &mut Vec<Check>) {
+    let p = HatzeGammaParams::kosterina2012(TAU0.0, TAU1.0);
+    let dt = 1e-4;
+    let (on, off, end) = (0.0, 0.6, 1.2);
+    let n = (end / dt) as usize;
+    let (mut gamma, mut series) = (0.0, Vec::with_capacity(n + 1));
+    series.push(gamma);
+    for k in 0..n {
+        let t = k as f64 * dt;
+        let sigma = if t >= on && t < off { 1.0 } else { 0.0 };
+        gamma = gamma_step(&p, gamma, sigma, sigma, dt);
+        series.push(gamma);
+    }
+    let i_off = (off / dt).round() as usize;
+    let rise = series.iter().position(|g| *g >= 1.0 - (-1.0f64).exp()).map(|i| i as f64 * dt).unwrap_or(f64::NAN);
+    let target = series[i_off] * (-1.0f64).exp();
+    let fall = series[i_off..].iter().position(|g| *g <= target).map(|i| i as f64 * dt).unwrap_or(f64::NAN);
+    let src = "Kosterina 2012 Table 1: β_q = τ₀/τ₁ (after Günther 2007 eq 1), Table 2 SOL τ₀ 0.076 s, τ₁ 0.100 s";
+    out.push(Check::new(R, "Hatze γ with Kosterina's rates: 63.2 % rise time", src, TAU0.0, rise, "s", Tolerance::Absolute(2.0 * dt)));
+    out.push(Check::new(R, "Hatze γ with Kosterina's rates: fall to 1/e", src, TAU1.0, fall, "s", Tolerance::Absolute(2.0 * dt)));
 }

@@ -88,12 +88,29 @@ pub struct HatzeGammaParams {
     pub q0: f64,
     /// ν, 3 (Kistemaker 2006).
     pub nu: f64,
+    /// β_q: the deactivation rate is β_q m while γ falls (σ < γ). Kosterina et
+    /// al. 2012 Table 1 set β_q = τ₀/τ₁ (after Günther et al. 2007 eq 1); 1
+    /// (the default) is Hatze's single rate.
+    #[serde(default = "unit_ratio")]
+    pub beta_q: f64,
+}
+
+fn unit_ratio() -> f64 {
+    1.0
 }
 
 impl Default for HatzeGammaParams {
     /// The demoa Simulink standard set (`Library_mtu_simulink_actdyn_standard_parameters.m`).
     fn default() -> Self {
-        Self { m: 11.3, c: 1.37e-4, eta: 5.27e4, k: 2.9, q0: 0.005, nu: 3.0 }
+        Self { m: 11.3, c: 1.37e-4, eta: 5.27e4, k: 2.9, q0: 0.005, nu: 3.0, beta_q: 1.0 }
+    }
+}
+
+impl HatzeGammaParams {
+    /// Kosterina et al. 2012 (seed 001) Table 1: rate m = 1/τ₀ while γ rises and
+    /// β_q m = 1/τ₁ while it falls (β_q = τ₀/τ₁), the other constants as the default.
+    pub fn kosterina2012(tau0_s: f64, tau1_s: f64) -> Self {
+        Self { m: 1.0 / tau0_s, beta_q: tau0_s / tau1_s, ..Self::default() }
     }
 }
 

@@ -77,11 +77,13 @@ pub fn gamma_to_active_state(p: &HatzeGammaParams, gamma: f64, lcen: f64) -> f64
 
 /// Advance γ over `dt` with σ moving linearly from `s0` to `s1` (exact for the linear ODE).
 pub fn gamma_step(p: &HatzeGammaParams, gamma: f64, s0: f64, s1: f64, dt: f64) -> f64 {
-    // γ̇ = m(σ − γ), σ(t) = s0 + (s1 − s0) t/dt: exact solution.
-    let e = (-p.m * dt).exp();
+    // γ̇ = m(σ − γ), σ(t) = s0 + (s1 − s0) t/dt: exact solution. While γ falls
+    // (σ below γ at mid-step) the rate is β_q m (Kosterina et al. 2012 Table 1).
+    let m = if 0.5 * (s0 + s1) < gamma { p.beta_q * p.m } else { p.m };
+    let e = (-m * dt).exp();
     let slope = (s1 - s0) / dt;
     // Particular solution γ_p = σ(t) − slope/m.
-    let gp0 = s0 - slope / p.m;
-    let gp1 = s1 - slope / p.m;
+    let gp0 = s0 - slope / m;
+    let gp1 = s1 - slope / m;
     (gp1 + (gamma - gp0) * e).clamp(0.0, 1.0)
 }
