@@ -96,3 +96,29 @@ fn free_swing_matches_exact_joint_space_equation() {
     // Symplectic Euler keeps the energy error bounded, O(h).
     assert!(drift < 2e-3, "energy drift {drift}");
 }
+
+/// Issue 11 item 4: an inertia no body can have is refused, naming the link
+/// and the field. Expected: the principal moments of a rigid body are ≥ 0 and
+/// each is at most the sum of the other two (I₁ = ∫(y² + z²) dm ≤ I₂ + I₃).
+#[test]
+fn impossible_inertia_is_refused_with_the_link_named() {
+    let urdf = std::fs::read_to_string(root("models/arm26/arm26.urdf")).unwrap();
+    let toml = std::fs::read_to_string(root("models/arm26/model.toml")).unwrap();
+    let assets = root("assets/arm26");
+    let good = r#"<inertia ixx="0.01481" ixy="0" ixz="0" iyy="0.004551" iyz="0" izz="0.013193"/>"#;
+    assert!(urdf.contains(good));
+    for (bad, why) in [
+        (r#"<inertia ixx="0.05" ixy="0" ixz="0" iyy="0.004551" iyz="0" izz="0.013193"/>"#, "triangle inequality"),
+        (r#"<inertia ixx="0.01481" ixy="0.02" ixz="0" iyy="0.004551" iyz="0" izz="0.013193"/>"#, "indefinite"),
+    ] {
+        let dir = std::env::temp_dir().join(format!("brachium-inertia-{}-{}", std::process::id(), why.replace(' ', "_")));
+        std::fs::create_dir_all(&dir).unwrap();
+        let text = urdf.replace(good, bad).replace("../../assets/arm26", assets.to_str().unwrap());
+        std::fs::write(dir.join("arm26.urdf"), text).unwrap();
+        std::fs::write(dir.join("model.toml"), &toml).unwrap();
+        let err = Model::load(&dir).err().map(|e| e.to_string()).unwrap_or_default();
+        std::fs::remove_dir_all(&dir).ok();
+        println!("{why}: {err}");
+        assert!(err.contains("arm26.urdf") && err.contains("inertia") && err.contains("principal moments"), "{why}: {err}");
+    }
+}

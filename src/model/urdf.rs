@@ -140,6 +140,19 @@ fn convert_link(l: &urdf_rs::Link, urdf_path: &Path, file: &str) -> Result<Link>
     if !ic.iter().all(|v| v.is_finite()) || i.ixx < 0.0 || i.iyy < 0.0 || i.izz < 0.0 {
         return Err(Error::invalid(file, field("inertia"), "inertia must be finite with non-negative diagonal", "give the inertia about the centre of mass in kg m²"));
     }
+    // A physical inertia is positive semi-definite and its principal moments obey the
+    // triangle inequality I₁ ≤ I₂ + I₃ (each moment is a sum of two of the three second moments).
+    let principal = ic.symmetric_eigenvalues();
+    let scale = principal.amax().max(f64::MIN_POSITIVE);
+    let (lo, sum) = (principal.min(), principal.sum());
+    if lo < -1e-9 * scale || principal.iter().any(|p| *p > sum - p + 1e-9 * scale) {
+        return Err(Error::invalid(
+            file,
+            field("inertia"),
+            format!("principal moments {:.4e}, {:.4e}, {:.4e} kg m² are not those of a body (negative, or one exceeds the sum of the other two)", principal[0], principal[1], principal[2]),
+            "give the inertia tensor about the centre of mass (ixy, ixz, iyz are products of inertia, usually small); check signs and units (kg m²)",
+        ));
+    }
     let inertial = pose_to_isometry(&l.inertial.origin);
     let r = inertial.rotation.to_rotation_matrix();
     let inertia = r.matrix() * ic * r.matrix().transpose();
