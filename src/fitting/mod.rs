@@ -6,6 +6,7 @@ pub mod calibration;
 pub mod discovery;
 pub mod history_fit;
 pub mod synthetic;
+pub mod twitch_fit;
 
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::neldermead::NelderMead;
