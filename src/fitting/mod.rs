@@ -4,6 +4,7 @@
 pub mod benchmark;
 pub mod calibration;
 pub mod discovery;
+pub mod elastic_constants;
 pub mod history_fit;
 pub mod synthetic;
 pub mod twitch_fit;

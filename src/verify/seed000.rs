@@ -4,6 +4,7 @@
 
 use super::{Check, Reference, Tolerance};
 use crate::error::Result;
+use crate::fitting::elastic_constants::{QuickRelease, effective_passive_stiffness, pee_stiffness, see_stiffness};
 use crate::model::{ActivationModel, HatzeCalciumParams, VanSoest1993Params};
 use crate::muscle::contraction::vansoest1993::VanSoest1993;
 use crate::muscle::effects::Effects;
@@ -53,9 +54,68 @@ fn tetanus(model: &VanSoest1993, excitation: HatzeCalciumParams, l_mtc: f64, rat
     Ok((mean, (hi - lo) / mean, peak))
 }
 
+/// §2.3.1's experiments run on animal 1's MTC: quick releases from an 80 Hz-like
+/// tetanus (full activation, MTC optimum + 2 mm as the paper's releases) give k_SEE
+/// by eq 1; passive forces give k_eff and, with that k_SEE, k_PEE by eq 3.
+fn elastic_constants_from_experiments(out: &mut Vec<Check>) -> Result<()> {
+    let (m, l_opt_mtc) = mtc_optimum(1)?;
+    let l0 = l_opt_mtc + 2e-3;
+    let (t0, ramp) = (2e-3, 1e-5);
+    let mut releases = Vec::new();
+    for dl in [0.2e-3, 0.4e-3, 0.6e-3, 0.8e-3] {
+        let protocol = ErgometerProtocol {
+            format: ERGOMETER_FORMAT.into(),
+            name: "quick release".into(),
+            duration_s: t0 + ramp,
+            dt_s: 1e-6,
+            record_every: 1,
+            stimulus_is: StimulusMeaning::Activation,
+            length: LengthProgram::Ramp { from_m: l0, to_m: l0 - dl, start_s: t0, duration_s: ramp },
+            stimulus: Stimulus::Constant { level: 1.0 },
+        };
+        protocol.check("seed 000 quick release")?;
+        let r = crate::sim::ergometer::run(&m, &crate::muscle::ActivationDynamics::Direct, &protocol)?;
+        let f = r.force();
+        let before = r.time.iter().position(|t| *t >= t0 - 1e-9).map(|i| f[i]).unwrap_or(f64::NAN);
+        let after = *f.last().unwrap_or(&f64::NAN);
+        releases.push(QuickRelease { force_n: before, length_change_m: dl, force_drop_n: before - after });
+    }
+    let k_see = see_stiffness(&releases)?;
+    let p = m.params;
+    let note = "releases of 0.2–0.8 mm in 10 µs from full activation at MTC optimum + 2 mm, ΔF at the end of the release (the CE shortens meanwhile, as in the experiment)";
+    out.push(
+        Check::new(R, "animal 1: k_SEE fitted by eq 1 to simulated quick releases", "van Zandwijk 1996 §2.3.1, eq 1; Table 1 k_SEE", p.k_see, k_see, "N/m²", Tolerance::Relative(0.02)).with_note(note),
+    );
+    // Passive forces (unstimulated: q_min 1e-9) 2–5 mm beyond the series slack length.
+    let (hill, vs) = (m.hill, m.params);
+    let passive = VanSoest1993::new(hill, vs, 1e-9);
+    let mut samples = Vec::new();
+    for mm in [2.0, 3.0, 4.0, 5.0] {
+        let length = vs.l_see0 + vs.l_pee0 + mm * 1e-3;
+        let input = MtcInput { length, speed: 0.0, activation: 0.0 };
+        let x = passive.equilibrium(&input)?;
+        samples.push((length, passive.evaluate(&input, x).1.force));
+    }
+    let (k_eff, _) = effective_passive_stiffness(&samples)?;
+    out.push(
+        Check::new(
+            R,
+            "animal 1: k_PEE from the passive MTC's k_eff by eq 3, with the fitted k_SEE",
+            "van Zandwijk 1996 §2.3.1, eq 3; Table 1 k_PEE",
+            p.k_pee,
+            pee_stiffness(k_eff, k_see)?,
+            "N/m²",
+            Tolerance::Relative(0.02),
+        )
+        .with_note("passive MTC forces 2–5 mm beyond l_SEE,0 + l_PEE,0, F = k_eff (L − L₀)² fitted"),
+    );
+    Ok(())
+}
+
 /// The seed 000 checks.
 pub fn checks() -> Result<Vec<Check>> {
     let mut out = Vec::new();
+    elastic_constants_from_experiments(&mut out)?;
     for (k, (fmax, lopt)) in TABLE1.iter().enumerate() {
         let animal = k + 1;
         let (m, l) = mtc_optimum(animal)?;
