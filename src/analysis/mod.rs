@@ -7,6 +7,6 @@ pub mod state_space;
 pub mod time_constant;
 pub mod work;
 
-pub use state_space::{LineFit, StateSpace, StateSpaceOptions, state_space};
+pub use state_space::{LineFit, StateSpace, StateSpaceOptions, redevelopment, state_space};
 pub use time_constant::time_constant_632;
 pub use work::{HofAccuracy, WorkSplit, hof_accuracy, work_split};

@@ -120,3 +120,37 @@ pub fn state_space(time: &[f64], force: &[f64], stim_on: f64, stim_off: f64, opt
     let fall = seg(i_min, f64::INFINITY, false).ok_or_else(|| Error::invalid(what, "force", "too few samples in the decay", "record longer after the stimulation"))?;
     Ok(StateSpace { t_delta: tm[i_max] - stim_on, t_nabla: tm[i_min] - stim_off, time: tm, force: fm, rate: dm, rise, fall })
 }
+
+/// The isometric force redevelopment after a length change (seed 001 §3,
+/// Table 2's τ_r): the state-space line of `force` from the extremum of Ḟ
+/// after `from_s` (the end of the ramp; the largest rise if the force
+/// recovers upwards, the steepest fall if it relaxes down to the isometric
+/// level) until the force has covered `fit_until` of its change before
+/// `until_s` (the end of the stimulation). Eq 8's ratio is k = τ_r/τ₀.
+pub fn redevelopment(time: &[f64], force: &[f64], from_s: f64, until_s: f64, opts: &StateSpaceOptions) -> Result<LineFit> {
+    let what = "force redevelopment (state space)";
+    if time.len() != force.len() || time.len() < 20 || !(until_s > from_s) {
+        return Err(Error::invalid(
+            what,
+            "samples",
+            format!("{} times, {} forces, window {from_s}–{until_s} s", time.len(), force.len()),
+            "give a uniformly sampled force and a window after the ramp",
+        ));
+    }
+    let dt = time[1] - time[0];
+    let filtered = Butterworth::Lowpass { order: opts.order, cutoff_hz: opts.cutoff_hz }.filtfilt(force, 1.0 / dt, what)?;
+    let m = filtered.len() - 1;
+    let tm: Vec<f64> = (0..m).map(|i| 0.5 * (time[i] + time[i + 1])).collect();
+    let fm: Vec<f64> = (0..m).map(|i| 0.5 * (filtered[i] + filtered[i + 1])).collect();
+    let dm: Vec<f64> = (0..m).map(|i| (filtered[i + 1] - filtered[i]) / dt).collect();
+    let window: Vec<usize> = (0..m).filter(|&i| tm[i] >= from_s && tm[i] < until_s).collect();
+    let (first, last) = match (window.first(), window.last()) {
+        (Some(a), Some(b)) if b > a => (*a, *b),
+        _ => return Err(Error::invalid(what, "window", "no samples between the ramp's end and the stimulation's end", "record the isometric phase after the ramp")),
+    };
+    let rising = fm[last] > fm[first];
+    let start = *window.iter().max_by(|&&a, &&b| if rising { dm[a].total_cmp(&dm[b]) } else { dm[b].total_cmp(&dm[a]) }).unwrap_or(&first);
+    let target = fm[start] + opts.fit_until * (fm[last] - fm[start]);
+    let end = (start..=last).find(|&i| if rising { fm[i] >= target } else { fm[i] <= target }).unwrap_or(last);
+    fit_line(&tm[start..=end], &fm[start..=end], &dm[start..=end]).ok_or_else(|| Error::invalid(what, "force", "too few samples in the redevelopment", "lengthen the isometric phase after the ramp"))
+}
