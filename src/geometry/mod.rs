@@ -3,6 +3,7 @@
 //!
 //! Knows nothing of physics engines or muscle dynamics.
 
+pub mod clearance;
 pub mod kinematics;
 pub mod lever_arm;
 pub mod path;

@@ -10,6 +10,7 @@ mod build;
 pub mod file;
 mod muscle_fields;
 pub mod muscle_file;
+pub mod obj;
 pub mod osim;
 pub mod params;
 pub mod urdf;
