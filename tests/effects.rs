@@ -172,3 +172,29 @@ fn history_memory_restarts_at_rest_under_first_order_activation() {
         assert_eq!(fx.force(&mut st, 0.0, 1.0, dt), 0.0);
     }
 }
+
+/// Kosterina et al. 2012 (seed 001) §2.4 with Table 1's K_hist = −3 m⁻¹, on
+/// power histories whose work is known in closed form: 0.5 W of shortening
+/// for 0.2 s is W = 0.1 J, F_mod = K W = −0.3 N (depression); 0.25 W of
+/// stretch for 0.1 s is W = −0.025 J, F_mod = +0.075 N (enhancement); with
+/// a forgetting time constant τ = 0.1 s the shortening work is
+/// P τ (1 − e^{−t/τ}) = 0.04323 J at t = 0.2 s (F_mod = −0.1297 N).
+#[test]
+fn history_force_is_k_times_closed_form_work() {
+    let dt = 1e-4;
+    let run = |p: &HistoryParams, power: f64, t: f64| {
+        let mut st = history::HistoryState::default();
+        for _ in 0..(t / dt).round() as usize {
+            history::advance(p, &mut st, power, 1.0, dt, 0.02);
+        }
+        history::force(p, &st, 1.0)
+    };
+    let plain = HistoryParams { k_shortening: -3.0, k_stretch: -3.0, tau_shortening_s: None, tau_stretch_s: None, ignore_stretch_before_shortening: false };
+    assert!((run(&plain, 0.5, 0.2) - -0.3).abs() < 1e-9);
+    assert!((run(&plain, -0.25, 0.1) - 0.075).abs() < 1e-9);
+    let forgetting = HistoryParams { tau_shortening_s: Some(0.1), ..plain };
+    let expected = -3.0 * 0.5 * 0.1 * (1.0 - (-2.0f64).exp());
+    let got = run(&forgetting, 0.5, 0.2);
+    println!("with τ 0.1 s: F_mod {got:.5} N (closed form {expected:.5})");
+    assert!((got - expected).abs() < 1e-3 * expected.abs());
+}
