@@ -170,12 +170,19 @@ fn unsupported_elements_are_refused_with_their_line() {
     expect_osim_error(base.replace("Version=\"40000\"", "Version=\"30000\""), "version", &["older than OpenSim 4"]);
 }
 
+/// Audit defect D9: a Millard2012EquilibriumMuscle runs as DeGroote 2016 and
+/// must keep Millard's fibre damping (OpenSim's default 0.1 where the file
+/// gives none) and strains; it ran undamped before.
 #[test]
 fn millard_muscles_import_with_a_note() {
     let t = arm26_osim().replace("Thelen2003Muscle", "Millard2012EquilibriumMuscle");
     let imported = import_arm26_text(&t, "millard").unwrap();
     assert_eq!(imported.model.default_contraction, brachium::model::ContractionModel::DeGroote2016);
-    assert!(imported.model.mtcs[0].millard2012.is_some());
+    let millard = imported.model.mtcs[0].millard2012.unwrap();
+    let degroote = imported.model.mtcs[0].degroote2016.unwrap();
+    assert_eq!(degroote.fiber_damping, millard.fiber_damping);
+    assert_eq!(millard.fiber_damping, 0.1);
+    assert_eq!(degroote.passive_fiber_strain_at_one_norm_force, millard.fiber_strain_at_one_norm_force);
     assert!(imported.warnings.iter().any(|w| w.contains("Millard2012EquilibriumMuscle")));
 }
 

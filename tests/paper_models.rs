@@ -107,3 +107,23 @@ fn hof_relations_of_the_paper() {
     let (dx, _) = m.evaluate(&input, x);
     assert!(dx.abs() < 1e-6 && (x - 100.0).abs() < 1e-9, "M_s {x}, dM_s/dt {dx}");
 }
+
+/// Audit defect D9 (pennation): van Soest & Bobbert's MTC on a pennated MTC
+/// (α₀ = 12°, as arm26's TRIlong) uses the constant-thickness model, so at
+/// the length where the CE sits at l_opt under full activation the tendon
+/// carries F_max cos α₀ (analytic: L = l_SEE,0 + l_opt cos α₀ + √(F_max cos α₀ / k_SEE)).
+/// The in-line model gave F_max, 2.2 % more.
+#[test]
+fn van_soest_pennated_mtc_carries_f_max_cos_alpha() {
+    let (mut hill, p) = VanSoest1993Params::van_zandwijk1996_rat(1).unwrap();
+    hill.pennation_angle_at_optimal = 12f64.to_radians();
+    let m = VanSoest1993::new(hill, p, 0.005);
+    let (f0, lopt, c) = (hill.max_isometric_force, hill.optimal_fiber_length, hill.pennation_angle_at_optimal.cos());
+    let length = p.l_see0 + lopt * c + (f0 * c / p.k_see).sqrt();
+    let input = MtcInput { length, speed: 0.0, activation: 1.0 };
+    let x = m.equilibrium(&input).unwrap();
+    let (v, out) = m.evaluate(&input, x);
+    println!("l_CE {:.6} mm (l_opt {:.6}), F {:.5} N (F_max cos α₀ {:.5}), α {:.3}°", x * 1e3, lopt * 1e3, out.force, f0 * c, out.pennation.to_degrees());
+    assert!((x - lopt).abs() < 1e-9 && (out.force - f0 * c).abs() < 1e-6 * f0 && v.abs() < 1e-9);
+    assert!((out.pennation - hill.pennation_angle_at_optimal).abs() < 1e-9);
+}

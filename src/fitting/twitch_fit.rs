@@ -144,12 +144,14 @@ impl Twitch {
                 return Err(Error::Numerical { context: what.into(), message: format!("the twitch diverged at t = {t:.4} s") });
             }
             // Observable F = F_SEE(L − l_CE) (B2); dF/dln h = −F'_SEE ∂l_CE/∂ln h (B3).
-            let lsee = self.length_m - s[4];
+            // With pennation l_SEE = L − l_CE cos α and d(l_CE cos α)/dl_CE = 1/cos α.
+            let cos_a = self.model.cos_pennation(s[4]);
+            let lsee = self.length_m - s[4] * cos_a;
             let f = self.model.f_see(lsee);
             let d = lsee - self.model.params.l_see0;
             let slope = if d > 0.0 { 2.0 * self.model.params.k_see * d } else { 0.0 };
             out.force.push(f);
-            out.sensitivity.push(std::array::from_fn(|j| -slope * sens[4][j]));
+            out.sensitivity.push(std::array::from_fn(|j| -slope * sens[4][j] / cos_a));
         }
         Ok(out)
     }

@@ -58,6 +58,11 @@ pub fn build_contraction_from(mtc: &MuscleSpec<'_>, name: ContractionModel, file
     let p = mtc.params;
     let hill = mtc.hill;
     let a_min = mtc.a_min;
+    // Audit defect D9: Haeufle 2014's closed-form CE velocity and Siebert 2008's elements are in line;
+    // a pennated MTC runs without its pennation there, and the run's report says so.
+    if hill.pennation_angle_at_optimal > 0.0 && matches!(name, M::Haeufle2014 | M::Siebert2008 | M::Siebert2008Cese | M::Siebert2008Linear) {
+        crate::numerics::fallbacks::note("haeufle2014/siebert2008 have no pennation: pennated MTCs run in line (tendon force up to 1 − cos α₀ high)");
+    }
     Ok(match name {
         M::Thelen2003 => Box::new(contraction::thelen2003::Thelen2003::new(hill, mtc.thelen2003, a_min)),
         M::DeGroote2016 => Box::new(contraction::degroote2016::DeGroote2016::new(hill, p.degroote2016.unwrap_or_default(), a_min)),

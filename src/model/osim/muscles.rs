@@ -8,7 +8,7 @@ use super::Skeleton;
 use super::xml::Ctx;
 use crate::error::Result;
 use crate::model::file::{ConditionFile, MtcFile, PathPointFile, PathWrapFile, WrapObjectFile};
-use crate::model::params::{ContractionModel, FirstOrderActivation, Millard2012Params, Thelen2003Curves};
+use crate::model::params::{ContractionModel, DeGroote2016Params, FirstOrderActivation, Millard2012Params, Thelen2003Curves};
 
 /// What the muscle reader needs besides the XML.
 pub(super) struct MuscleContext<'s> {
@@ -61,9 +61,16 @@ fn read_muscle<'a>(ctx: &Ctx<'a>, f: Node<'a, 'a>, mc: &MuscleContext, warnings:
         (Some(t), None, a, ContractionModel::Thelen2003)
     } else {
         let (p, a) = millard(ctx, f)?;
-        warnings.push(format!("{source_name}:{}: `{name}` is a Millard2012EquilibriumMuscle; its parameters are kept under [mtcs.millard2012] and it is simulated with degroote2016 (the analytic curves closest to Millard's defaults); choose another with --muscle-model", ctx.line(f)));
+        warnings.push(format!("{source_name}:{}: `{name}` is a Millard2012EquilibriumMuscle; its parameters are kept under [mtcs.millard2012] and it is simulated with degroote2016 (the analytic curves closest to Millard's defaults) with Millard's fibre damping and tendon and passive-fibre strains; choose another with --muscle-model", ctx.line(f)));
         (None, Some(p), a, ContractionModel::DeGroote2016)
     };
+    // Audit defect D9: the DeGroote stand-in keeps Millard's damping and strains (it ran undamped before).
+    let degroote2016 = millard2012.map(|p| DeGroote2016Params {
+        tendon_strain_at_one_norm_force: p.tendon_strain_at_one_norm_force,
+        passive_fiber_strain_at_one_norm_force: p.fiber_strain_at_one_norm_force,
+        fiber_damping: p.fiber_damping,
+        ..DeGroote2016Params::default()
+    });
     let mtc = MtcFile {
         name,
         groups: Vec::new(),
@@ -75,7 +82,7 @@ fn read_muscle<'a>(ctx: &Ctx<'a>, f: Node<'a, 'a>, mc: &MuscleContext, warnings:
         max_contraction_velocity: vmax,
         thelen2003,
         millard2012,
-        degroote2016: None,
+        degroote2016,
         lloyd2003: None,
         haeufle2014: None,
         vansoest1993: None,

@@ -8,7 +8,13 @@
 //! quadratic SEE F = k_SEE (l_SEE − l_SEE,0)² (Fig 2a) and PEE
 //! F = k_PEE (l_CE − l_PEE,0)² (Fig 2b). F₀ = q F_isom F_max.
 //!
-//! State: l_CE. The CE force is F_SEE − F_PEE; the CE velocity comes from the
+//! Pennation (audit defect D9; van Soest & Bobbert's own CE is in line): a
+//! pennated MTC (α₀ > 0, e.g. the triceps heads) uses the constant-thickness
+//! model as OpenSim's Thelen and Millard muscles, sin α = l_opt sin α₀ / l_CE,
+//! l_SEE = L − l_CE cos α and F_SEE = (F_CE + F_PEE) cos α; α₀ = 0 (the seed's
+//! rat GM) leaves the model as published.
+//!
+//! State: l_CE. The CE force is F_SEE/cos α − F_PEE; the CE velocity comes from the
 //! inverted Hill relation, extrapolated linearly (with the slope at the joint)
 //! below zero force and above 95 % of the eccentric asymptote so that it stays
 //! finite where the hyperbolae are singular.
@@ -21,6 +27,9 @@ use crate::numerics::falling_root;
 
 /// The relative b at the minimal active state (van Soest-style code's `vfactmin`).
 const VFACT_MIN: f64 = 0.1;
+
+/// Largest pennation angle, acos(0.1), as OpenSim's fixed-width pennation.
+const MAX_PENNATION: f64 = 1.470_628_905_633_336_8;
 
 /// The van Soest & Bobbert 1993 MTC.
 #[derive(Debug, Clone)]
@@ -37,6 +46,17 @@ impl VanSoest1993 {
     /// Build from parameters.
     pub fn new(hill: HillParameters, params: VanSoest1993Params, q_min: f64) -> Self {
         Self { hill, params, q_min }
+    }
+
+    /// Height of the constant-thickness pennation model, l_opt sin α₀ (m).
+    fn height(&self) -> f64 {
+        self.hill.optimal_fiber_length * self.hill.pennation_angle_at_optimal.sin()
+    }
+
+    /// cos α at CE length `lce` (1 for an MTC without pennation).
+    pub fn cos_pennation(&self, lce: f64) -> f64 {
+        let s = self.height() / lce;
+        (1.0 - (s * s).min(MAX_PENNATION.sin().powi(2))).sqrt()
     }
 
     /// F_isom(l_CE) (parabola, zero outside its width).
@@ -141,9 +161,12 @@ impl Contraction for VanSoest1993 {
         let q = self.q(input.activation);
         let fmax = self.hill.max_isometric_force;
         let lopt = self.hill.optimal_fiber_length;
-        let r = |lce: f64| self.f_see(input.length - lce) - self.f_pee(lce) - q * self.f_isom(lce) * fmax;
-        let lo = 0.05 * lopt;
-        let hi = (input.length - self.params.l_see0).max(lo * 1.01);
+        let r = |lce: f64| {
+            let c = self.cos_pennation(lce);
+            self.f_see(input.length - lce * c) / c - self.f_pee(lce) - q * self.f_isom(lce) * fmax
+        };
+        let lo = self.clamp(0.0);
+        let hi = ((input.length - self.params.l_see0).max(0.0).powi(2) + self.height().powi(2)).sqrt().max(lo * 1.01);
         let context = format!("vansoest1993 equilibrium (L = {:.6} m, q = {:.3})", input.length, q);
         falling_root(&r, lo, hi, 1e-13 * lopt, &context)
     }
@@ -153,10 +176,11 @@ impl Contraction for VanSoest1993 {
         let lce = self.clamp(x);
         let fmax = self.hill.max_isometric_force;
         let f0 = q * self.f_isom(lce) * fmax;
-        let lsee = input.length - lce;
+        let cos_a = self.cos_pennation(lce);
+        let lsee = input.length - lce * cos_a;
         let fsee = self.f_see(lsee);
         let fpee = self.f_pee(lce);
-        let fce = fsee - fpee;
+        let fce = fsee / cos_a - fpee;
         let v = self.ce_velocity(f0, self.hill_constants(q, lce), fce);
         let out = MtcOutput {
             force: fsee,
@@ -166,7 +190,7 @@ impl Contraction for VanSoest1993 {
             damping_force: 0.0,
             fiber_length: lce,
             fiber_velocity: v,
-            pennation: 0.0,
+            pennation: cos_a.acos(),
             tendon_length: lsee,
             ce_power: -fce * v,
             mtc_power: -fsee * input.speed,
@@ -175,7 +199,7 @@ impl Contraction for VanSoest1993 {
     }
 
     fn clamp(&self, x: f64) -> f64 {
-        x.max(0.05 * self.hill.optimal_fiber_length)
+        x.max(0.05 * self.hill.optimal_fiber_length).max(self.height() / MAX_PENNATION.sin())
     }
 
     fn integrator(&self) -> Integrator {
