@@ -537,12 +537,10 @@ fn session(BuiltinSessionArgs { model, out, rrd, seed, muscle_model, quiet, forc
     p.sim.muscle_model = muscle_model;
     let pb = progress(p.trials.len(), quiet);
     let mut cache = brachium::geometry::table_cache::TableCache::default();
-    let mut results = Vec::new();
-    for t in &p.trials {
-        pb.set_message(t.name.clone());
-        results.push(session::run_trial(&m, &p, t, std::path::Path::new("."), &mut cache)?);
+    let results = session::run_trials(&m, &p, std::path::Path::new("."), &mut cache, &|name: &str| {
+        pb.set_message(name.to_string());
         pb.inc(1);
-    }
+    })?;
     pb.finish_and_clear();
     let efforts: Vec<Option<f64>> = p.trials.iter().map(|t| t.effort).collect();
     let inputs = [model.join("model.toml")];
@@ -577,12 +575,10 @@ fn simulate(SimulateArgs { protocol, trial, model, rrd, csv, quiet, force }: Sim
         }
         None => {
             let pb = progress(p.trials.len(), quiet);
-            let mut v = Vec::new();
-            for t in &p.trials {
-                pb.set_message(t.name.clone());
-                v.push(session::run_trial(&m, &p, t, &dir, &mut cache)?);
+            let v = session::run_trials(&m, &p, &dir, &mut cache, &|name: &str| {
+                pb.set_message(name.to_string());
                 pb.inc(1);
-            }
+            })?;
             pb.finish_and_clear();
             (v, p.trials.iter().map(|t| t.effort).collect())
         }

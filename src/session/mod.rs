@@ -11,5 +11,5 @@ mod summary;
 pub use builtin::builtin_session;
 pub use excitation::synthetic_excitation;
 pub use levels::{levels, select};
-pub use run::{IsometricRow, isometric, run_measured_trial, run_trial, sim_options, trial};
+pub use run::{IsometricRow, isometric, run_measured_trial, run_trial, run_trials, sim_options, trial};
 pub use summary::{Peaks, peaks};

@@ -3,12 +3,16 @@
 //! measured trial with its measured columns beside the simulated ones.
 
 use std::path::Path;
+use std::sync::Arc;
+
+use rayon::prelude::*;
 
 use super::excitation::synthetic_excitation;
 use super::levels::levels;
 use crate::control::emg::EmgPlayback;
 use crate::control::{Constant, Controller};
 use crate::error::{Error, Result};
+use crate::geometry::JointTable;
 use crate::geometry::table_cache::TableCache;
 use crate::model::Model;
 use crate::protocol::files::{Drive, ProtocolFile, SimSection, TrialSpec};
@@ -80,9 +84,33 @@ pub fn trial(model: &Model, name: &str, mode: Mode, settings: DynamometerSetting
 
 /// Run one trial of a protocol (`dir`: where relative trial files are).
 pub fn run_trial(model: &Model, p: &ProtocolFile, spec: &TrialSpec, dir: &Path, cache: &mut TableCache) -> Result<TrialResult> {
+    let table = cache.get(model, p.dynamometer.shoulder_deg.to_radians())?;
+    run_trial_on(model, p, spec, dir, table)
+}
+
+/// Run every trial of a protocol, in parallel (rayon) on one geometry table.
+/// The trials are independent, so the results, in the protocol's order, are
+/// the ones [`run_trial`] gives one by one, to the bit; of several failures
+/// the first in the protocol's order is returned. `done` is told each trial's
+/// name when it finishes (for a progress bar).
+pub fn run_trials(model: &Model, p: &ProtocolFile, dir: &Path, cache: &mut TableCache, done: &(dyn Fn(&str) + Sync)) -> Result<Vec<TrialResult>> {
+    let table = cache.get(model, p.dynamometer.shoulder_deg.to_radians())?;
+    let results: Vec<Result<TrialResult>> = p
+        .trials
+        .par_iter()
+        .map(|spec| {
+            let r = run_trial_on(model, p, spec, dir, table.clone());
+            done(&spec.name);
+            r
+        })
+        .collect();
+    results.into_iter().collect()
+}
+
+fn run_trial_on(model: &Model, p: &ProtocolFile, spec: &TrialSpec, dir: &Path, table: Arc<JointTable>) -> Result<TrialResult> {
     let shoulder = p.dynamometer.shoulder_deg.to_radians();
     let mut opts = sim_options(&p.sim, shoulder);
-    opts.table = Some(cache.get(model, shoulder)?);
+    opts.table = Some(table);
     let duration = spec.duration();
     match &spec.drive {
         Drive::Activation { levels: l } | Drive::Excitation { levels: l } => {

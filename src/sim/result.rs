@@ -4,7 +4,7 @@
 use super::Simulation;
 
 /// Time series of one trial.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct TrialResult {
     /// Trial name.
     pub name: String,
