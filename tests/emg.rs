@@ -116,3 +116,34 @@ fn truncated_c3d_files_are_clear_errors() {
         }
     }
 }
+
+/// Issue 11 item 3: bit flips anywhere in a real C3D's header and parameter
+/// section (300 seeded single-byte corruptions of the first 16 KiB) never
+/// panic: each is a clear error naming the file, or channels whose samples
+/// are finite.
+#[test]
+fn bit_flipped_c3d_files_never_panic() {
+    use rand::{RngExt, SeedableRng};
+    let full = std::fs::read(root("tests/fixtures/pyomeca/markers_analogs.c3d")).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let (mut errors, mut parsed) = (0, 0);
+    for k in 0..300 {
+        let mut bytes = full.clone();
+        let at = rng.random_range(0..16_384usize);
+        let bit = rng.random_range(0..8u32);
+        bytes[at] ^= 1 << bit;
+        let label = format!("flip_{k}.c3d");
+        let r = std::panic::catch_unwind(|| emg::c3d::from_bytes(&label, bytes)).unwrap_or_else(|_| panic!("byte {at} bit {bit}: panicked"));
+        match r {
+            Err(e) => {
+                errors += 1;
+                assert!(e.to_string().contains(&label), "byte {at} bit {bit}: {e}");
+            }
+            Ok(ch) => {
+                parsed += 1;
+                assert!(ch.iter().all(|c| c.samples.iter().all(|v| v.is_finite())), "byte {at} bit {bit}: non-finite samples");
+            }
+        }
+    }
+    println!("300 bit flips: {errors} refused, {parsed} parsed with finite samples");
+}

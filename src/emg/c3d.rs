@@ -81,8 +81,13 @@ pub fn drop_empty_parameters(bytes: &mut [u8]) -> Result<usize> {
 
 /// Read the analog channels of a C3D file.
 pub fn read(path: &Path) -> Result<Vec<Channel>> {
-    let label = path.display().to_string();
-    let mut bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    from_bytes(&path.display().to_string(), bytes)
+}
+
+/// The analog channels of C3D `bytes` (`label` names the file in errors).
+pub fn from_bytes(label: &str, mut bytes: Vec<u8>) -> Result<Vec<Channel>> {
+    let label = label.to_string();
     let fix = "check that the file is a complete C3D (export it again from the capture software)";
     drop_empty_parameters(&mut bytes).map_err(|e| Error::invalid(&label, "c3d", e.to_string(), fix))?;
     // c3dio is a third-party parser: a panic inside it on a hostile file is reported as an error.
@@ -100,5 +105,8 @@ pub fn read(path: &Path) -> Result<Vec<Channel>> {
         return Err(Error::invalid(&label, "c3d analog labels", format!("{} labels for {} analog columns", a.labels.len(), a.analog.cols()), fix));
     }
     let channels: Vec<Channel> = a.labels.iter().enumerate().map(|(c, name)| Channel { name: name.trim().to_string(), rate, samples: (0..rows).map(|r| a.analog[(r, c)]).collect() }).collect();
+    if let Some(c) = channels.iter().find(|c| !c.samples.iter().all(|v| v.is_finite())) {
+        return Err(Error::invalid(&label, format!("c3d analog channel `{}`", c.name), "holds non-finite samples (NaN or infinite): the file is corrupt", fix));
+    }
     Ok(channels)
 }
