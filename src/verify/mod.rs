@@ -143,8 +143,7 @@ pub struct VerifyInputs<'a> {
 /// Run the checks of `groups` (each group's checks in parallel with the
 /// others'; the result is in [`Reference::ALL`] order whatever the threads did).
 pub fn run(groups: &[Reference], inputs: &VerifyInputs) -> Vec<Check> {
-    let mut wanted: Vec<Reference> = Reference::ALL.iter().copied().filter(|g| groups.contains(g)).collect();
-    wanted.dedup();
+    let wanted: Vec<Reference> = Reference::ALL.iter().copied().filter(|g| groups.contains(g)).collect();
     let per_group: Vec<Vec<Check>> = wanted.par_iter().map(|g| run_group(*g, inputs)).collect();
     per_group.into_iter().flatten().collect()
 }
