@@ -87,26 +87,25 @@ pub fn read(path: &Path) -> Result<Vec<Channel>> {
 
 /// The analog channels of C3D `bytes` (`label` names the file in errors).
 pub fn from_bytes(label: &str, mut bytes: Vec<u8>) -> Result<Vec<Channel>> {
-    let label = label.to_string();
     let fix = "check that the file is a complete C3D (export it again from the capture software)";
-    drop_empty_parameters(&mut bytes).map_err(|e| Error::invalid(&label, "c3d", e.to_string(), fix))?;
+    drop_empty_parameters(&mut bytes).map_err(|e| Error::invalid(label, "c3d", e.to_string(), fix))?;
     // c3dio is a third-party parser: a panic inside it on a hostile file is reported as an error.
     // c3dio's own error type is large; it is converted to ours at once.
     #[allow(clippy::result_large_err)]
-    let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(&bytes)).map_err(|_| Error::invalid(&label, "c3d", "the C3D parser failed on this file", fix))?;
-    let c3d = parsed.map_err(|e| Error::invalid(&label, "c3d", format!("not a readable C3D file (c3dio: {e:?})"), fix))?;
+    let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(&bytes)).map_err(|_| Error::invalid(label, "c3d", "the C3D parser failed on this file", fix))?;
+    let c3d = parsed.map_err(|e| Error::invalid(label, "c3d", format!("not a readable C3D file (c3dio: {e:?})"), fix))?;
     let a = &c3d.analog;
     let rate = a.rate as f64;
     if !(rate.is_finite() && rate > 0.0) {
-        return Err(Error::invalid(&label, "c3d analog rate", format!("{rate} Hz"), fix));
+        return Err(Error::invalid(label, "c3d analog rate", format!("{rate} Hz"), fix));
     }
     let rows = a.analog.rows();
     if a.labels.len() > a.analog.cols() {
-        return Err(Error::invalid(&label, "c3d analog labels", format!("{} labels for {} analog columns", a.labels.len(), a.analog.cols()), fix));
+        return Err(Error::invalid(label, "c3d analog labels", format!("{} labels for {} analog columns", a.labels.len(), a.analog.cols()), fix));
     }
     let channels: Vec<Channel> = a.labels.iter().enumerate().map(|(c, name)| Channel { name: name.trim().to_string(), rate, samples: (0..rows).map(|r| a.analog[(r, c)]).collect() }).collect();
     if let Some(c) = channels.iter().find(|c| !c.samples.iter().all(|v| v.is_finite())) {
-        return Err(Error::invalid(&label, format!("c3d analog channel `{}`", c.name), "holds non-finite samples (NaN or infinite): the file is corrupt", fix));
+        return Err(Error::invalid(label, format!("c3d analog channel `{}`", c.name), "holds non-finite samples (NaN or infinite): the file is corrupt", fix));
     }
     Ok(channels)
 }

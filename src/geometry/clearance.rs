@@ -27,7 +27,7 @@ pub struct LinkMeshes {
 }
 
 /// Load the visual meshes of `links` (scale and origin applied, link frame).
-pub fn link_meshes(model: &Model, links: &[usize]) -> Result<Vec<LinkMeshes>> {
+fn link_meshes(model: &Model, links: &[usize]) -> Result<Vec<LinkMeshes>> {
     let mut out = Vec::new();
     for &l in links {
         let link = model.links.get(l).ok_or_else(|| Error::invalid("clearance", "link", format!("index {l}"), "give links of the model"))?;
@@ -42,7 +42,7 @@ pub fn link_meshes(model: &Model, links: &[usize]) -> Result<Vec<LinkMeshes>> {
                     Vector::new(s.x, s.y, s.z)
                 })
                 .collect();
-            let mesh = TriMesh::new(vertices, m.triangles.clone()).map_err(|e| Error::parse(v.mesh.display().to_string(), format!("not a usable triangle mesh: {e}")))?;
+            let mesh = TriMesh::new(vertices, m.triangles).map_err(|e| Error::parse(v.mesh.display().to_string(), format!("not a usable triangle mesh: {e}")))?;
             meshes.push(mesh);
         }
         out.push(LinkMeshes { link: l, meshes });
@@ -70,9 +70,30 @@ impl BonePair {
         Ok(BonePair { a: link_meshes(model, a)?, b: link_meshes(model, b)? })
     }
 
-    /// Smallest distance (m) between the two parts' bones at each value of coordinate `coord` in `values` (rad).
+    /// Smallest distance (m) between the two parts' bones at each value of coordinate `coord`
+    /// in `values` (rad), the other coordinates at `base`; 0 where they touch or cross.
     pub fn clearance(&self, model: &Model, base: &[f64], coord: usize, values: &[f64]) -> Result<Vec<f64>> {
-        clearance(model, base, coord, values, &self.a, &self.b)
+        let mut poses = LinkPoses::new(model);
+        let mut q = base.to_vec();
+        let mut out = Vec::with_capacity(values.len());
+        for &v in values {
+            q[coord] = v;
+            poses.update(model, &q);
+            let mut d = f64::INFINITY;
+            for la in &self.a {
+                for lb in &self.b {
+                    let (pa, pb) = (pose(&poses.world[la.link]), pose(&poses.world[lb.link]));
+                    for ma in &la.meshes {
+                        for mb in &lb.meshes {
+                            let dist = query::distance(&pa, ma, &pb, mb).map_err(|_| Error::Numerical { context: "clearance".into(), message: "parry3d has no mesh–mesh distance".into() })?;
+                            d = d.min(dist.distance);
+                        }
+                    }
+                }
+            }
+            out.push(d);
+        }
+        Ok(out)
     }
 
     /// The first value of `coord` from `range.0` towards `range.1` (rad) at which the bones touch, within `tol`
@@ -98,30 +119,4 @@ impl BonePair {
         }
         Ok(None)
     }
-}
-
-/// Smallest distance (m) between any mesh of `a` and any of `b` at each value of
-/// coordinate `coord` in `values` (rad), the other coordinates at `base`; 0 where they touch or cross.
-pub fn clearance(model: &Model, base: &[f64], coord: usize, values: &[f64], a: &[LinkMeshes], b: &[LinkMeshes]) -> Result<Vec<f64>> {
-    let mut poses = LinkPoses::new(model);
-    let mut q = base.to_vec();
-    let mut out = Vec::with_capacity(values.len());
-    for &v in values {
-        q[coord] = v;
-        poses.update(model, &q);
-        let mut d = f64::INFINITY;
-        for la in a {
-            for lb in b {
-                let (pa, pb) = (pose(&poses.world[la.link]), pose(&poses.world[lb.link]));
-                for ma in &la.meshes {
-                    for mb in &lb.meshes {
-                        let dist = query::distance(&pa, ma, &pb, mb).map_err(|_| Error::Numerical { context: "clearance".into(), message: "parry3d has no mesh–mesh distance".into() })?;
-                        d = d.min(dist.distance);
-                    }
-                }
-            }
-        }
-        out.push(d);
-    }
-    Ok(out)
 }

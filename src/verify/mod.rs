@@ -161,6 +161,11 @@ pub fn run_group(group: Reference, inputs: &VerifyInputs) -> Vec<Check> {
     result.unwrap_or_else(|e| vec![Check::new(group, "the group's checks", "—", f64::NAN, f64::NAN, "", Tolerance::Absolute(0.0)).with_note(format!("could not run: {e}"))])
 }
 
+/// Hill parameters with v_max 10 l_opt/s (the checks' MTCs).
+fn hill(fmax: f64, lopt: f64, lts: f64, penn: f64) -> crate::model::HillParameters {
+    crate::model::HillParameters { max_isometric_force: fmax, optimal_fiber_length: lopt, tendon_slack_length: lts, pennation_angle_at_optimal: penn, max_contraction_velocity: 10.0 }
+}
+
 /// An `Option` a check needs, as an error naming what was missing.
 fn need<T>(o: Option<T>, what: &str) -> crate::Result<T> {
     o.ok_or_else(|| crate::Error::Numerical { context: "verify".into(), message: format!("{what} not found") })

@@ -7,7 +7,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use super::{Check, Reference, Tolerance, need};
+use super::{Check, Reference, Tolerance, hill, need};
 use crate::control::Constant;
 use crate::error::{Error, Result};
 use crate::geometry::{LengthConvention, sweep};
@@ -61,10 +61,6 @@ impl Fixture {
 
 fn max_diff(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
-}
-
-fn hill(fmax: f64, lopt: f64, lts: f64, penn: f64) -> HillParameters {
-    HillParameters { max_isometric_force: fmax, optimal_fiber_length: lopt, tendon_slack_length: lts, pennation_angle_at_optimal: penn, max_contraction_velocity: 10.0 }
 }
 
 /// arm26's Hill parameters of the MTCs the muscle fixtures use.

@@ -2,10 +2,10 @@
 //! Mechanobiol), the Günther et al. 2007 / Haeufle et al. 2014 MTC with the
 //! paper's Table 1 mouse-soleus parameters, and its state-space method.
 
-use super::{Check, Reference, Tolerance};
+use super::{Check, Reference, Tolerance, hill};
 use crate::analysis::{StateSpaceOptions, state_space};
 use crate::error::Result;
-use crate::model::{Haeufle2014Params, HatzeGammaParams, HillParameters};
+use crate::model::{Haeufle2014Params, HatzeGammaParams};
 use crate::muscle::ActivationDynamics;
 use crate::muscle::activation::hatze::gamma_step;
 use crate::muscle::contraction::haeufle2014::Haeufle2014;
@@ -20,14 +20,10 @@ const TAU1: (f64, f64) = (0.100, 0.025);
 /// §3: t_Δ = 0.037 ± 0.012 s for SOL isometric contractions.
 const T_DELTA: (f64, f64) = (0.037, 0.012);
 
-fn hill(fmax: f64, lopt: f64, lts: f64) -> HillParameters {
-    HillParameters { max_isometric_force: fmax, optimal_fiber_length: lopt, tendon_slack_length: lts, pennation_angle_at_optimal: 0.0, max_contraction_velocity: 10.0 }
-}
-
 /// Table 1 and the Günther/Haeufle MTC constants.
 fn model_constants(out: &mut Vec<Check>) -> Result<()> {
     // The Günther/Haeufle MTC's derived constants, against Haeufle et al. 2014's ESM (muscle_param_mus01.m).
-    let mus01 = Haeufle2014::new(hill(1420.0, 0.092, 0.172), Haeufle2014Params::mus01(), 0.005);
+    let mus01 = Haeufle2014::new(hill(1420.0, 0.092, 0.172, 0.0), Haeufle2014Params::mus01(), 0.005);
     let src = "Haeufle 2014 ESM muscle_param_mus01.m (the MTC of Kosterina 2012 eq 7)";
     let d = mus01.derived;
     out.push(Check::new(R, "mus01: PEE stiffness K_PEE", src, 8.144e6, d.k_pee, "N/m^ν", Tolerance::Relative(5e-4)));
@@ -36,7 +32,7 @@ fn model_constants(out: &mut Vec<Check>) -> Result<()> {
     out.push(Check::new(R, "mus01: maximal serial damping d_SE,max", src, 514.5, d.d_se_max, "N s/m", Tolerance::Relative(5e-4)));
     // Table 1 SOL: A_rel,0 0.1, B_rel,0 1/s → zero force at v = −B_rel,0/A_rel,0 l_opt = −10 l_opt/s (q = 1).
     let lm = 0.010;
-    let sol = Haeufle2014::new(hill(1.0, 0.6 * lm, 0.4 * lm), Haeufle2014Params::kosterina2012_soleus(), 0.005);
+    let sol = Haeufle2014::new(hill(1.0, 0.6 * lm, 0.4 * lm, 0.0), Haeufle2014Params::kosterina2012_soleus(), 0.005);
     let lopt = 0.6 * lm;
     let v0 = crate::numerics::brent_root(&|v: f64| sol.ce_force(lopt, v, 1.0), -20.0 * lopt, -lopt, 1e-14, "seed 001 v_max")?;
     out.push(Check::new(
@@ -134,7 +130,7 @@ fn soleus_tetanus(out: &mut Vec<Check>) -> Result<()> {
         stimulus: Stimulus::Table { time_s: times, level },
     };
     protocol.check("seed 001 check")?;
-    let sol = Haeufle2014::new(hill(1.0, 0.6 * lm, 0.4 * lm), Haeufle2014Params::kosterina2012_soleus(), 0.005);
+    let sol = Haeufle2014::new(hill(1.0, 0.6 * lm, 0.4 * lm, 0.0), Haeufle2014Params::kosterina2012_soleus(), 0.005);
     let res = run(&sol, &ActivationDynamics::Direct, &protocol)?;
     let ss = state_space(&res.time, &res.force(), on, off, &StateSpaceOptions::default())?;
     let note = "Table 1 SOL MTC (F₀ 1 N, l_m 10 mm: the time constants do not depend on them); activation fed in as first order with Table 2's τ₀, τ₁; passes within 2 SD of the muscles";
