@@ -2,13 +2,15 @@
 //! delay; `fatigue` follows the three-compartment model's analytic solution
 //! under a sustained maximal effort; `potentiation` raises a twitch after a
 //! tetanus and leaves full activation alone; `length_dependent_activation`
-//! is Hatze's q(a, l̃); `history` is Kosterina's F_mod = K·W with τ = ∞.
+//! is Hatze's q(a, l̃); `history` is Kosterina's F_mod = K·W with τ = ∞;
+//! `emg_floor` removes its floor in either form and is the excitation
+//! rescaled, exactly.
 
 mod common;
 use common::root;
 
 use brachium::model::muscle_file::MuscleFile;
-use brachium::model::{DelayParams, EffectsConfig, FatigueParams, HistoryParams, LengthDependentActivationParams, PotentiationParams};
+use brachium::model::{DelayParams, EffectsConfig, EmgFloorForm, EmgFloorParams, FatigueParams, HistoryParams, LengthDependentActivationParams, PotentiationParams};
 use brachium::muscle::effects::{Effects, EffectsState, fatigue, history, length_dependent, potentiation};
 use brachium::muscle::unit::UnitRef;
 use brachium::muscle::{ActivationDynamics, MuscleSpec, build_contraction_from};
@@ -197,4 +199,34 @@ fn history_force_is_k_times_closed_form_work() {
     let got = run(&forgetting, 0.5, 0.2);
     println!("with τ 0.1 s: F_mod {got:.5} N (closed form {expected:.5})");
     assert!((got - expected).abs() < 1e-3 * expected.abs());
+}
+
+/// `emg_floor`, analytic: the envelope form subtracts n and rescales,
+/// (u − n)/(1 − n); the power form undoes m² = s² + n², so an amplitude
+/// √(s² + n²) comes back as s/√(1 − n²); both keep MVC at 1 and leave
+/// nothing below the floor. Through the pipeline a zero floor is the unit
+/// without the stage, bit for bit.
+#[test]
+fn emg_floor_removes_its_floor_in_either_form() {
+    let env = EmgFloorParams { level: 0.02, form: EmgFloorForm::Envelope };
+    let pow = EmgFloorParams { level: 0.02, form: EmgFloorForm::Power };
+    for s in [0.0, 0.05, 0.3, 0.9] {
+        assert!((env.remove(s + 0.02) - s / 0.98).abs() < 1e-15, "envelope at {s}");
+        let m = (s * s + 0.0004f64).sqrt();
+        assert!((pow.remove(m) - s / (1.0 - 0.0004f64).sqrt()).abs() < 1e-12, "power at {s}");
+    }
+    assert_eq!((env.remove(1.0), pow.remove(1.0)), (1.0, 1.0));
+    assert_eq!((env.remove(0.01), pow.remove(0.01)), (0.0, 0.0));
+    // Parsed from a model file's block, the envelope form by default.
+    let parsed: EffectsConfig = toml::from_str("[emg_floor]\nlevel = 0.02").unwrap();
+    assert_eq!(parsed.emg_floor, Some(env));
+    assert_eq!(parsed.enabled(), vec!["emg_floor"]);
+    // Through the pipeline: an excitation pulse with and without the floor.
+    let text = std::fs::read_to_string(root("models/ergometer/mus01_isometric.toml")).unwrap().replace("record_every = 10", "record_every = 1\nstimulus_is = \"excitation\"");
+    let path = std::env::temp_dir().join("brachium_floor_protocol.toml");
+    std::fs::write(&path, text).unwrap();
+    let fo = ActivationDynamics::FirstOrder(brachium::muscle::activation::FirstOrder { params: Default::default() });
+    let floored = mus01_run(EffectsConfig { emg_floor: Some(EmgFloorParams { level: 0.0, form: EmgFloorForm::Envelope }), ..Default::default() }, &path.display().to_string(), fo.clone());
+    let plain = mus01_run(EffectsConfig::default(), &path.display().to_string(), fo);
+    assert_eq!(floored.force(), plain.force(), "a zero floor changes nothing");
 }

@@ -25,9 +25,9 @@ use crate::error::{Error, Result, read_to_string};
 pub use file::{MODEL_FORMAT, ModelFile, WrapShape};
 pub use params::{
     ActivationDynamicsParams, ActivationModel, ActivationSpec, Arrangement, BuchananParams, CalciumRelation, ContractionModel, ContractionParams, CurveTable, DeGroote2016Params, DelayParams,
-    EffectsConfig, FatigueParams, FirstOrderActivation, Haeufle2014Params, HatzeCalciumParams, HatzeGammaParams, HillParameters, HistoryParams, Hof1981Params, HofActiveStateParams,
-    LengthDependenceForm, LengthDependentActivationParams, Lloyd2003Params, MeasurementParams, Millard2012Params, PassiveModel, PotentiationParams, Siebert2008Params, Thelen2003Curves,
-    VanSoest1993Params,
+    EffectsConfig, EmgFloorForm, EmgFloorParams, FatigueParams, FirstOrderActivation, Haeufle2014Params, HatzeCalciumParams, HatzeGammaParams, HillParameters, HistoryParams, Hof1981Params,
+    HofActiveStateParams, LengthDependenceForm, LengthDependentActivationParams, Lloyd2003Params, MeasurementParams, Millard2012Params, PassiveModel, PotentiationParams, Siebert2008Params,
+    Thelen2003Curves, VanSoest1993Params,
 };
 
 /// Name of the model file inside a model directory.

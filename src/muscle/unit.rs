@@ -1,7 +1,8 @@
 //! One MTC's muscle pipeline, the same in the arm and on the ergometer. A
 //! step runs fixed stages:
 //!
-//! 1. `delay` — the excitation through the electromechanical delay (effect);
+//! 1. `delay` — the excitation, its EMG floor removed, through the
+//!    electromechanical delay (effects `emg_floor`, `delay`);
 //! 2. `activation` — the MTC's activation dynamics;
 //! 3. `effects on activation` — fatigue, potentiation, length-dependent activation;
 //! 4. `contraction` — the contraction state integrated with the model's own
@@ -84,20 +85,21 @@ impl UnitRef<'_> {
     pub fn start(&self, u: f64, length: f64, speed: f64, dt: f64) -> Result<UnitState> {
         let lopt = self.contraction.hill().optimal_fiber_length;
         let effects = self.effects.start(u, dt);
+        let ud = self.effects.floor_removed(u);
         // The length-dependent stages need the CE length, which needs the activation:
         // a second pass at the first pass's length when any stage depends on it.
         let length_dependent = matches!(self.activation, ActivationDynamics::HatzeCalcium(_) | ActivationDynamics::HatzeGamma(_)) || self.effects.config.length_dependent_activation.is_some();
         let mut lcen = 1.0;
         let mut st = UnitState::default();
         for _ in 0..if length_dependent { 2 } else { 1 } {
-            let act = self.activation.start(u, lcen, dt);
+            let act = self.activation.start(ud, lcen, dt);
             let mut fx = effects.clone();
             let a_eff = self.effects.activation(&mut fx, act.a, lcen, 0.0);
             let input = MtcInput { length, speed, activation: a_eff };
             let x = if self.contraction.has_state() { self.contraction.equilibrium(&input)? } else { 0.0 };
             let (_, out) = self.contraction.evaluate(&input, x);
             lcen = out.fiber_length / lopt;
-            st = UnitState { excitation: u, delayed_excitation: u, activation: act, effective_activation: a_eff, effects: fx, x, out, history_force: 0.0 };
+            st = UnitState { excitation: u, delayed_excitation: ud, activation: act, effective_activation: a_eff, effects: fx, x, out, history_force: 0.0 };
         }
         Ok(st)
     }

@@ -255,6 +255,14 @@ impl CalibrationConfig {
                     return Err(Error::invalid(label, format!("{field}.range"), "γ ≥ 0 has no equivalent at the replay step", "keep γ in (−1, 0) or set replay_dt_s = 1/buchanan.sample_rate_hz"));
                 }
             }
+            if p.name == Parameter::EmgFloor && (p.relative || p.range[0] < 0.0 || p.range[1] >= 0.5) {
+                return Err(Error::invalid(
+                    label,
+                    format!("{field}.range"),
+                    format!("{:?}{}", p.range, if p.relative { " (relative)" } else { "" }),
+                    "give the EMG floor as an absolute fraction of the MVC amplitude within [0, 0.5), e.g. [0, 0.1], relative = false",
+                ));
+            }
             if let Some(s) = p.start
                 && !(s >= p.range[0] && s <= p.range[1])
             {

@@ -210,6 +210,7 @@ impl ParameterSet {
                         Parameter::TauAct => v.effects.activation_dynamics.get_or_insert(ActivationDynamicsParams { tau_act_s: 0.015, tau_deact_s: 0.05 }).tau_act_s = *val,
                         Parameter::TauDeact => v.effects.activation_dynamics.get_or_insert(ActivationDynamicsParams { tau_act_s: 0.015, tau_deact_s: 0.05 }).tau_deact_s = *val,
                         Parameter::LengthDependence => v.effects.length_dependent_activation = Some(LengthDependentActivationParams::lloyd_besier(*val)),
+                        Parameter::EmgFloor => v.effects.emg_floor = Some(crate::model::EmgFloorParams { level: *val, form: v.effects.emg_floor.map(|f| f.form).unwrap_or_default() }),
                         _ => {}
                     }
                 }

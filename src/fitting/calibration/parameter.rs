@@ -68,11 +68,14 @@ pub enum Parameter {
     /// Fraction of the limb's weight torque the gravity correction missed.
     #[serde(rename = "gravity_correction_error")]
     GravityCorrectionError,
+    /// The EMG's noise floor n (fraction of the MVC amplitude), removed from the excitation.
+    #[serde(rename = "emg_floor.level")]
+    EmgFloor,
 }
 
 impl Parameter {
     /// Every parameter, in a fixed order.
-    pub const ALL: [Parameter; 21] = [
+    pub const ALL: [Parameter; 22] = [
         Parameter::Strength,
         Parameter::TendonSlackLength,
         Parameter::OptimalFiberLength,
@@ -94,6 +97,7 @@ impl Parameter {
         Parameter::TorqueOffset,
         Parameter::TorqueDrift,
         Parameter::GravityCorrectionError,
+        Parameter::EmgFloor,
     ];
 
     /// The name calibration files and reports use.
@@ -121,6 +125,7 @@ impl Parameter {
             P::TorqueOffset => "torque_offset",
             P::TorqueDrift => "torque_drift",
             P::GravityCorrectionError => "gravity_correction_error",
+            P::EmgFloor => "emg_floor.level",
         }
     }
 
@@ -143,7 +148,7 @@ impl Parameter {
         match self {
             P::TauAct => Some(0.015),
             P::TauDeact => Some(0.050),
-            P::HistoryShortening | P::HistoryStretch | P::Fatigue | P::Potentiation | P::LengthDependence | P::SessionFatigue | P::SessionPotentiation => Some(0.0),
+            P::HistoryShortening | P::HistoryStretch | P::Fatigue | P::Potentiation | P::LengthDependence | P::SessionFatigue | P::SessionPotentiation | P::EmgFloor => Some(0.0),
             _ => None,
         }
     }

@@ -40,6 +40,49 @@ impl HistoryParams {
     }
 }
 
+/// The EMG's floor, removed from the processed excitation before anything
+/// else, the scale kept at MVC. A measurement-side component rather than a
+/// physiological one: without it a resting EMG of a few per cent of MVC
+/// becomes a few per cent of every muscle's force, which a calibration
+/// otherwise absorbs by bending the passive parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EmgFloorParams {
+    /// Floor n as a fraction of the MVC amplitude, in [0, 0.5).
+    pub level: f64,
+    /// How the floor combines with the signal.
+    #[serde(default)]
+    pub form: EmgFloorForm,
+}
+
+/// How an EMG floor combines with the muscle's signal in the amplitude.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EmgFloorForm {
+    /// A baseline the envelope sits on: u' = max(0, u − n)/(1 − n) (the
+    /// resting level subtracted from the envelope). Exact for an offset in
+    /// the amplitude, and within n²/(2u) of the power form above the floor;
+    /// its derivative in n is not zero at n = 0, so a calibration can find it.
+    #[default]
+    Envelope,
+    /// Independent noise, which adds in power: m² = s² + n², so
+    /// u' = √(max(0, u² − n²)/(1 − n²)) (noise-variance subtraction; Clancy &
+    /// Farry 2000, IEEE Trans Biomed Eng 47:709).
+    Power,
+}
+
+impl EmgFloorParams {
+    /// The excitation `u` with the floor removed.
+    #[inline]
+    pub fn remove(&self, u: f64) -> f64 {
+        let n = self.level;
+        match self.form {
+            EmgFloorForm::Envelope => (u - n).max(0.0) / (1.0 - n),
+            EmgFloorForm::Power => ((u * u - n * n).max(0.0) / (1.0 - n * n)).sqrt(),
+        }
+    }
+}
+
 /// Electromechanical delay on the excitation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -198,6 +241,9 @@ pub struct PotentiationParams {
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EffectsConfig {
+    /// The EMG noise floor removed from the excitation (a measurement correction).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub emg_floor: Option<EmgFloorParams>,
     /// Work-based force depression / enhancement.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub history: Option<HistoryParams>,
@@ -222,6 +268,9 @@ impl EffectsConfig {
     /// Names of the effects switched on.
     pub fn enabled(&self) -> Vec<&'static str> {
         let mut v = Vec::new();
+        if self.emg_floor.is_some() {
+            v.push("emg_floor");
+        }
         if self.history.is_some() {
             v.push("history");
         }

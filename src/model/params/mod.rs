@@ -22,7 +22,9 @@ pub mod vansoest1993;
 pub use activation::{ActivationModel, ActivationSpec, BuchananParams, CalciumRelation, HatzeCalciumParams, HatzeGammaParams, HofActiveStateParams};
 pub use contraction_model::ContractionModel;
 pub use degroote2016::DeGroote2016Params;
-pub use effects::{ActivationDynamicsParams, DelayParams, EffectsConfig, FatigueParams, HistoryParams, LengthDependenceForm, LengthDependentActivationParams, PotentiationParams};
+pub use effects::{
+    ActivationDynamicsParams, DelayParams, EffectsConfig, EmgFloorForm, EmgFloorParams, FatigueParams, HistoryParams, LengthDependenceForm, LengthDependentActivationParams, PotentiationParams,
+};
 pub use haeufle2014::Haeufle2014Params;
 pub use hof1981::Hof1981Params;
 pub use lloyd2003::{CurveTable, Lloyd2003Params};

@@ -2,6 +2,8 @@
 //! pipeline. Each is off unless the model file gives its block; each has its
 //! own module and state:
 //!
+//! - `emg_floor` — the EMG's noise floor removed from the excitation (a
+//!   measurement correction, first of all);
 //! - `delay` — excitation delayed by the electromechanical delay;
 //! - `activation_dynamics`, `fatigue`, `potentiation`,
 //!   `length_dependent_activation` — act on the activation, in that order;
@@ -56,12 +58,19 @@ impl Effects {
 
     /// State at rest with excitation `u0`, step `dt`.
     pub fn start(&self, u0: f64, dt: f64) -> EffectsState {
-        EffectsState { delay: DelayLine::new(self.config.delay.map(|d| d.delay_s).unwrap_or(0.0), dt, u0), activation_dynamics: f64::NAN, ..Default::default() }
+        EffectsState { delay: DelayLine::new(self.config.delay.map(|d| d.delay_s).unwrap_or(0.0), dt, self.floor_removed(u0)), activation_dynamics: f64::NAN, ..Default::default() }
     }
 
-    /// Stage `delay`: the excitation the activation dynamics see.
+    /// The excitation with the EMG floor removed (unchanged without `emg_floor`).
+    #[inline]
+    pub fn floor_removed(&self, u: f64) -> f64 {
+        self.config.emg_floor.map(|f| f.remove(u)).unwrap_or(u)
+    }
+
+    /// Stages `emg_floor` and `delay`: the excitation the activation dynamics see.
     #[inline]
     pub fn excitation(&self, st: &mut EffectsState, u: f64) -> f64 {
+        let u = self.floor_removed(u);
         if self.config.delay.is_some() { st.delay.push(u) } else { u }
     }
 
