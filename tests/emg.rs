@@ -94,6 +94,19 @@ fn synthetic_emg_is_reproducible_and_follows_its_profile() {
     assert!(at(1.4) > 0.6 && at(0.2) < 0.15, "plateau {} rest {}", at(1.4), at(0.2));
 }
 
+/// The noise floor is independent noise and adds in power: the RMS of a
+/// rest at level s with floor n is √(s² + n²) of the MVC amplitude (analytic
+/// for independent unit-RMS noises), not s + n; within 3 % over 2 s.
+#[test]
+fn synthetic_emg_floor_adds_in_power() {
+    let p = emg::synthetic::Profile { knots: vec![(0.0, 0.02)] };
+    let x = emg::synthetic::emg("Biceps", &p, 4.0, 2000.0, 3, 0.03);
+    let rms = (x.samples[2000..6000].iter().map(|v| v * v).sum::<f64>() / 4000.0).sqrt() / emg::synthetic::MVC_RMS_V;
+    let expected = (0.02f64.powi(2) + 0.03f64.powi(2)).sqrt();
+    println!("rest RMS {rms:.5} of MVC; √(s² + n²) = {expected:.5}, s + n = 0.05");
+    assert!((rms / expected - 1.0).abs() < 0.03, "{rms}");
+}
+
 /// Issue 11: a truncated C3D (the first 600, 1100, … bytes of a real file)
 /// is a clear error naming the file and the fix, never a panic.
 #[test]

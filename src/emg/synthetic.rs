@@ -1,7 +1,9 @@
 //! Synthetic surface EMG for demos and tests: Gaussian noise (ChaCha8,
 //! reproducible from a seed) band-limited to the surface-EMG band by a
 //! zero-lag 20–450 Hz Butterworth band-pass, scaled to unit RMS and
-//! amplitude-modulated by an effort profile, plus a small noise floor.
+//! amplitude-modulated by an effort profile, plus a noise floor: a second,
+//! independent band-limited noise of constant amplitude (electrode and
+//! amplifier noise), so the measured amplitude is √(level² + floor²).
 //! Same seed, same profile → same samples, bit for bit.
 
 use rand::{RngExt, SeedableRng};
@@ -46,8 +48,20 @@ impl Profile {
 /// RMS amplitude (V) of the raw EMG at maximal voluntary effort.
 pub const MVC_RMS_V: f64 = 0.5e-3;
 
-/// A synthetic EMG channel of `duration` s at `rate` Hz following `profile`.
+/// A synthetic EMG channel of `duration` s at `rate` Hz following `profile`,
+/// with independent noise of amplitude `noise_floor` (fraction of the MVC amplitude) added.
 pub fn emg(name: &str, profile: &Profile, duration: f64, rate: f64, seed: u64, noise_floor: f64) -> Channel {
+    let mut x = unit_band_noise(duration, rate, seed);
+    let floor = if noise_floor != 0.0 { unit_band_noise(duration, rate, seed ^ 0x6e6f_6973_6566_6c72) } else { Vec::new() };
+    for (k, v) in x.iter_mut().enumerate() {
+        let t = k as f64 / rate;
+        *v = MVC_RMS_V * (profile.at(t).max(0.0) * *v + floor.get(k).map(|f| noise_floor * f).unwrap_or(0.0));
+    }
+    Channel { name: name.to_string(), rate, samples: x }
+}
+
+/// Gaussian noise of `duration` s at `rate` Hz, band-limited to 20–450 Hz and scaled to unit RMS.
+fn unit_band_noise(duration: f64, rate: f64, seed: u64) -> Vec<f64> {
     let n = (duration * rate).round() as usize;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut white: Vec<f64> = Vec::with_capacity(n + 1);
@@ -66,12 +80,10 @@ pub fn emg(name: &str, profile: &Profile, duration: f64, rate: f64, seed: u64, n
         white
     });
     let rms = (x.iter().map(|v| v * v).sum::<f64>() / n.max(1) as f64).sqrt().max(1e-300);
-    for (k, v) in x.iter_mut().enumerate() {
-        let t = k as f64 / rate;
-        let level = profile.at(t).max(0.0) + noise_floor;
-        *v *= MVC_RMS_V * level / rms;
+    for v in x.iter_mut() {
+        *v /= rms;
     }
-    Channel { name: name.to_string(), rate, samples: x }
+    x
 }
 
 /// The EMG channel that drives MTC `k` in synthetic sessions: the biceps and
