@@ -5,7 +5,8 @@
 //! trial files and discovered blind. Expected values are what was hidden
 //! (issue 9's acceptance: the right answer, "no missing effect" on the
 //! controls, the effect's parameter within 15 % — delay within 10 ms — and
-//! the held-out gap to the clean control closed by at least half). The full
+//! the held-out gap to the clean control closed by at least half, or not
+//! opened where there was none). The full
 //! run over every effect and control × 3 seeds is
 //! `examples/discovery_benchmark.rs`, with its numbers in the README.
 
@@ -21,10 +22,11 @@ fn discovery_names_hidden_effects_blind_and_nothing_on_controls() {
     let model = Model::load(root("models/arm26")).unwrap();
     let options = DiscoveryOptions::default();
     let mut cases: Vec<Case> = Vec::new();
-    // The clean control, two wrong-parameter controls, and the effects whose
-    // parameter the workflow recovers within tolerance on seed 1 (the README
-    // lists the others); about 10 minutes on the 2-core CI machine.
-    for h in hidden_effects(&["none", "strength", "tendon_slack", "delay", "activation_dynamics", "history", "fatigue"]) {
+    // The clean control, two wrong-parameter controls, and effects whose
+    // parameter the workflow recovers within tolerance on seed 1 — among
+    // them the dynamometer's angle and torque offsets (the README lists the
+    // rest); about 10 minutes on the 2-core CI machine.
+    for h in hidden_effects(&["none", "strength", "tendon_slack", "delay", "activation_dynamics", "history", "fatigue", "angle_offset", "torque_offset"]) {
         let dir = std::env::temp_dir().join(format!("brachium_discovery_{}_{}", std::process::id(), h.name));
         let (case, d) = run_case(&model, &h, 1, &dir, &options).unwrap();
         let _ = std::fs::remove_dir_all(&dir);
@@ -43,7 +45,14 @@ fn discovery_names_hidden_effects_blind_and_nothing_on_controls() {
         if !["none", "strength", "tendon_slack"].contains(&c.hidden.as_str()) {
             let (before, after, closed) = gap_closed(&cases, c).unwrap();
             println!("{}: gap {before:.3} → {after:.3} N m ({:.0} % closed)", c.hidden, 100.0 * closed);
-            assert!(closed >= 0.5, "hidden `{}`: the held-out gap closed only {:.0} % ({before:.3} → {after:.3} N m)", c.hidden, 100.0 * closed);
+            if before > 0.0 {
+                assert!(closed >= 0.5, "hidden `{}`: the held-out gap closed only {:.0} % ({before:.3} → {after:.3} N m)", c.hidden, 100.0 * closed);
+            } else {
+                // No gap to close (the baseline already predicts the
+                // validation trials as well as on the clean control): the
+                // named effect must not open one.
+                assert!(after <= 0.05, "hidden `{}`: no gap before, {after:.3} N m after", c.hidden);
+            }
         }
     }
 }

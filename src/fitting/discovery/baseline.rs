@@ -27,6 +27,12 @@ pub fn baseline_config(config: &CalibrationConfig, names: &[String]) -> Calibrat
         for g in ["flexors", "extensors"] {
             c.parameters.insert(4, ParameterSpec { name: Parameter::OptimalFiberLength, group: g.into(), range: [0.8, 1.25], relative: true, start: None });
         }
+        // The EMG floor (`emg_floor.level`) stays out of the baseline: an
+        // independent noise floor adds in power and changes a 2 % rest by
+        // 0.2 % of MVC, while a fitted floor reshapes every muscle's low
+        // forces with the angle and absorbed a gravity-correction error
+        // whole (seed 1: floor 1.4 %, the error's held-out gain 1 %). A
+        // calibration file can free it when a floor is known to matter.
     }
     c.buchanan.delay_s = 0.0;
     let validate: Vec<String> = names.iter().filter(|n| config.validate.iter().any(|p| matches(p, n))).cloned().collect();
