@@ -226,3 +226,26 @@ fn bad_model_files_get_clear_errors() {
     let e = shipped_model_with(|t| t.replacen("name = \"TRIlonghh\"", "name = \"TRIlongglen\"", 1), "dupwrap").unwrap_err();
     assert!(e.to_string().contains("wrap_objects[TRIlongglen]") && e.to_string().contains("duplicate"), "{e}");
 }
+
+/// Issue 11: an .osim written in millimetres (every fibre and tendon length
+/// ×1000) is refused with the muscle, the sum and the fix, not imported as
+/// a 388 m biceps.
+#[test]
+fn millimetre_model_is_refused() {
+    let mut t = arm26_osim();
+    for tag in ["optimal_fiber_length", "tendon_slack_length"] {
+        let (open, close) = (format!("<{tag}>"), format!("</{tag}>"));
+        let mut out = String::new();
+        let mut rest = t.as_str();
+        while let Some(i) = rest.find(&open) {
+            let j = rest[i..].find(&close).unwrap() + i;
+            let v: f64 = rest[i + open.len()..j].trim().parse().unwrap();
+            out.push_str(&rest[..i + open.len()]);
+            out.push_str(&format!("{}", v * 1000.0));
+            rest = &rest[j..];
+        }
+        out.push_str(rest);
+        t = out;
+    }
+    expect_osim_error(t, "millimetres", &["muscle `", "millimetres", "divide every length", "by 1000"]);
+}

@@ -51,6 +51,7 @@ fn read_muscle<'a>(ctx: &Ctx<'a>, f: Node<'a, 'a>, mc: &MuscleContext, warnings:
     let fmax = ctx.f64_req(f, "max_isometric_force")?;
     let lopt = ctx.f64_req(f, "optimal_fiber_length")?;
     let lts = ctx.f64_req(f, "tendon_slack_length")?;
+    check_mtc_lengths(ctx, f, &name, lopt, lts)?;
     let penn = ctx.f64_or(f, "pennation_angle_at_optimal", 0.0)?;
     let vmax = ctx.f64_or(f, "max_contraction_velocity", 10.0)?;
     if ctx.bool_or(f, "ignore_tendon_compliance", false)? {
@@ -132,6 +133,29 @@ fn millard<'a>(ctx: &Ctx<'a>, f: Node<'a, 'a>) -> Result<(Millard2012Params, Fir
 }
 
 /// A GeometryPath's `<PathPointSet>`, located in the link frames.
+/// Longest plausible muscle–tendon unit (m): human MTCs are under 0.6 m
+/// (sartorius); beyond this an OpenSim model's lengths are in another unit.
+const MAX_MTC_LENGTH_M: f64 = 2.0;
+
+/// Refuse fibre and tendon lengths no muscle has: not positive, or longer
+/// than [`MAX_MTC_LENGTH_M`] together — the mark of a model written in
+/// millimetres (arm26's BIClong would be 116 mm + 272 mm = 388 m).
+fn check_mtc_lengths(ctx: &Ctx, f: Node, name: &str, lopt: f64, lts: f64) -> Result<()> {
+    if !(lopt > 0.0 && lts >= 0.0) {
+        return Err(ctx.err(f, format!("muscle `{name}`: optimal_fiber_length {lopt} and tendon_slack_length {lts} must be positive (m)")));
+    }
+    if lopt + lts > MAX_MTC_LENGTH_M {
+        return Err(ctx.err(
+            f,
+            format!(
+                "muscle `{name}`: optimal_fiber_length + tendon_slack_length = {} m, longer than any muscle–tendon unit (< {MAX_MTC_LENGTH_M} m); the model looks like it is in millimetres — OpenSim lengths are metres: divide every length (fibre, tendon, path points, body offsets) by 1000",
+                lopt + lts
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn read_path_points<'a>(ctx: &Ctx<'a>, gp: Node<'a, 'a>, mc: &MuscleContext) -> Result<Vec<PathPointFile>> {
     let mut path = Vec::new();
     let pps = ctx.child(gp, "PathPointSet").ok_or_else(|| ctx.err(gp, "no <PathPointSet>"))?;
