@@ -51,9 +51,10 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
         num(super::mean_rmse(&d.improved, false), 3)
     ));
     s.push_str(&format!(
-        "Decision: an effect is named when its held-out error, trial by trial, is lower than the current model's by ≥ {:.0} % with a paired z ≥ {:.1}, and the never-fitted validation trials are predicted no worse (trials are the exchangeable unit; samples within a trial are autocorrelated and are not counted as observations).\n\n",
+        "Decision: an effect is named when its held-out error, trial by trial, is lower than the current model's by ≥ {:.0} % with a paired z ≥ {:.1}, and the never-fitted validation trials are predicted no worse (mean RMSE within {:.0} %; trials are the exchangeable unit; samples within a trial are autocorrelated and are not counted as observations).\n\n",
         100.0 * d.options.min_gain,
-        d.options.z_threshold
+        d.options.z_threshold,
+        100.0 * (super::selection::VALIDATION_TOLERANCE - 1.0)
     ));
     s.push_str(&match &d.error_model {
         Some(e) => format!(

@@ -100,7 +100,7 @@ fn off_values(c: &Candidate) -> Vec<f64> {
 
 /// How much worse (as a ratio of mean RMSE) a named effect may predict the
 /// never-fitted validation trials.
-const VALIDATION_TOLERANCE: f64 = 1.03;
+pub(super) const VALIDATION_TOLERANCE: f64 = 1.03;
 
 fn numerical(message: String) -> Error {
     Error::Numerical { context: "discovery".into(), message }
