@@ -3,8 +3,8 @@
 //! under a sustained maximal effort; `potentiation` raises a twitch after a
 //! tetanus and leaves full activation alone; `length_dependent_activation`
 //! is Hatze's q(a, l̃); `history` is Kosterina's F_mod = K·W with τ = ∞;
-//! `emg_floor` removes its floor in either form and is the excitation
-//! rescaled, exactly.
+//! `emg_floor` removes its floor in either form, analytically, and a zero
+//! floor leaves the pipeline bit for bit.
 
 mod common;
 use common::root;
@@ -221,7 +221,7 @@ fn emg_floor_removes_its_floor_in_either_form() {
     let parsed: EffectsConfig = toml::from_str("[emg_floor]\nlevel = 0.02").unwrap();
     assert_eq!(parsed.emg_floor, Some(env));
     assert_eq!(parsed.enabled(), vec!["emg_floor"]);
-    // Through the pipeline: an excitation pulse with and without the floor.
+    // Through the pipeline: a zero floor is the unit without the stage.
     let text = std::fs::read_to_string(root("models/ergometer/mus01_isometric.toml")).unwrap().replace("record_every = 10", "record_every = 1\nstimulus_is = \"excitation\"");
     let path = std::env::temp_dir().join("brachium_floor_protocol.toml");
     std::fs::write(&path, text).unwrap();

@@ -132,7 +132,6 @@ fn millard<'a>(ctx: &Ctx<'a>, f: Node<'a, 'a>) -> Result<(Millard2012Params, Fir
     Ok((p, a))
 }
 
-/// A GeometryPath's `<PathPointSet>`, located in the link frames.
 /// Longest plausible muscle–tendon unit (m): human MTCs are under 0.6 m
 /// (sartorius); beyond this an OpenSim model's lengths are in another unit.
 const MAX_MTC_LENGTH_M: f64 = 2.0;
@@ -142,7 +141,7 @@ const MAX_MTC_LENGTH_M: f64 = 2.0;
 /// millimetres (arm26's BIClong would be 116 mm + 272 mm = 388 m).
 fn check_mtc_lengths(ctx: &Ctx, f: Node, name: &str, lopt: f64, lts: f64) -> Result<()> {
     if !(lopt > 0.0 && lts >= 0.0) {
-        return Err(ctx.err(f, format!("muscle `{name}`: optimal_fiber_length {lopt} and tendon_slack_length {lts} must be positive (m)")));
+        return Err(ctx.err(f, format!("muscle `{name}`: optimal_fiber_length {lopt} must be positive and tendon_slack_length {lts} not negative (m)")));
     }
     if lopt + lts > MAX_MTC_LENGTH_M {
         return Err(ctx.err(
@@ -156,6 +155,7 @@ fn check_mtc_lengths(ctx: &Ctx, f: Node, name: &str, lopt: f64, lts: f64) -> Res
     Ok(())
 }
 
+/// A GeometryPath's `<PathPointSet>`, located in the link frames.
 fn read_path_points<'a>(ctx: &Ctx<'a>, gp: Node<'a, 'a>, mc: &MuscleContext) -> Result<Vec<PathPointFile>> {
     let mut path = Vec::new();
     let pps = ctx.child(gp, "PathPointSet").ok_or_else(|| ctx.err(gp, "no <PathPointSet>"))?;
