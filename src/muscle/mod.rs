@@ -240,7 +240,7 @@ pub fn check_effects(e: &EffectsConfig, file: &str, field: &str) -> Result<()> {
         return bad("history", "K must be finite and τ positive".into(), "e.g. k_shortening = -3.0, k_stretch = -3.0 (1/m)");
     }
     if let Some(f) = &e.emg_floor
-        && !(f.level.is_finite() && (0.0..0.5).contains(&f.level))
+        && !(f.level.is_finite() && (0.0..crate::model::EmgFloorParams::MAX_LEVEL).contains(&f.level))
     {
         return bad("emg_floor.level", format!("{}", f.level), "give the noise amplitude as a fraction of the MVC amplitude, in [0, 0.5), e.g. 0.02");
     }

@@ -255,7 +255,7 @@ impl CalibrationConfig {
                     return Err(Error::invalid(label, format!("{field}.range"), "γ ≥ 0 has no equivalent at the replay step", "keep γ in (−1, 0) or set replay_dt_s = 1/buchanan.sample_rate_hz"));
                 }
             }
-            if p.name == Parameter::EmgFloor && (p.relative || p.range[0] < 0.0 || p.range[1] >= 0.5) {
+            if p.name == Parameter::EmgFloor && (p.relative || p.range[0] < 0.0 || p.range[1] >= crate::model::EmgFloorParams::MAX_LEVEL) {
                 return Err(Error::invalid(
                     label,
                     format!("{field}.range"),

@@ -48,7 +48,7 @@ impl HistoryParams {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EmgFloorParams {
-    /// Floor n as a fraction of the MVC amplitude, in [0, 0.5).
+    /// Floor n as a fraction of the MVC amplitude, in [0, [`Self::MAX_LEVEL`]).
     pub level: f64,
     /// How the floor combines with the signal.
     #[serde(default)]
@@ -72,6 +72,9 @@ pub enum EmgFloorForm {
 }
 
 impl EmgFloorParams {
+    /// The floor's upper bound (exclusive), a fraction of the MVC amplitude.
+    pub const MAX_LEVEL: f64 = 0.5;
+
     /// The excitation `u` with the floor removed.
     #[inline]
     pub fn remove(&self, u: f64) -> f64 {
