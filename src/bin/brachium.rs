@@ -187,7 +187,7 @@ impl SessionArgs {
     fn load_with_chain(&self, chain: Option<brachium::emg::ChainPreset>) -> Result<(Model, Vec<brachium::protocol::trial::Trial>, brachium::fitting::calibration::CalibrationConfig)> {
         use brachium::fitting::calibration::CalibrationConfig;
         let m = Model::load(&self.model)?;
-        let trials = load_session(&self.session, &m, chain)?;
+        let trials = brachium::protocol::trial::load_session(&self.session, &m, chain)?;
         let cfg = self.config.as_deref().map(|p| CalibrationConfig::load(p, &m)).transpose()?.unwrap_or_else(CalibrationConfig::default_config);
         Ok((m, trials, cfg))
     }
@@ -453,24 +453,6 @@ struct VerifyArgs {
     /// Print JSON (an array of checks) instead of the table.
     #[arg(long)]
     json: bool,
-}
-
-/// Load the trial sidecars of a session (directories are searched for `*.toml`).
-fn load_session(session: &[PathBuf], m: &Model, chain: Option<brachium::emg::ChainPreset>) -> Result<Vec<brachium::protocol::trial::Trial>> {
-    let mut sidecars = Vec::new();
-    for p in session {
-        if p.is_dir() {
-            let mut v: Vec<PathBuf> = std::fs::read_dir(p).map_err(|e| Error::io(p, e))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
-            v.sort();
-            sidecars.extend(v);
-        } else {
-            sidecars.push(p.clone());
-        }
-    }
-    if sidecars.is_empty() {
-        return Err(Error::invalid("<cli>", "session", "no trial sidecar (*.toml) found", "give a directory of brachium-trial/1 sidecars or the files"));
-    }
-    sidecars.iter().map(|p| brachium::protocol::trial::Trial::load_with_chain(p, m, chain)).collect()
 }
 
 /// Parse `FROM:TO:STEP` (inclusive) or a single number, in degrees.

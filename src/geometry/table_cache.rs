@@ -6,8 +6,9 @@
 //! everything the table depends on — the joints, coordinates, wrap objects
 //! and every MTC's path (their `Debug` text, which prints every f64 exactly),
 //! the coordinates it was built at, its range and step, and the identity of
-//! the running executable (path, size, modification time: a rebuilt binary
-//! with changed geometry code never reads an old table). The file repeats
+//! the running executable, or of the library [`set_code_file`] names (path,
+//! size, modification time: a rebuilt binary with changed geometry code
+//! never reads an old table). The file repeats
 //! that key and ends with the SHA-256 of its payload; an entry that fails
 //! either check, or does not parse, is rebuilt and replaced (written to a
 //! temporary file and renamed, so a reader never sees half a table). A
@@ -42,12 +43,24 @@ pub fn cache_dir() -> Option<PathBuf> {
     directories::ProjectDirs::from("", "", "brachium").map(|p| p.cache_dir().join("tables"))
 }
 
+/// The file holding brachium's code when it is not the running executable
+/// (the Python extension module inside a Python interpreter): see [`set_code_file`].
+static CODE_FILE: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+
+/// Key cached tables on `path` — the shared library that holds brachium's
+/// code, such as the Python extension module — instead of the running
+/// executable (the interpreter, which does not change when brachium is
+/// rebuilt). The first call wins.
+pub fn set_code_file(path: PathBuf) {
+    let _ = CODE_FILE.set(path);
+}
+
 /// The key of a table: SHA-256 of what it depends on (see the module docs).
 pub fn key(model: &Model, base: &[f64], coordinate: usize, range: [f64; 2], step: f64) -> [u8; 32] {
     let mut h = Sha256::new();
     h.update(MAGIC);
     h.update(env!("CARGO_PKG_VERSION").as_bytes());
-    if let Ok(exe) = std::env::current_exe() {
+    if let Some(exe) = CODE_FILE.get().cloned().or_else(|| std::env::current_exe().ok()) {
         h.update(exe.to_string_lossy().as_bytes());
         if let Ok(meta) = std::fs::metadata(&exe) {
             h.update(meta.len().to_le_bytes());

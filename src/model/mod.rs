@@ -330,11 +330,26 @@ impl Model {
 
     /// Build a model from a parsed model file whose relative paths start at `base`.
     pub fn from_file(file: ModelFile, base: &Path, file_label: &str) -> Result<Model> {
+        let urdf_path = base.join(&file.urdf);
+        let robot = urdf::read(&urdf_path)?;
+        Model::from_robot(file, robot, base, file_label)
+    }
+
+    /// Build a model from the texts of a model file and of the URDF it names
+    /// (an embedded model, as the Python package's arm26); the URDF's
+    /// relative mesh paths resolve against `base`, as if both files were there.
+    pub fn from_texts(model_toml: &str, urdf_text: &str, base: &Path, file_label: &str) -> Result<Model> {
+        let file: ModelFile = toml::from_str(model_toml).map_err(|e| Error::parse(file_label, e))?;
+        let robot = urdf_rs::read_from_string(urdf_text).map_err(|e| Error::parse(base.join(&file.urdf).display().to_string(), e))?;
+        Model::from_robot(file, robot, base, file_label)
+    }
+
+    /// Build a model from a parsed model file and its parsed URDF.
+    fn from_robot(file: ModelFile, robot: urdf_rs::Robot, base: &Path, file_label: &str) -> Result<Model> {
         if file.format != MODEL_FORMAT {
             return Err(Error::invalid(file_label, "format", format!("unknown format `{}`", file.format), format!("set `format = \"{MODEL_FORMAT}\"`")));
         }
         let urdf_path = base.join(&file.urdf);
-        let robot = urdf::read(&urdf_path)?;
         let urdf::KinematicTree { links, mut joints, joint_index } = urdf::links_and_joints(&robot, &urdf_path)?;
         let coordinates = build::coordinates(&file, &robot, &mut joints, &joint_index, &urdf_path, file_label)?;
         let names = build::Names::new(file_label, &urdf_path, &links, &coordinates);

@@ -380,3 +380,24 @@ fn check_timing(file: &TrialFile, label: &str, end: f64) -> Result<()> {
     }
     Ok(())
 }
+
+/// Load the trial sidecars of a session: each path is a sidecar or a
+/// directory, searched for `*.toml` (sorted by name); the EMG processed with
+/// `chain` (a preset) instead of each file's own when given. An empty
+/// session is an error.
+pub fn load_session(session: &[PathBuf], model: &Model, chain: Option<ChainPreset>) -> Result<Vec<Trial>> {
+    let mut sidecars = Vec::new();
+    for p in session {
+        if p.is_dir() {
+            let mut v: Vec<PathBuf> = std::fs::read_dir(p).map_err(|e| Error::io(p, e))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
+            v.sort();
+            sidecars.extend(v);
+        } else {
+            sidecars.push(p.clone());
+        }
+    }
+    if sidecars.is_empty() {
+        return Err(Error::invalid("<cli>", "session", "no trial sidecar (*.toml) found", "give a directory of brachium-trial/1 sidecars or the files"));
+    }
+    sidecars.iter().map(|p| Trial::load_with_chain(p, model, chain)).collect()
+}
