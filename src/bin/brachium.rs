@@ -41,6 +41,8 @@ struct Outputs<'a> {
     csv_file: Option<&'a std::path::Path>,
     /// A rerun recording.
     rrd: Option<&'a std::path::Path>,
+    /// OpenSim Storage files (.sto, .mot) per trial in this directory.
+    sto_dir: Option<&'a std::path::Path>,
     /// Files the command read.
     inputs: &'a [std::path::PathBuf],
     /// Overwrite files brachium did not write.
@@ -57,7 +59,7 @@ struct RecordingPose {
 
 /// Write results: CSVs and an optional recording; print the peak-torque table.
 fn write_results(model: &Model, results: &[TrialResult], efforts: &[Option<f64>], pose: RecordingPose, o: &Outputs) -> Result<()> {
-    let Outputs { csv_dir, csv_file, rrd, inputs, force, quiet } = *o;
+    let Outputs { csv_dir, csv_file, rrd, sto_dir, inputs, force, quiet } = *o;
     let RecordingPose { dt, shoulder } = pose;
     // Every output is checked before the first write: never an input, never a file brachium did not write.
     #[cfg(not(feature = "rerun"))]
@@ -74,6 +76,9 @@ fn write_results(model: &Model, results: &[TrialResult], efforts: &[Option<f64>]
     if let Some(r) = rrd {
         outputs.push(r.to_path_buf());
     }
+    if let Some(dir) = sto_dir {
+        outputs.extend(results.iter().flat_map(|r| record::opensim_storage::trial_paths(r, dir)));
+    }
     for o in &outputs {
         brachium::safe_write::refuse_input(o, inputs)?;
         brachium::safe_write::check_overwrite_data(o, force)?;
@@ -88,6 +93,15 @@ fn write_results(model: &Model, results: &[TrialResult], efforts: &[Option<f64>]
         && let Some(r) = results.first()
     {
         record::csv::write(r, f, force)?;
+    }
+    if let Some(dir) = sto_dir {
+        let mut pose = model.default_pose();
+        if let Some(s) = model.shoulder_coordinate() {
+            pose[s] = shoulder;
+        }
+        for r in results {
+            record::opensim_storage::write_trial(model, r, &pose, dir, force)?;
+        }
     }
     if let Some(path) = rrd {
         #[cfg(feature = "rerun")]
@@ -241,6 +255,10 @@ struct BuiltinSessionArgs {
     /// rerun recording to write.
     #[arg(long, default_value = "session.rrd")]
     rrd: PathBuf,
+    /// Also write OpenSim Storage files per trial here (states and controls
+    /// .sto with OpenSim state paths, kinematics .mot in degrees, forces .sto).
+    #[arg(long)]
+    sto: Option<PathBuf>,
     /// Seed of the synthetic EMG.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -272,6 +290,10 @@ struct SimulateArgs {
     /// CSV to write (one trial) or directory (several).
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// Directory for OpenSim Storage files per trial (states and controls
+    /// .sto with OpenSim state paths, kinematics .mot in degrees, forces .sto).
+    #[arg(long)]
+    sto: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -513,7 +535,7 @@ fn verify(VerifyArgs { model, only, json }: VerifyArgs) -> Result<()> {
 }
 
 /// `brachium session`.
-fn session(BuiltinSessionArgs { model, out, rrd, seed, muscle_model, quiet, force }: BuiltinSessionArgs) -> Result<()> {
+fn session(BuiltinSessionArgs { model, out, rrd, sto, seed, muscle_model, quiet, force }: BuiltinSessionArgs) -> Result<()> {
     let m = Model::load(&model)?;
     let mut p = session::builtin_session(&m, seed);
     p.sim.muscle_model = muscle_model;
@@ -526,14 +548,14 @@ fn session(BuiltinSessionArgs { model, out, rrd, seed, muscle_model, quiet, forc
     pb.finish_and_clear();
     let efforts: Vec<Option<f64>> = p.trials.iter().map(|t| t.effort).collect();
     let inputs = [model.join("model.toml")];
-    let outputs = Outputs { csv_dir: Some(&out), csv_file: None, rrd: Some(&rrd), inputs: &inputs, force, quiet };
+    let outputs = Outputs { csv_dir: Some(&out), csv_file: None, rrd: Some(&rrd), sto_dir: sto.as_deref(), inputs: &inputs, force, quiet };
     write_results(&m, &results, &efforts, RecordingPose { dt: p.sim.dt_s, shoulder: p.dynamometer.shoulder_deg.to_radians() }, &outputs)?;
     eprintln!("wrote {} and {} CSV files in {}", rrd.display(), results.len(), out.display());
     Ok(())
 }
 
 /// `brachium simulate`.
-fn simulate(SimulateArgs { protocol, trial, model, rrd, csv, quiet, force }: SimulateArgs) -> Result<()> {
+fn simulate(SimulateArgs { protocol, trial, model, rrd, csv, sto, quiet, force }: SimulateArgs) -> Result<()> {
     let p = ProtocolFile::load(&protocol)?;
     let dir = protocol.parent().unwrap_or(std::path::Path::new(".")).to_path_buf();
     let model_dir = model
@@ -570,7 +592,7 @@ fn simulate(SimulateArgs { protocol, trial, model, rrd, csv, quiet, force }: Sim
         Some(c) => (None, Some(c.as_path())),
         None => (None, None),
     };
-    let outputs = Outputs { csv_dir, csv_file, rrd: rrd.as_deref(), inputs: &inputs, force, quiet };
+    let outputs = Outputs { csv_dir, csv_file, rrd: rrd.as_deref(), sto_dir: sto.as_deref(), inputs: &inputs, force, quiet };
     write_results(&m, &results, &efforts, RecordingPose { dt: p.sim.dt_s, shoulder: p.dynamometer.shoulder_deg.to_radians() }, &outputs)
 }
 

@@ -102,6 +102,12 @@ pub fn read_csv(path: &std::path::Path, time_column: &str) -> Result<Vec<Channel
             cols[c].push(x);
         }
     }
+    evenly_sampled(&label, time_column, &headers, &cols, ti)
+}
+
+/// Channels from columns with a time column `ti`, whose sampling must be even.
+fn evenly_sampled(label: &str, time_column: &str, headers: &[String], cols: &[Vec<f64>], ti: usize) -> Result<Vec<Channel>> {
+    let label = label.to_string();
     let t = &cols[ti];
     if t.len() < 2 {
         return Err(Error::invalid(&label, time_column, "fewer than two samples", "give at least two rows"));
@@ -122,4 +128,51 @@ pub fn read_csv(path: &std::path::Path, time_column: &str) -> Result<Vec<Channel
         c.validate(&label)?;
     }
     Ok(channels)
+}
+
+/// An OpenSim Storage file (`.sto`, `.mot`): its channels (every column but
+/// `time_column`, evenly sampled) and its header's `inDegrees` (`None` when
+/// the header does not say). The header is the lines before `endheader`;
+/// columns are tab- or space-separated, as OpenSim 4.6's `STOFileAdapter`
+/// writes them.
+pub fn read_storage(path: &std::path::Path, time_column: &str) -> Result<(Vec<Channel>, Option<bool>)> {
+    let label = path.display().to_string();
+    let text = crate::error::read_to_string(path)?;
+    let mut lines = text.lines().enumerate();
+    let mut in_degrees = None;
+    loop {
+        let Some((_, line)) = lines.next() else {
+            return Err(Error::invalid(&label, "endheader", "no `endheader` line", "an OpenSim Storage file has a header closed by a line `endheader`"));
+        };
+        let line = line.trim();
+        if line == "endheader" {
+            break;
+        }
+        if let Some(v) = line.strip_prefix("inDegrees=") {
+            in_degrees = match v.trim() {
+                "yes" => Some(true),
+                "no" => Some(false),
+                other => return Err(Error::invalid(&label, "inDegrees", format!("`{other}`"), "write inDegrees=yes or inDegrees=no")),
+            };
+        }
+    }
+    let headers: Vec<String> = lines.next().map(|(_, l)| l.split(['\t', ' ']).filter(|s| !s.is_empty()).map(str::to_string).collect()).unwrap_or_default();
+    if headers.is_empty() {
+        return Err(Error::invalid(&label, "column labels", "no column labels after `endheader`", "the line after endheader names the columns, `time` first"));
+    }
+    let ti = headers.iter().position(|h| h == time_column).ok_or_else(|| {
+        let hint = if headers.iter().any(|h| h == "time") { " (OpenSim files call it `time`: set columns.time = \"time\")" } else { "" };
+        Error::invalid(&label, time_column, format!("no such column{hint}"), format!("columns are: {}", headers.join(", ")))
+    })?;
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); headers.len()];
+    for (n, line) in lines.filter(|(_, l)| !l.trim().is_empty()) {
+        let values: Vec<&str> = line.split(['\t', ' ']).filter(|s| !s.is_empty()).collect();
+        if values.len() != headers.len() {
+            return Err(Error::parse(&label, format!("line {}: {} values for {} columns", n + 1, values.len(), headers.len())));
+        }
+        for (c, v) in values.iter().enumerate() {
+            cols[c].push(v.parse::<f64>().map_err(|_| Error::parse(&label, format!("line {}: column `{}`: `{v}` is not a number", n + 1, headers[c])))?);
+        }
+    }
+    Ok((evenly_sampled(&label, time_column, &headers, &cols, ti)?, in_degrees))
 }

@@ -123,7 +123,8 @@ pub struct TrialFile {
     /// `right` or `left`.
     #[serde(default = "right")]
     pub side: String,
-    /// Measured data CSV, relative to the sidecar.
+    /// Measured data, relative to the sidecar: a CSV, or an OpenSim motion
+    /// or storage file (`.mot`, `.sto`; its `inDegrees` must agree with `units.angle`).
     pub data: PathBuf,
     /// Declared sample rate of the data CSV (Hz), checked against its time column.
     pub sample_rate_hz: f64,
@@ -248,8 +249,26 @@ struct Data {
 /// column (the EMG may be among them).
 fn read_data(file: &TrialFile, label: &str, dir: &Path, model: &Model) -> Result<(Data, Vec<Channel>)> {
     let data_path = dir.join(&file.data);
-    let cols = emg::read_csv(&data_path, &file.columns.time)?;
     let dlabel = data_path.display().to_string();
+    let storage = data_path.extension().and_then(|x| x.to_str()).is_some_and(|x| x.eq_ignore_ascii_case("mot") || x.eq_ignore_ascii_case("sto"));
+    let cols = if storage {
+        // An OpenSim motion or storage file: its header says whether angles are in degrees.
+        let (cols, in_degrees) = emg::read_storage(&data_path, &file.columns.time)?;
+        let declared = file.units.angle.as_str();
+        if let Some(deg) = in_degrees
+            && (deg != (declared == "deg"))
+        {
+            return Err(Error::invalid(
+                label,
+                "units.angle",
+                format!("`{declared}`, but {dlabel} says inDegrees={}", if deg { "yes" } else { "no" }),
+                format!("set units.angle = \"{}\" (and units.velocity to match)", if deg { "deg" } else { "rad" }),
+            ));
+        }
+        cols
+    } else {
+        emg::read_csv(&data_path, &file.columns.time)?
+    };
     let get = |name: &str, field: &str| -> Result<&Channel> {
         cols.iter()
             .find(|c| c.name == name)

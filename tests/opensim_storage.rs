@@ -1,0 +1,102 @@
+//! OpenSim exchange: brachium's `.sto`/`.mot` files as OpenSim 4.6 read
+//! them, and OpenSim's own `.mot` read as a trial's measured kinematics.
+//! Expected values: tests/fixtures/opensim/storage_readback.csv and
+//! opensim_sweep.mot, made by tools/opensim/storage_exchange.py with
+//! `opensim==4.6` (which also built OpenSim `StatesTrajectory`s of arm26 from
+//! every states file: the state paths are OpenSim's).
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use brachium::geometry::table_cache::TableCache;
+use brachium::model::Model;
+use brachium::protocol::files::ProtocolFile;
+use brachium::protocol::trial::Trial;
+
+fn root(p: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+/// (file, column) → (rows, first, last, sum, OpenSim's elbow angle at the end) as OpenSim read them.
+type Readback = BTreeMap<(String, String), (usize, f64, f64, f64, Option<f64>)>;
+
+fn readback() -> Readback {
+    let text = std::fs::read_to_string(root("tests/fixtures/opensim/storage_readback.csv")).unwrap();
+    let mut out = BTreeMap::new();
+    for line in text.lines().filter(|l| !l.starts_with('#')).skip(1) {
+        let c: Vec<&str> = line.split(',').collect();
+        let f = |i: usize| c[i].parse::<f64>().unwrap();
+        out.insert((c[0].to_string(), c[1].to_string()), (c[2].parse().unwrap(), f(5), f(6), f(7), c[8].parse::<f64>().ok()));
+    }
+    out
+}
+
+#[test]
+fn opensim_reads_the_storage_files_brachium_writes() {
+    let m = Model::load(root("models/arm26")).unwrap();
+    let p = ProtocolFile::load(&root("models/protocols/biodex_modes.toml")).unwrap();
+    let results = brachium::session::run_trials(&m, &p, &root("models/protocols"), &mut TableCache::default(), &|_: &str| {}).unwrap();
+    let dir = std::env::temp_dir().join(format!("brachium-sto-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let reference = readback();
+    let mut files = 0;
+    for r in &results {
+        let written = brachium::record::opensim_storage::write_trial(&m, r, &m.default_pose(), &dir, false).unwrap();
+        for path in written {
+            let name = path.file_name().unwrap().to_string_lossy().to_string();
+            let (channels, in_degrees) = brachium::emg::read_storage(&path, "time").unwrap();
+            assert_eq!(in_degrees, Some(name.ends_with(".mot")), "{name}");
+            let (rows, t0, t1, _, elbow_end) = reference[&(name.clone(), "time".to_string())];
+            assert_eq!((rows, t0, t1), (r.len(), r.time[0], *r.time.last().unwrap()), "{name}");
+            if let Some(q) = elbow_end {
+                // OpenSim's arm26 put in the last state holds brachium's last elbow angle.
+                assert_eq!(q, *r.elbow.last().unwrap(), "{name}");
+            }
+            for ch in &channels {
+                let (n, first, last, sum, _) = reference.get(&(name.clone(), ch.name.clone())).unwrap_or_else(|| panic!("OpenSim did not read column {} of {name}", ch.name));
+                assert_eq!((*n, ch.samples[0], *ch.samples.last().unwrap()), (rows, *first, *last), "{name} {}", ch.name);
+                let ours: f64 = ch.samples.iter().sum();
+                assert!((ours - sum).abs() <= 1e-9 * sum.abs().max(1.0), "{name} {}: {ours} vs OpenSim's {sum}", ch.name);
+            }
+            files += 1;
+        }
+    }
+    assert_eq!(files, 4 * results.len());
+    // What brachium wrote is what it computed: the forces file's BIClong is the result's force, bit for bit.
+    let (ch, _) = brachium::emg::read_storage(&dir.join("isometric_90_forces.sto"), "time").unwrap();
+    let k = m.mtc_index("BIClong").unwrap();
+    let r = results.iter().find(|r| r.name == "isometric_90").unwrap();
+    let col = ch.iter().find(|c| c.name == "BIClong").unwrap();
+    assert!(col.samples.iter().enumerate().all(|(i, v)| *v == r.force[i * m.mtcs.len() + k]));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn sidecar(dir: &std::path::Path, angle_unit: &str) -> PathBuf {
+    let data = root("tests/fixtures/opensim/opensim_sweep.mot");
+    let text = format!(
+        "format = \"brachium-trial/1\"\nname = \"opensim_sweep\"\ndata = \"{}\"\nsample_rate_hz = 200.0\nprotocol = {{ mode = \"free\" }}\n\
+         [columns]\ntime = \"time\"\nangle = \"r_elbow_flex\"\n[units]\nangle = \"{angle_unit}\"\n[emg]\nsample_rate_hz = 200.0\ndefault_excitation = 0.01\n[emg.channels]\n",
+        data.display()
+    );
+    let p = dir.join(format!("sweep_{angle_unit}.toml"));
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn an_opensim_motion_file_is_a_trials_measured_kinematics() {
+    let m = Model::load(root("models/arm26")).unwrap();
+    let dir = std::env::temp_dir().join(format!("brachium-mot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let t = Trial::load(&sidecar(&dir, "deg"), &m).unwrap();
+    // OpenSim wrote 65 − 45 cos(π t) degrees at 200 Hz for 2 s (storage_exchange.py).
+    assert_eq!(t.time.len(), 401);
+    for (k, a) in t.angle.iter().enumerate() {
+        let expected = (65.0 - 45.0 * (std::f64::consts::PI * k as f64 / 200.0).cos()).to_radians();
+        assert!((a - expected).abs() < 1e-12, "row {k}: {a} vs {expected}");
+    }
+    // A sidecar that calls the angles radians contradicts the file's inDegrees=yes: refused, naming both.
+    let e = Trial::load(&sidecar(&dir, "rad"), &m).unwrap_err().to_string();
+    assert!(e.contains("units.angle") && e.contains("inDegrees=yes") && e.contains("set units.angle = \"deg\""), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
