@@ -392,6 +392,10 @@ struct ErgometerArgs {
 struct CalibrateArgs {
     #[command(flatten)]
     args: SessionArgs,
+    /// Also write the calibrated muscle parameters (F_max, l_opt, l_s) back
+    /// into a copy of this OpenSim model: OUT/<stem>_calibrated.osim.
+    #[arg(long)]
+    osim: Option<PathBuf>,
 }
 
 /// Discrepancy workflow on a session: calibrate without any candidate
@@ -680,9 +684,14 @@ fn ergometer(ErgometerArgs { muscle, protocol, muscle_model, out, force }: Ergom
 }
 
 /// `brachium calibrate`.
-fn calibrate(CalibrateArgs { args }: CalibrateArgs) -> Result<()> {
+fn calibrate(CalibrateArgs { args, osim }: CalibrateArgs) -> Result<()> {
     use brachium::fitting::calibration;
     let (m, trials, cfg) = args.load()?;
+    if let Some(o) = &osim {
+        // Refused before the calibration runs and before anything is written.
+        brachium::error::read_to_string(o)?;
+        calibration::report::check_osim_output(o, &args.out, args.force)?;
+    }
     let SessionArgs { out, quiet, force, .. } = args;
     let budget = cfg.annealing.max_evals;
     let pb = progress(budget, quiet);
@@ -695,6 +704,10 @@ fn calibrate(CalibrateArgs { args }: CalibrateArgs) -> Result<()> {
     pb.finish_and_clear();
     let sims = calibration::replay_estimates(&m, replays, &cfg, &r)?;
     calibration::report::write_all(&m, &r, &sims, &out, force)?;
+    if let Some(o) = &osim {
+        let (path, missing) = calibration::report::write_osim(&m, &r, o, &out, force)?;
+        eprintln!("wrote {}{}", path.display(), if missing.is_empty() { String::new() } else { format!(" (not in the .osim, left out: {})", missing.join(", ")) });
+    }
     println!("parameter,value,std_error,start,lo,hi");
     for e in &r.estimates {
         println!("{},{:.6},{},{:.6},{},{}", e.label, e.value, e.std_error.map(|s| format!("{s:.6}")).unwrap_or_default(), e.start, e.bounds[0], e.bounds[1]);

@@ -164,6 +164,32 @@ pub fn write_model(model: &Model, r: &CalibrationResult, out: &Path, force: bool
     crate::safe_write::write_atomic(&path, model_toml(&file, &header)?.as_bytes())
 }
 
+/// Where [`write_osim`] writes (`OUT/<stem>_calibrated.osim`), checked
+/// before anything is written: never the input, never a file brachium did
+/// not write unless `force`.
+pub fn check_osim_output(osim: &Path, out: &Path, force: bool) -> Result<std::path::PathBuf> {
+    let stem = osim.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "model".into());
+    let path = out.join(format!("{stem}_calibrated.osim"));
+    crate::safe_write::refuse_input(&path, &[osim.to_path_buf()])?;
+    check_overwrite(&path, force)?;
+    Ok(path)
+}
+
+/// Write the calibrated muscle parameters back into a copy of the OpenSim
+/// model `osim` (`OUT/<stem>_calibrated.osim`; see
+/// [`crate::model::osim::write_back`]): returns the path and the calibrated
+/// MTCs the `.osim` has no muscle for.
+pub fn write_osim(model: &Model, r: &CalibrationResult, osim: &Path, out: &Path, force: bool) -> Result<(std::path::PathBuf, Vec<String>)> {
+    let text = crate::error::read_to_string(osim)?;
+    let values: Vec<(String, crate::model::HillParameters)> = model.mtcs.iter().zip(&r.mtc_values).map(|(m, v)| (m.name.clone(), v.hill)).collect();
+    let note = format!("brachium calibrate of model {}, objective {:.6} -> {:.6}", model.name, r.objective.0, r.objective.1);
+    let wb = crate::model::osim::write_back::write_back(&text, &osim.display().to_string(), &values, &note)?;
+    let path = check_osim_output(osim, out, force)?;
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    crate::safe_write::write_atomic(&path, wb.text.as_bytes())?;
+    Ok((path, wb.missing))
+}
+
 /// Write results JSON, report and plots into `out`. Every target is
 /// checked before the first write; plots are recorded in `plots/`'s manifest.
 pub fn write_outputs(r: &CalibrationResult, replays: &[(ReplayTrial, Vec<f64>)], out: &Path, force: bool) -> Result<()> {

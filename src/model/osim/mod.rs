@@ -12,6 +12,7 @@ mod bodies;
 mod joints;
 mod muscles;
 mod robot;
+pub mod write_back;
 mod xml;
 
 use std::path::{Path, PathBuf};
