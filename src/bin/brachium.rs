@@ -236,6 +236,11 @@ enum Command {
     SynthSession(SynthSessionArgs),
     /// Print MTC lengths and elbow lever arms as CSV.
     Geometry(GeometryArgs),
+    /// Run the jobs of a batch manifest (brachium-batch/1: simulate,
+    /// calibrate, discover, synth-session), or one shard of them (--shard I/N
+    /// for job arrays); every job runs and is reported, the exit status is
+    /// non-zero if any failed.
+    Batch(BatchArgs),
     /// Reproduce every published number brachium claims (seed papers, OpenSim
     /// 4.6 parity) and print the table: quantity, source, published value,
     /// brachium's value, tolerance, pass/fail. Exits non-zero on a failure.
@@ -467,6 +472,22 @@ struct GeometryArgs {
     opensim46_lengths: bool,
 }
 
+/// Run the jobs of a batch manifest.
+#[derive(clap::Args)]
+struct BatchArgs {
+    /// The manifest (brachium-batch/1).
+    manifest: PathBuf,
+    /// Run only the jobs k with k mod N = I (I/N, 0 ≤ I < N), e.g. --shard $SLURM_ARRAY_TASK_ID/8.
+    #[arg(long)]
+    shard: Option<String>,
+    /// No progress bars or messages from the jobs.
+    #[arg(long)]
+    quiet: bool,
+    /// Overwrite outputs that brachium did not write.
+    #[arg(long)]
+    force: bool,
+}
+
 /// Reproduce every published number brachium claims.
 #[derive(clap::Args)]
 struct VerifyArgs {
@@ -516,6 +537,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Discover(a) => discover(a),
         Command::SynthSession(a) => synth_session(a),
         Command::Geometry(a) => geometry(a),
+        Command::Batch(a) => batch(a),
         Command::Verify(a) => verify(a),
     }
 }
@@ -752,6 +774,66 @@ fn synth_session(SynthSessionArgs { out, model, seed, noise_nm, effect, force }:
     let subject = brachium::fitting::synthetic::SyntheticSubject { torque_noise_nm: noise_nm, ..benchmark_subject(&hidden, value, seed)? };
     let paths = write_session(&m, &subject, &discovery_session(&m, seed), &out, force)?;
     eprintln!("wrote {} trials to {} (hidden: {} = {value}; {}; torque noise {noise_nm} N m; EMG at {} Hz)", paths.len(), out.display(), hidden.name, hidden.value_meaning, subject.emg_rate_hz);
+    Ok(())
+}
+
+/// `brachium batch`: the shard's jobs in manifest order, each through its command's own function.
+fn batch(BatchArgs { manifest, shard, quiet, force }: BatchArgs) -> Result<()> {
+    use brachium::session::batch::{self, JobKind, Shard};
+    let m = batch::load(&manifest)?;
+    let shard = shard.as_deref().map(Shard::parse).transpose()?.unwrap_or(Shard::ALL);
+    let dir = manifest.parent().unwrap_or(std::path::Path::new("."));
+    let at = |p: &PathBuf| dir.join(p);
+    let default_model = || PathBuf::from("models/arm26");
+    let mut failed = Vec::new();
+    let selected: Vec<(usize, &batch::Job)> = m.jobs.iter().enumerate().filter(|(k, _)| shard.has(*k)).collect();
+    for (n, (k, job)) in selected.iter().enumerate() {
+        eprintln!("batch [{}/{}] job {k} `{}` ({})", n + 1, selected.len(), job.name, manifest.display());
+        let started = std::time::Instant::now();
+        let session_args = |session: &PathBuf, out: &PathBuf, model: &Option<PathBuf>, config: &Option<PathBuf>| SessionArgs {
+            session: vec![at(session)],
+            config: config.as_ref().map(at),
+            model: model.as_ref().map(at).unwrap_or_else(default_model),
+            out: at(out),
+            quiet,
+            force,
+        };
+        let result = match &job.kind {
+            JobKind::Simulate { protocol, model, csv, sto, rrd } => simulate(SimulateArgs {
+                protocol: at(protocol),
+                trial: None,
+                model: model.as_ref().map(at),
+                rrd: rrd.as_ref().map(at),
+                csv: csv.as_ref().map(at),
+                sto: sto.as_ref().map(at),
+                quiet,
+                force,
+            }),
+            JobKind::Calibrate { session, out, model, config, osim } => calibrate(CalibrateArgs { args: session_args(session, out, model, config), osim: osim.as_ref().map(at) }),
+            JobKind::Discover { session, out, model, config, envelope } => {
+                discover(DiscoverArgs { args: session_args(session, out, model, config), envelope: envelope.clone().unwrap_or_else(|| "sanger2007".into()), unweighted: false })
+            }
+            JobKind::SynthSession { out, effect, seed, noise_nm, model } => synth_session(SynthSessionArgs {
+                out: at(out),
+                model: model.as_ref().map(at).unwrap_or_else(default_model),
+                seed: seed.unwrap_or(7),
+                noise_nm: noise_nm.unwrap_or(0.3),
+                effect: effect.clone().unwrap_or_else(|| "none".into()),
+                force,
+            }),
+        };
+        match result {
+            Ok(()) => eprintln!("batch job `{}`: done in {:.1} s", job.name, started.elapsed().as_secs_f64()),
+            Err(e) => {
+                eprintln!("batch job `{}`: failed: {e}", job.name);
+                failed.push(job.name.clone());
+            }
+        }
+    }
+    if !failed.is_empty() {
+        return Err(Error::Numerical { context: "batch".into(), message: format!("{} of {} jobs failed: {}", failed.len(), selected.len(), failed.join(", ")) });
+    }
+    eprintln!("batch: {} jobs of shard {}/{} done", selected.len(), shard.index, shard.count);
     Ok(())
 }
 

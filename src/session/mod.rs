@@ -2,6 +2,7 @@
 //! trials, protocol files and the built-in Biodex session of seed 003. The
 //! CLI calls these; a library user calls them the same way.
 
+pub mod batch;
 mod builtin;
 mod excitation;
 mod levels;
