@@ -5,7 +5,11 @@ TRIlat, TRImed, BIClong, BICshort, BRA, BRD), each in [0, 1]. One
 environment step holds them for 10 ms of simulated time (``frame_s``),
 ``frame_s / dt_s`` physics steps of brachium's full pipeline (activation
 dynamics, Thelen 2003 contraction with elastic tendons, via-point and
-wrapping paths, the rapier arm, the dynamometer).
+wrapping paths, the rapier arm, the dynamometer). The physics step
+``dt_s`` is 2 ms by default: the elbow angle then
+differs from a 0.1 ms reference by at most 0.64° over 2 s of fast
+excitation changes (1 ms: 0.28°, 0.5 ms: 0.12°; ``benchmarks/env_speed.py``);
+pass ``dt_s=1e-3`` or ``5e-4`` where that matters more than speed.
 
 Observation (float32): ``[elbow_rad, elbow_speed_rad_s, activation × MTCs,
 force / F_max × MTCs, MTC length_m × MTCs, dynamometer_torque_nm,
@@ -108,6 +112,16 @@ class _Task:
         a, b = (lo, hi) if rng.uniform() < 0.5 else (hi, lo)
         return a, a, b
 
+    def targets(self, t: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`target` for arrays of environments (the same arithmetic, element by element)."""
+        if self.name != "track":
+            return a.copy(), np.zeros_like(a)
+        s = np.copysign(self.speed, b - a)
+        q = a + s * np.maximum(t - self.hold_s, 0.0)
+        arrived = (q - b) * s >= 0.0
+        moving = (t > self.hold_s) & ~arrived
+        return np.where(arrived, b, q), np.where(moving, s, 0.0)
+
     def target(self, t: float, a: float, b: float) -> tuple[float, float]:
         """Target angle and speed at time t."""
         if self.name != "track":
@@ -130,7 +144,7 @@ class ElbowEnv(gym.Env):
 
     Keyword arguments (all optional): ``task`` (reach, hold, track),
     ``model`` (a :class:`brachium.Model`, default arm26), ``dt_s`` (physics
-    step, default 1 ms), ``frame_s`` (one env step, 10 ms), ``episode_s``,
+    step, default 2 ms; see the module docs), ``frame_s`` (one env step, 10 ms), ``episode_s``,
     ``load_nm``, ``speed_deg_s``, ``shoulder_rad``, ``effort_weight``.
     """
 
@@ -140,7 +154,7 @@ class ElbowEnv(gym.Env):
         self,
         task: str = "reach",
         model: _native.Model | None = None,
-        dt_s: float = 1e-3,
+        dt_s: float = 2e-3,
         frame_s: float = 0.01,
         episode_s: float = 2.0,
         load_nm: float = 5.0,
@@ -223,7 +237,7 @@ class ElbowVectorEnv(VectorEnv):
         num_envs: int = 8,
         task: str = "reach",
         model: _native.Model | None = None,
-        dt_s: float = 1e-3,
+        dt_s: float = 2e-3,
         frame_s: float = 0.01,
         episode_s: float = 2.0,
         load_nm: float = 5.0,
@@ -254,12 +268,14 @@ class ElbowVectorEnv(VectorEnv):
         self._steps = np.zeros(self.num_envs, dtype=np.int64)
 
     def _targets(self) -> tuple[np.ndarray, np.ndarray]:
-        qw = [self.task.target(k * self.frame_s, a, b) for k, a, b in zip(self._steps, self._a, self._b)]
-        return np.array([x[0] for x in qw]), np.array([x[1] for x in qw])
+        return self.task.targets(self._steps * self.frame_s, self._a, self._b)
 
-    def _obs(self, sim_obs: np.ndarray) -> np.ndarray:
-        q_star, w_star = self._targets()
-        return np.concatenate((sim_obs, q_star[:, None], w_star[:, None]), axis=1).astype(np.float32)
+    def _obs(self, sim_obs: np.ndarray, q_star: np.ndarray, w_star: np.ndarray) -> np.ndarray:
+        obs = np.empty((sim_obs.shape[0], sim_obs.shape[1] + 2), dtype=np.float32)
+        obs[:, :-2] = sim_obs
+        obs[:, -2] = q_star
+        obs[:, -1] = w_star
+        return obs
 
     def _restart(self, idx: np.ndarray) -> None:
         q0 = np.empty(len(idx))
@@ -271,14 +287,15 @@ class ElbowVectorEnv(VectorEnv):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         self._restart(np.arange(self.num_envs))
-        return self._obs(self._batch.observe()), {}
+        return self._obs(self._batch.observe(), *self._targets()), {}
 
     def step(self, actions):
         u = np.ascontiguousarray(np.minimum(np.maximum(np.asarray(actions, dtype=np.float64), 0.0), 1.0))
         sim_obs = self._batch.step(u, self.frame_skip)
         self._steps += 1
-        obs = self._obs(sim_obs)
-        rewards = -np.abs(sim_obs[:, 0] - self._targets()[0]) - self.effort_weight * np.einsum("ij,ij->i", u, u) / u.shape[1]
+        q_star, w_star = self._targets()
+        obs = self._obs(sim_obs, q_star, w_star)
+        rewards = -np.abs(sim_obs[:, 0] - q_star) - self.effort_weight * np.einsum("ij,ij->i", u, u) / u.shape[1]
         truncated = self._steps >= self.max_steps
         terminated = np.zeros(self.num_envs, dtype=bool)
         infos: dict[str, Any] = {}
@@ -287,5 +304,5 @@ class ElbowVectorEnv(VectorEnv):
             infos["final_obs"] = np.array([obs[i] if truncated[i] else None for i in range(self.num_envs)], dtype=object)
             infos["_final_obs"] = truncated.copy()
             self._restart(idx)
-            obs[idx] = self._obs(self._batch.observe())[idx]
+            obs[idx] = self._obs(self._batch.observe(), *self._targets())[idx]
         return obs, rewards, terminated, truncated, infos
