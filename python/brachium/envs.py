@@ -163,15 +163,7 @@ class ElbowEnv(gym.Env):
         effort_weight: float = 0.1,
         render_mode: str | None = None,
     ) -> None:
-        if render_mode is not None:
-            raise ValueError(f"render_mode `{render_mode}`: brachium/Elbow-v0 does not render; record a run with the brachium CLI's --rrd")
-        self.task = _Task(task, episode_s=episode_s, load_nm=load_nm, speed_deg_s=speed_deg_s)
-        self.model = model if model is not None else _native.Model.arm26()
-        self.frame_skip = _frame_skip(frame_s, dt_s)
-        self.frame_s = self.frame_skip * dt_s
-        self.effort_weight = float(effort_weight)
-        self.max_steps = int(round(self.task.episode_s / self.frame_s))
-        n = len(self.model.mtc_names)
+        n = _configure(self, render_mode, task, model, dt_s, frame_s, episode_s, load_nm, speed_deg_s, effort_weight)
         self.action_space = spaces.Box(0.0, 1.0, shape=(n,), dtype=np.float32)
         self.observation_space = _observation_space(n)
         self._sim = _native.Simulation(
@@ -220,6 +212,20 @@ class ElbowEnv(gym.Env):
         }
 
 
+def _configure(env, render_mode, task, model, dt_s, frame_s, episode_s, load_nm, speed_deg_s, effort_weight) -> int:
+    """Set what the single and the vector environment share (task, model,
+    frame, effort weight, episode length); returns the number of MTCs."""
+    if render_mode is not None:
+        raise ValueError(f"render_mode `{render_mode}`: brachium/Elbow-v0 does not render; record a run with the brachium CLI's --rrd")
+    env.task = _Task(task, episode_s=episode_s, load_nm=load_nm, speed_deg_s=speed_deg_s)
+    env.model = model if model is not None else _native.Model.arm26()
+    env.frame_skip = _frame_skip(frame_s, dt_s)
+    env.frame_s = env.frame_skip * dt_s
+    env.effort_weight = float(effort_weight)
+    env.max_steps = int(round(env.task.episode_s / env.frame_s))
+    return len(env.model.mtc_names)
+
+
 def _frame_skip(frame_s: float, dt_s: float) -> int:
     k = int(round(frame_s / dt_s))
     if k < 1 or abs(k * dt_s - frame_s) > 1e-9:
@@ -246,16 +252,8 @@ class ElbowVectorEnv(VectorEnv):
         effort_weight: float = 0.1,
         render_mode: str | None = None,
     ) -> None:
-        if render_mode is not None:
-            raise ValueError(f"render_mode `{render_mode}`: brachium/Elbow-v0 does not render")
-        self.task = _Task(task, episode_s=episode_s, load_nm=load_nm, speed_deg_s=speed_deg_s)
-        self.model = model if model is not None else _native.Model.arm26()
         self.num_envs = int(num_envs)
-        self.frame_skip = _frame_skip(frame_s, dt_s)
-        self.frame_s = self.frame_skip * dt_s
-        self.effort_weight = float(effort_weight)
-        self.max_steps = int(round(self.task.episode_s / self.frame_s))
-        n = len(self.model.mtc_names)
+        n = _configure(self, render_mode, task, model, dt_s, frame_s, episode_s, load_nm, speed_deg_s, effort_weight)
         self.single_action_space = spaces.Box(0.0, 1.0, shape=(n,), dtype=np.float32)
         self.single_observation_space = _observation_space(n)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)
