@@ -312,6 +312,14 @@ pub fn rotation_body_fixed_xyz(a: [f64; 3]) -> Rotation3<f64> {
     Rotation3::from_axis_angle(&Vector3::x_axis(), a[0]) * Rotation3::from_axis_angle(&Vector3::y_axis(), a[1]) * Rotation3::from_axis_angle(&Vector3::z_axis(), a[2])
 }
 
+/// A model file's format tag, checked before anything it names is read.
+fn check_format(file: &ModelFile, file_label: &str) -> Result<()> {
+    if file.format != MODEL_FORMAT {
+        return Err(Error::invalid(file_label, "format", format!("unknown format `{}`", file.format), format!("set `format = \"{MODEL_FORMAT}\"`")));
+    }
+    Ok(())
+}
+
 /// Isometry from a translation and body-fixed X-Y-Z Euler angles.
 pub fn isometry_xyz(translation: [f64; 3], xyz_body_rotation: [f64; 3]) -> Isometry3<f64> {
     Isometry3::from_parts(Translation3::new(translation[0], translation[1], translation[2]), UnitQuaternion::from_rotation_matrix(&rotation_body_fixed_xyz(xyz_body_rotation)))
@@ -330,6 +338,7 @@ impl Model {
 
     /// Build a model from a parsed model file whose relative paths start at `base`.
     pub fn from_file(file: ModelFile, base: &Path, file_label: &str) -> Result<Model> {
+        check_format(&file, file_label)?;
         let urdf_path = base.join(&file.urdf);
         let robot = urdf::read(&urdf_path)?;
         Model::from_robot(file, robot, base, file_label)
@@ -340,15 +349,13 @@ impl Model {
     /// relative mesh paths resolve against `base`, as if both files were there.
     pub fn from_texts(model_toml: &str, urdf_text: &str, base: &Path, file_label: &str) -> Result<Model> {
         let file: ModelFile = toml::from_str(model_toml).map_err(|e| Error::parse(file_label, e))?;
+        check_format(&file, file_label)?;
         let robot = urdf_rs::read_from_string(urdf_text).map_err(|e| Error::parse(base.join(&file.urdf).display().to_string(), e))?;
         Model::from_robot(file, robot, base, file_label)
     }
 
     /// Build a model from a parsed model file and its parsed URDF.
     fn from_robot(file: ModelFile, robot: urdf_rs::Robot, base: &Path, file_label: &str) -> Result<Model> {
-        if file.format != MODEL_FORMAT {
-            return Err(Error::invalid(file_label, "format", format!("unknown format `{}`", file.format), format!("set `format = \"{MODEL_FORMAT}\"`")));
-        }
         let urdf_path = base.join(&file.urdf);
         let urdf::KinematicTree { links, mut joints, joint_index } = urdf::links_and_joints(&robot, &urdf_path)?;
         let coordinates = build::coordinates(&file, &robot, &mut joints, &joint_index, &urdf_path, file_label)?;

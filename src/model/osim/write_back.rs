@@ -21,8 +21,11 @@ pub struct WriteBack {
     pub missing: Vec<String>,
 }
 
+/// Reads one Hill parameter.
+type HillGetter = fn(&HillParameters) -> f64;
+
 /// The muscle properties written back, with the Hill parameter each holds.
-const PROPERTIES: [(&str, fn(&HillParameters) -> f64); 3] =
+const PROPERTIES: [(&str, HillGetter); 3] =
     [("max_isometric_force", |h| h.max_isometric_force), ("optimal_fiber_length", |h| h.optimal_fiber_length), ("tendon_slack_length", |h| h.tendon_slack_length)];
 
 /// Write `values` (MTC name → calibrated Hill parameters) into the muscles
