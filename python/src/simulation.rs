@@ -203,7 +203,7 @@ impl PySimulation {
         Ok(PySimulation { model: model.inner.clone(), stepper })
     }
 
-    /// Start again at `elbow_rad` (rad) moving at `speed_rad_s` (free mode),
+    /// Start again at `elbow_rad` (rad) moving at `speed_rad_s` (free mode only),
     /// the muscles in equilibrium with `excitations` (default zeros); the
     /// machine's mode and angles are the constructor's.
     #[pyo3(signature = (elbow_rad, speed_rad_s = 0.0, excitations = None))]
@@ -214,6 +214,9 @@ impl PySimulation {
         }
         if !(speed_rad_s.is_finite() && speed_rad_s.abs() <= 20.0) {
             return Err(invalid("speed_rad_s", speed_rad_s, "start at most 20 rad/s"));
+        }
+        if speed_rad_s != 0.0 && !matches!(self.stepper.setup.mode, Mode::Free) {
+            return Err(invalid("speed_rad_s", speed_rad_s, "only a free arm starts moving: the machine holds the lever at the start in the other modes"));
         }
         let u = excitations_or_zero(&self.model, excitations, "excitations")?;
         let mut s = self.stepper.setup.clone();

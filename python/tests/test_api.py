@@ -116,6 +116,8 @@ def test_bad_inputs_name_the_argument_and_the_fix(arm26):
         brachium.Simulation(arm26, dt_s=float("nan"))
     with pytest.raises(brachium.BrachiumError, match="mode.*free, isometric, isotonic or isokinetic"):
         brachium.Simulation(arm26, mode="isokinematic")
+    with pytest.raises(brachium.BrachiumError, match="speed_rad_s.*only a free arm"):
+        brachium.Simulation(arm26, mode="isometric").reset(1.0, speed_rad_s=1.0)
     with pytest.raises(brachium.BrachiumError, match="levels"):
         brachium.isometric(arm26, np.array([1.0]), "flexors=2")
     with pytest.raises(brachium.BrachiumError, match="model.toml"):
