@@ -152,3 +152,28 @@ fn opensim_reads_the_written_back_values() {
         assert_eq!(r[2].parse::<f64>().unwrap(), r[3].parse::<f64>().unwrap(), "{} {}", r[0], r[1]);
     }
 }
+
+/// `calibrate --osim` with an .osim the values cannot go back into is
+/// refused before the calibration runs: nothing is written.
+#[test]
+fn an_unusable_osim_is_refused_before_anything_is_written() {
+    let dir = std::env::temp_dir().join(format!("brachium-badosim-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let exe = env!("CARGO_BIN_EXE_brachium");
+    let session = dir.join("session");
+    let ok = std::process::Command::new(exe).args(["synth-session", "--out", session.to_str().unwrap(), "--seed", "2"]).current_dir(root("")).output().unwrap();
+    assert!(ok.status.success());
+    let bad = dir.join("no_forces.osim");
+    std::fs::write(&bad, "<?xml version=\"1.0\"?>\n<OpenSimDocument><Model name=\"x\"></Model></OpenSimDocument>\n").unwrap();
+    let out = dir.join("out");
+    let o = std::process::Command::new(exe)
+        .args(["calibrate", session.to_str().unwrap(), "--out", out.to_str().unwrap(), "--osim", bad.to_str().unwrap(), "--quiet"])
+        .current_dir(root(""))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("ForceSet"), "{err}");
+    assert!(!out.exists(), "a refused calibration wrote {}", out.display());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

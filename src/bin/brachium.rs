@@ -710,8 +710,11 @@ fn calibrate(CalibrateArgs { args, osim }: CalibrateArgs) -> Result<()> {
     use brachium::fitting::calibration;
     let (m, trials, cfg) = args.load()?;
     if let Some(o) = &osim {
-        // Refused before the calibration runs and before anything is written.
-        brachium::error::read_to_string(o)?;
+        // Refused before the calibration runs and before anything is written:
+        // an .osim the values cannot go back into (a dry run with the model's own).
+        let text = brachium::error::read_to_string(o)?;
+        let own: Vec<(String, brachium::model::HillParameters)> = m.mtcs.iter().map(|x| (x.name.clone(), x.hill)).collect();
+        brachium::model::osim::write_back::write_back(&text, &o.display().to_string(), &own, "")?;
         calibration::report::check_osim_output(o, &args.out, args.force)?;
     }
     let SessionArgs { out, quiet, force, .. } = args;
