@@ -15,6 +15,15 @@ use brachium::session;
 use brachium::sim::{SimOptions, TrialResult};
 use brachium::{Error, Result};
 
+/// `println!` that returns an error instead of panicking when stdout is
+/// closed (a pipe into `head`) or full: `error: <stdout>: Broken pipe`.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*).map_err(|e| Error::io("<stdout>", e))?
+    }};
+}
+
 fn progress(n: usize, quiet: bool) -> indicatif::ProgressBar {
     if quiet {
         return indicatif::ProgressBar::hidden();
@@ -82,6 +91,7 @@ fn write_results(model: &Model, results: &[TrialResult], efforts: &[Option<f64>]
     for o in &outputs {
         brachium::safe_write::refuse_input(o, inputs)?;
         brachium::safe_write::check_overwrite_data(o, force)?;
+        brachium::safe_write::check_stream_target(o)?;
     }
     if let Some(dir) = csv_dir {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
@@ -120,12 +130,12 @@ fn write_results(model: &Model, results: &[TrialResult], efforts: &[Option<f64>]
         let _ = (path, dt, shoulder, quiet);
     }
     let _ = model;
-    println!("{:<34} {:>7} {:>12} {:>9} {:>12} {:>9}", "trial", "effort", "peak flex", "at", "peak ext", "at");
-    println!("{:<34} {:>7} {:>12} {:>9} {:>12} {:>9}", "", "", "(N m)", "(deg)", "(N m)", "(deg)");
+    out!("{:<34} {:>7} {:>12} {:>9} {:>12} {:>9}", "trial", "effort", "peak flex", "at", "peak ext", "at");
+    out!("{:<34} {:>7} {:>12} {:>9} {:>12} {:>9}", "", "", "(N m)", "(deg)", "(N m)", "(deg)");
     for (r, e) in results.iter().zip(efforts) {
         let p = session::peaks(r);
         let eff = e.map(|x| format!("{:.0} %", 100.0 * x)).unwrap_or_else(|| "—".into());
-        println!("{:<34} {:>7} {:>12.2} {:>9.1} {:>12.2} {:>9.1}", r.name, eff, p.flexion.0, p.flexion.1, p.extension.0, p.extension.1);
+        out!("{:<34} {:>7} {:>12.2} {:>9.1} {:>12.2} {:>9.1}", r.name, eff, p.flexion.0, p.flexion.1, p.extension.0, p.extension.1);
     }
     Ok(())
 }
@@ -144,7 +154,7 @@ struct Common {
     #[arg(long, default_value = "models/arm26")]
     model: PathBuf,
     /// Shoulder elevation, locked (degrees).
-    #[arg(long, default_value_t = 0.0, value_parser = finite_f64, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, value_parser = finite_f64, allow_hyphen_values = true)]
     shoulder_deg: f64,
     /// Contraction model for every MTC (e.g. thelen2003).
     #[arg(long)]
@@ -159,11 +169,37 @@ struct Common {
     #[arg(long)]
     excitation: bool,
     /// Step (s).
-    #[arg(long, default_value_t = 0.5e-3, value_parser = finite_f64, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.5e-3, value_parser = finite_f64, allow_hyphen_values = true)]
     dt: f64,
 }
 
+/// A number for a message: exponent form where plain digits would run on.
+fn show(v: f64) -> String {
+    if v != 0.0 && !(1e-4..1e6).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
+}
+
+/// Refuse a flag's value outside `[lo, hi]`, naming the flag.
+fn check_flag(flag: &str, v: f64, lo: f64, hi: f64, fix: &str) -> Result<()> {
+    if v >= lo && v <= hi { Ok(()) } else { Err(Error::invalid("<cli>", flag, format!("{} is out of range", show(v)), fix)) }
+}
+
+/// Refuse elbow angles outside the model's elbow range, naming the flag.
+fn check_elbow_angles(m: &Model, angles_deg: &[f64], flag: &str) -> Result<()> {
+    let range = m.coordinates[m.elbow_coordinate()].range;
+    let (lo, hi) = (range[0].to_degrees(), range[1].to_degrees());
+    match angles_deg.iter().find(|a| !(**a >= lo - 1e-7 && **a <= hi + 1e-7)) {
+        Some(a) => Err(Error::invalid("<cli>", flag, format!("{}° is outside the elbow range {lo:.1}°–{hi:.1}°", show(*a)), "choose angles inside the model's elbow range (degrees, 0 = extended)")),
+        None => Ok(()),
+    }
+}
+
 impl Common {
+    /// The shared flags' ranges, each refused by name.
+    fn check(&self) -> Result<()> {
+        check_flag("--dt", self.dt, 1e-5, 1e-2, "give the step in seconds, between 1e-5 and 0.01 (default 5e-4)")?;
+        check_flag("--shoulder-deg", self.shoulder_deg, -90.0, 180.0, "give the shoulder elevation in degrees, between -90 and 180")
+    }
+
     fn sim(&self) -> SimOptions {
         SimOptions { dt: self.dt, shoulder: Some(self.shoulder_deg.to_radians()), muscle_model: self.muscle_model, exclude: self.exclude.clone(), ..Default::default() }
     }
@@ -316,7 +352,7 @@ struct IsometricArgs {
     #[arg(long, default_value = "10:130:10", allow_hyphen_values = true)]
     angles_deg: String,
     /// Hold per angle (s).
-    #[arg(long, default_value_t = 0.5, value_parser = finite_f64, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.5, value_parser = finite_f64, allow_hyphen_values = true)]
     hold_s: f64,
 }
 
@@ -326,25 +362,25 @@ struct IsokineticArgs {
     #[command(flatten)]
     common: Common,
     /// Set speed (degrees/s).
-    #[arg(long, default_value_t = 120.0, value_parser = finite_f64, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 120.0, value_parser = finite_f64, allow_hyphen_values = true)]
     velocity_dps: f64,
     /// Start angle (degrees).
-    #[arg(long, default_value_t = 10.0, value_parser = finite_f64, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 10.0, value_parser = finite_f64, allow_hyphen_values = true)]
     from_deg: f64,
     /// End angle (degrees).
-    #[arg(long, default_value_t = 130.0, value_parser = finite_f64, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 130.0, value_parser = finite_f64, allow_hyphen_values = true)]
     to_deg: f64,
     /// Isometric hold at the start (s).
-    #[arg(long, default_value_t = 0.3, value_parser = finite_f64, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.3, value_parser = finite_f64, allow_hyphen_values = true)]
     preactivate_s: f64,
     /// Machine acceleration/deceleration time (s).
-    #[arg(long, default_value_t = 0.0, value_parser = finite_f64, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, value_parser = finite_f64, allow_hyphen_values = true)]
     ramp_s: f64,
     /// Drive the lever along the speed profile even when the subject is slower.
     #[arg(long)]
     driven: bool,
     /// Rows per second written.
-    #[arg(long, default_value_t = 200.0, value_parser = finite_f64, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 200.0, value_parser = finite_f64, allow_hyphen_values = true)]
     output_hz: f64,
 }
 
@@ -461,7 +497,7 @@ struct GeometryArgs {
     #[arg(long, default_value = "models/arm26")]
     model: PathBuf,
     /// Shoulder elevation (degrees).
-    #[arg(long, default_value_t = 0.0, value_parser = finite_f64, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, value_parser = finite_f64, allow_hyphen_values = true)]
     shoulder_deg: f64,
     /// Elbow angles FROM:TO:STEP or a single value (degrees).
     #[arg(long, default_value = "0:130:1", allow_hyphen_values = true)]
@@ -503,15 +539,19 @@ struct VerifyArgs {
 }
 
 /// Parse `FROM:TO:STEP` (inclusive) or a single number, in degrees.
-fn parse_range_deg(s: &str, what: &str) -> Result<Vec<f64>> {
+/// Angles from `FROM:TO:STEP` or a single number (degrees), at most `max_count` of them.
+fn parse_range_deg(s: &str, what: &str, max_count: usize) -> Result<Vec<f64>> {
     let bad = || Error::invalid("<cli>", what, format!("`{s}` is not FROM:TO:STEP or a number"), "e.g. 0:130:10 or 90");
     let parts: Vec<f64> = s.split(':').map(|p| p.trim().parse::<f64>()).collect::<std::result::Result<_, _>>().map_err(|_| bad())?;
     match parts.as_slice() {
         [v] if v.is_finite() => Ok(vec![*v]),
         [a, b, st] if a.is_finite() && b.is_finite() && *st > 0.0 => {
             let n = ((b - a) / st + 1e-9).floor();
-            if !(0.0..=1e6).contains(&n) {
-                return Err(bad());
+            if !(n >= 0.0) {
+                return Err(Error::invalid("<cli>", what, format!("`{s}` holds no angle: FROM is above TO"), "give FROM:TO:STEP with FROM ≤ TO and STEP > 0"));
+            }
+            if n + 1.0 > max_count as f64 {
+                return Err(Error::invalid("<cli>", what, format!("`{s}` is {} angles", show(n + 1.0)), format!("give at most {max_count} angles: a larger STEP")));
             }
             Ok((0..=n as usize).map(|k| a + k as f64 * st).collect())
         }
@@ -549,9 +589,12 @@ fn verify(VerifyArgs { model, only, json }: VerifyArgs) -> Result<()> {
     let checks = verify::run(&groups, &VerifyInputs { arm26: &model });
     if json {
         let text = serde_json::to_string_pretty(&checks).map_err(|e| Error::parse("<verify json>", e))?;
-        println!("{text}");
+        out!("{text}");
     } else {
-        print!("{}", verify::table(&checks));
+        {
+            use std::io::Write as _;
+            std::io::stdout().lock().write_all(verify::table(&checks).as_bytes()).map_err(|e| Error::io("<stdout>", e))?;
+        }
     }
     let failed = checks.iter().filter(|c| !c.pass).count();
     if failed > 0 {
@@ -624,8 +667,19 @@ fn simulate(SimulateArgs { protocol, trial, model, rrd, csv, sto, quiet, force }
 
 /// `brachium isometric`.
 fn isometric(IsometricArgs { common, angles_deg, hold_s }: IsometricArgs) -> Result<()> {
+    common.check()?;
+    check_flag("--hold-s", hold_s, 1e-3, 600.0, "hold each angle for 0.001–600 s; torque settles within a second")?;
     let m = Model::load(&common.model)?;
-    let angles = parse_range_deg(&angles_deg, "--angles-deg")?;
+    let angles = parse_range_deg(&angles_deg, "--angles-deg", 1000)?;
+    check_elbow_angles(&m, &angles, "--angles-deg")?;
+    if angles.len() as f64 * hold_s > 600.0 {
+        return Err(Error::invalid(
+            "<cli>",
+            "--hold-s",
+            format!("{} angles × {} s = {} s of simulation", angles.len(), show(hold_s), show(angles.len() as f64 * hold_s)),
+            "keep angles × hold within 600 s: fewer angles or a shorter hold",
+        ));
+    }
     let values = session::levels(&m, &common.activation, 0.0)?;
     let rad: Vec<f64> = angles.iter().map(|a| a.to_radians()).collect();
     let rows = session::isometric(&m, &rad, &values, !common.excitation, hold_s, &common.sim(), DynamometerSettings { shoulder_deg: common.shoulder_deg, ..Default::default() })?;
@@ -643,7 +697,17 @@ fn isometric(IsometricArgs { common, angles_deg, hold_s }: IsometricArgs) -> Res
 
 /// `brachium isokinetic`.
 fn isokinetic(IsokineticArgs { common, velocity_dps, from_deg, to_deg, preactivate_s, ramp_s, driven, output_hz }: IsokineticArgs) -> Result<()> {
+    common.check()?;
+    check_flag("--velocity-dps", velocity_dps, 1e-3, 500.0, "give the set speed in degrees per second, above 0 and up to 500")?;
+    check_flag("--preactivate-s", preactivate_s, 0.0, 60.0, "give the isometric hold before the movement in seconds, 0–60")?;
+    check_flag("--ramp-s", ramp_s, 0.0, 60.0, "give the machine's acceleration time in seconds, 0–60")?;
+    check_flag("--output-hz", output_hz, 1e-3, 1e5, "give the rows written per second, above 0 (every step is written at 1/dt or more)")?;
     let m = Model::load(&common.model)?;
+    check_elbow_angles(&m, &[from_deg], "--from-deg")?;
+    check_elbow_angles(&m, &[to_deg], "--to-deg")?;
+    if from_deg == to_deg {
+        return Err(Error::invalid("<cli>", "--to-deg", format!("{to_deg}° is the start angle too"), "give an end angle different from --from-deg"));
+    }
     let mode = Mode::Isokinetic { from_deg, to_deg, velocity_dps, ramp_s, preactivate_s, free_when_slower: !driven };
     brachium::protocol::files::check_mode(&mode, "<cli>", "isokinetic")?;
     let mut opts = common.sim();
@@ -690,13 +754,19 @@ fn ergometer(ErgometerArgs { muscle, protocol, muscle_model, out, force }: Ergom
     let p = brachium::protocol::ergometer::ErgometerProtocol::load(&protocol)?;
     let name = muscle_model.unwrap_or(m.contraction);
     let label = if muscle_model.is_some() { "<cli --muscle-model>".to_string() } else { muscle.display().to_string() };
+    if let Some(path) = &out {
+        // Decided before the run: a refused output costs nothing and writes nothing.
+        brachium::safe_write::refuse_input(path, &[muscle.clone(), protocol.clone()])?;
+        brachium::safe_write::check_overwrite_data(path, force)?;
+        brachium::safe_write::check_stream_target(path)?;
+    }
     let unit = brachium::muscle::build_isolated(&m, Some(name), p.dt_s, &label)?;
     let res = brachium::sim::ergometer::run_unit(unit.view(), &p)?;
     match out {
         Some(path) => {
-            brachium::safe_write::check_overwrite_data(&path, force)?;
-            let f = std::fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
-            record::csv::write_ergometer(&res, std::io::BufWriter::new(f), &path.display().to_string())?;
+            let mut bytes = Vec::new();
+            record::csv::write_ergometer(&res, &mut bytes, &path.display().to_string())?;
+            brachium::safe_write::write_atomic(&path, &bytes)?;
             let peak = res.force().iter().cloned().fold(f64::MIN, f64::max);
             eprintln!("{} on {} ({}): {} rows, peak force {peak:.3} N → {}", p.name, m.name, name, res.time.len(), path.display());
         }
@@ -733,9 +803,9 @@ fn calibrate(CalibrateArgs { args, osim }: CalibrateArgs) -> Result<()> {
         let (path, missing) = calibration::report::write_osim(&m, &r, o, &out, force)?;
         eprintln!("wrote {}{}", path.display(), if missing.is_empty() { String::new() } else { format!(" (not in the .osim, left out: {})", missing.join(", ")) });
     }
-    println!("parameter,value,std_error,start,lo,hi");
+    out!("parameter,value,std_error,start,lo,hi");
     for e in &r.estimates {
-        println!("{},{:.6},{},{:.6},{},{}", e.label, e.value, e.std_error.map(|s| format!("{s:.6}")).unwrap_or_default(), e.start, e.bounds[0], e.bounds[1]);
+        out!("{},{:.6},{},{:.6},{},{}", e.label, e.value, e.std_error.map(|s| format!("{s:.6}")).unwrap_or_default(), e.start, e.bounds[0], e.bounds[1]);
     }
     eprintln!("objective {:.5} → {:.5}; not identifiable: {:?}; wrote {}/model.toml, calibration.json, report.md, plots/", r.objective.0, r.objective.1, r.not_identifiable, out.display());
     Ok(())
@@ -759,8 +829,8 @@ fn discover(DiscoverArgs { args, envelope, unweighted }: DiscoverArgs) -> Result
     })?;
     discovery::report::write_outputs(&m, &d, &out, force)?;
     match &d.answer {
-        discovery::Answer::NoMissingEffect => println!("no missing effect; wrote {0}/discovery.md and the recalibrated model {0}/model.toml", out.display()),
-        a => println!("missing: {}; wrote {1}/discovery.md and {1}/model.toml (with it switched on)", a.label(), out.display()),
+        discovery::Answer::NoMissingEffect => out!("no missing effect; wrote {0}/discovery.md and the recalibrated model {0}/model.toml", out.display()),
+        a => out!("missing: {}; wrote {1}/discovery.md and {1}/model.toml (with it switched on)", a.label(), out.display()),
     }
     eprintln!("discovery took {:.1} s", d.timings.total_s);
     Ok(())
@@ -829,12 +899,12 @@ fn batch(BatchArgs { manifest, shard, quiet, force }: BatchArgs) -> Result<()> {
             Ok(()) => eprintln!("batch job `{}`: done in {:.1} s", job.name, started.elapsed().as_secs_f64()),
             Err(e) => {
                 eprintln!("batch job `{}`: failed: {e}", job.name);
-                failed.push(job.name.clone());
+                failed.push(format!("`{}` ({e})", job.name));
             }
         }
     }
     if !failed.is_empty() {
-        return Err(Error::Numerical { context: "batch".into(), message: format!("{} of {} jobs failed: {}", failed.len(), selected.len(), failed.join(", ")) });
+        return Err(Error::Numerical { context: "batch".into(), message: format!("{} of {} jobs failed: {}", failed.len(), selected.len(), failed.join("; ")) });
     }
     eprintln!("batch: {} jobs of shard {}/{} done", selected.len(), shard.index, shard.count);
     Ok(())
@@ -844,9 +914,17 @@ fn batch(BatchArgs { manifest, shard, quiet, force }: BatchArgs) -> Result<()> {
 fn geometry(GeometryArgs { model, shoulder_deg, elbow_deg, opensim46_lengths }: GeometryArgs) -> Result<()> {
     let m = Model::load(&model)?;
     let elbow = m.elbow_coordinate();
-    let angles = parse_range_deg(&elbow_deg, "--elbow-deg")?;
+    let angles = parse_range_deg(&elbow_deg, "--elbow-deg", 100_000)?;
     let mut q = m.default_pose();
     if let Some(s) = m.shoulder_coordinate() {
+        let r = m.coordinates[s].range;
+        check_flag(
+            "--shoulder-deg",
+            shoulder_deg,
+            r[0].to_degrees() - 1e-7,
+            r[1].to_degrees() + 1e-7,
+            &format!("give a shoulder elevation within the model's range, {:.1}° to {:.1}°", r[0].to_degrees(), r[1].to_degrees()),
+        )?;
         q[s] = shoulder_deg.to_radians();
     } else if shoulder_deg != 0.0 {
         return Err(Error::invalid("<cli>", "--shoulder-deg", "the model has no shoulder coordinate", "omit --shoulder-deg"));

@@ -79,6 +79,64 @@ pub fn drop_empty_parameters(bytes: &mut [u8]) -> Result<usize> {
     Ok(removed)
 }
 
+/// Check the header's section pointers (C3D User Guide, ch. 2: word 1 byte 1
+/// is the parameter section's first 512-byte block, word 9 the data
+/// section's, in the processor's byte order) before c3dio reads them: c3dio
+/// 0.8 slices with them unchecked, so a zeroed or flipped pointer would
+/// panic inside it. The reason is given in words.
+pub fn check_header(bytes: &[u8]) -> std::result::Result<(), String> {
+    if bytes.len() < 1024 {
+        return Err(format!("{} bytes: shorter than a C3D header and one parameter block (1024 bytes)", bytes.len()));
+    }
+    let param_block = bytes[0] as usize;
+    if param_block == 0 {
+        return Err("the header's parameter-section pointer (byte 1) is 0".into());
+    }
+    let param_start = (param_block - 1) * 512;
+    if param_start + 512 > bytes.len() {
+        return Err(format!("the parameter section starts at block {param_block}, beyond the end of the file"));
+    }
+    // Processor type, the parameter section's 4th byte: 84 Intel, 85 DEC (little-endian words), 86 MIPS (big-endian).
+    let word = |i: usize| -> std::result::Result<usize, String> {
+        match bytes[param_start + 3] {
+            84 | 85 => Ok(u16::from_le_bytes([bytes[i], bytes[i + 1]]) as usize),
+            86 => Ok(u16::from_be_bytes([bytes[i], bytes[i + 1]]) as usize),
+            p => Err(format!("unknown processor type {p} in the parameter section (84 Intel, 85 DEC, 86 MIPS)")),
+        }
+    };
+    let data_block = word(16)?;
+    if data_block <= param_block {
+        return Err(format!("the data section (block {data_block}) does not start after the parameter section (block {param_block})"));
+    }
+    if (data_block - 1) * 512 > bytes.len() {
+        return Err(format!("the data section starts at block {data_block}, beyond the end of the file ({} blocks)", bytes.len().div_ceil(512)));
+    }
+    Ok(())
+}
+
+thread_local! {
+    /// Set while c3dio parses on this thread: its panics are reported as errors, not printed.
+    static IN_C3DIO: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Run c3dio's parser with its panics caught and kept off stderr (only on
+/// this thread and only while it runs; any other panic prints as usual).
+fn quietly<T>(f: impl FnOnce() -> T + std::panic::UnwindSafe) -> std::thread::Result<T> {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !IN_C3DIO.with(|c| c.get()) {
+                previous(info);
+            }
+        }));
+    });
+    IN_C3DIO.with(|c| c.set(true));
+    let r = std::panic::catch_unwind(f);
+    IN_C3DIO.with(|c| c.set(false));
+    r
+}
+
 /// Read the analog channels of a C3D file.
 pub fn read(path: &Path) -> Result<Vec<Channel>> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
@@ -88,11 +146,12 @@ pub fn read(path: &Path) -> Result<Vec<Channel>> {
 /// The analog channels of C3D `bytes` (`label` names the file in errors).
 pub fn from_bytes(label: &str, mut bytes: Vec<u8>) -> Result<Vec<Channel>> {
     let fix = "check that the file is a complete C3D (export it again from the capture software)";
+    check_header(&bytes).map_err(|e| Error::invalid(label, "c3d header", e, fix))?;
     drop_empty_parameters(&mut bytes).map_err(|e| Error::invalid(label, "c3d", e.to_string(), fix))?;
     // c3dio is a third-party parser: a panic inside it on a hostile file is reported as an error.
     // c3dio's own error type is large; it is converted to ours at once.
     #[allow(clippy::result_large_err)]
-    let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(&bytes)).map_err(|_| Error::invalid(label, "c3d", "the C3D parser failed on this file", fix))?;
+    let parsed = quietly(|| c3dio::C3d::from_bytes(&bytes)).map_err(|_| Error::invalid(label, "c3d", "the C3D parser failed on this file (its header or parameters do not hold together)", fix))?;
     let c3d = parsed.map_err(|e| Error::invalid(label, "c3d", format!("not a readable C3D file (c3dio: {e:?})"), fix))?;
     let a = &c3d.analog;
     let rate = a.rate as f64;

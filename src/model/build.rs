@@ -60,6 +60,9 @@ pub(super) struct Names<'a> {
     coord_index: HashMap<String, usize>,
 }
 
+/// A path point this far from its link's origin (m) is not on a human arm.
+pub const MAX_POINT_DISTANCE_M: f64 = 1.0;
+
 impl<'a> Names<'a> {
     /// The links and coordinates of the model being built.
     pub fn new(file_label: &'a str, urdf_path: &'a Path, links: &'a [Link], coordinates: &[Coordinate]) -> Self {
@@ -128,6 +131,14 @@ impl<'a> Names<'a> {
             let body = self.link(&p.body, field(&format!("path[{}].body", p.name)))?;
             if !p.location.iter().all(|v| v.is_finite()) {
                 return Err(self.invalid(field(&format!("path[{}].location", p.name)), "not finite", "give finite coordinates in metres"));
+            }
+            let distance = Vector3::from(p.location).norm();
+            if distance >= MAX_POINT_DISTANCE_M {
+                return Err(self.invalid(
+                    field(&format!("path[{}].location", p.name)),
+                    format!("{distance:.3} m from the origin of link `{}`", p.body),
+                    "give the point in metres in its link's frame (no arm segment is a metre long; millimetres divide by 1000)",
+                ));
             }
             let condition = match &p.conditional {
                 None => None,

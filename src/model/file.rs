@@ -7,6 +7,32 @@ use serde::{Deserialize, Serialize};
 
 use super::params::{ContractionModel, EffectsConfig, MeasurementParams, Millard2012Params};
 
+/// Fixed-length number arrays read strictly: serde's `[f64; N]` takes the
+/// first N entries of a longer TOML array and drops the rest silently (a
+/// `1,5` typed for `1.5` becomes two numbers), so these refuse any other length.
+pub mod exact {
+    use serde::{Deserialize, Deserializer, de::Error};
+
+    /// `[f64; N]` from an array of exactly N numbers.
+    pub fn array<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+        let v = Vec::<f64>::deserialize(d)?;
+        let n = v.len();
+        v.try_into().map_err(|_| D::Error::custom(format!("expected {N} numbers, found {n}")))
+    }
+
+    /// `Option<[f64; N]>`: absent, or an array of exactly N numbers.
+    pub fn optional<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<Option<[f64; N]>, D::Error> {
+        let v = Option::<Vec<f64>>::deserialize(d)?;
+        match v {
+            None => Ok(None),
+            Some(v) => {
+                let n = v.len();
+                v.try_into().map(Some).map_err(|_| D::Error::custom(format!("expected {N} numbers, found {n}")))
+            }
+        }
+    }
+}
+
 /// Version tag written into every model file.
 pub const MODEL_FORMAT: &str = "brachium-model/1";
 
@@ -22,6 +48,7 @@ pub struct ModelFile {
     /// joints, relative to this file.
     pub urdf: String,
     /// Gravity in the ground frame (m/s²).
+    #[serde(deserialize_with = "exact::array")]
     pub gravity: [f64; 3],
     /// Where the model came from, with its licence and credit.
     #[serde(default)]
@@ -113,8 +140,10 @@ pub struct WrapObjectFile {
     /// Shape and dimensions.
     pub shape: WrapShape,
     /// Position of the surface frame in the link frame (m).
+    #[serde(deserialize_with = "exact::array")]
     pub translation: [f64; 3],
     /// Orientation as body-fixed X-Y-Z Euler angles (rad), as OpenSim's `xyz_body_rotation`.
+    #[serde(deserialize_with = "exact::array")]
     pub xyz_body_rotation: [f64; 3],
     /// Active side: `all`, `x`, `-x`, `y`, `-y`, `z` or `-z`.
     pub quadrant: String,
@@ -136,6 +165,7 @@ pub struct MarkerFile {
     /// Link.
     pub body: String,
     /// Position in the link frame (m).
+    #[serde(deserialize_with = "exact::array")]
     pub location: [f64; 3],
 }
 
@@ -181,6 +211,7 @@ pub struct PathPointFile {
     /// Link the point is fixed to.
     pub body: String,
     /// Position in the link frame (m).
+    #[serde(deserialize_with = "exact::array")]
     pub location: [f64; 3],
     /// Activity condition, for conditional via points.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -194,6 +225,7 @@ pub struct ConditionFile {
     /// Coordinate name.
     pub coordinate: String,
     /// Closed range [min, max] (rad) in which the point is active.
+    #[serde(deserialize_with = "exact::array")]
     pub range: [f64; 2],
 }
 

@@ -106,8 +106,8 @@ impl Plant {
         if opts.locked.len() != nc || q0.len() != nc || qdot0.len() != nc {
             return Err(Error::invalid("<plant>", "coordinates", "option vectors do not match the model's coordinates", "give one entry per coordinate"));
         }
-        if !(opts.dt > 0.0 && opts.dt <= 0.01) || opts.substeps == 0 {
-            return Err(Error::invalid("<plant>", "dt", format!("step {} s with {} substeps", opts.dt, opts.substeps), "use 0 < dt ≤ 10 ms and ≥ 1 substep"));
+        if !(opts.dt >= 1e-5 && opts.dt <= 0.01) || opts.substeps == 0 {
+            return Err(Error::invalid("<plant>", "dt", format!("step {:e} s with {} substeps", opts.dt, opts.substeps), "use 10 µs ≤ dt ≤ 10 ms and ≥ 1 substep"));
         }
         let mut q = q0.to_vec();
         for (c, l) in opts.locked.iter().enumerate() {

@@ -83,7 +83,7 @@ pub struct DynamometerSettings {
     #[serde(default = "yes")]
     pub gravity_correction: bool,
     /// Range-of-motion stops [min, max] (degrees); None: the elbow's range.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::model::file::exact::optional")]
     pub rom_deg: Option<[f64; 2]>,
     /// Shoulder elevation the subject is strapped at (degrees).
     #[serde(default)]

@@ -14,6 +14,8 @@ use crate::error::{Error, Result, read_to_string};
 pub const MAX_DURATION_S: f64 = 3600.0;
 /// Most rows an ergometer run records (each a few hundred bytes in memory).
 pub const MAX_RECORDED_ROWS: f64 = 5.0e6;
+/// Most integration steps of one run (an hour at 36 µs): bounds its time.
+pub const MAX_STEPS: f64 = 1e8;
 
 /// Version tag of ergometer protocol files.
 pub const ERGOMETER_FORMAT: &str = "brachium-ergometer/1";
@@ -228,6 +230,15 @@ impl ErgometerProtocol {
         }
         if self.duration_s > MAX_DURATION_S {
             return Err(Error::invalid(label, "duration_s", format!("{} s", self.duration_s), format!("an ergometer run is at most {MAX_DURATION_S} s (one hour); split longer experiments")));
+        }
+        let steps = self.duration_s / self.dt_s;
+        if steps > MAX_STEPS {
+            return Err(Error::invalid(
+                label,
+                "dt_s",
+                format!("{:e} steps ({} s at {:e} s)", steps, self.duration_s, self.dt_s),
+                format!("a run takes at most {MAX_STEPS:e} steps: a larger dt_s or a shorter duration_s"),
+            ));
         }
         if self.record_every == 0 {
             return Err(Error::invalid(label, "record_every", "0", "record every n ≥ 1 steps"));

@@ -169,9 +169,14 @@ impl ProtocolFile {
 
     /// Check values a parser cannot.
     pub fn check(&self, label: &str) -> Result<()> {
-        if !(self.sim.dt_s > 0.0 && self.sim.dt_s <= 5e-3) {
-            return Err(Error::invalid(label, "sim.dt_s", format!("{} s", self.sim.dt_s), "use a step between 0 and 5 ms"));
+        if !(self.sim.dt_s >= 1e-5 && self.sim.dt_s <= 5e-3) {
+            return Err(Error::invalid(label, "sim.dt_s", format!("{:e} s", self.sim.dt_s), "use a step between 10 µs and 5 ms"));
         }
+        // Above 1/dt_s every step is recorded; zero, negative or non-finite rates record nothing sensible.
+        if !(self.sim.record_hz > 0.0 && self.sim.record_hz <= 1e5) {
+            return Err(Error::invalid(label, "sim.record_hz", format!("{} Hz", self.sim.record_hz), "give the rows recorded per second, above 0 (every step is recorded at 1/dt_s or more)"));
+        }
+        check_settings(&self.dynamometer, label, "dynamometer")?;
         if self.trials.is_empty() {
             return Err(Error::invalid(label, "trials", "no trials", "add [[trials]] entries"));
         }
@@ -198,33 +203,93 @@ impl ProtocolFile {
     }
 }
 
-/// Check a dynamometer mode's numbers.
+/// Angles a dynamometer protocol may name (degrees): beyond any elbow's
+/// range, so only a unit or sign mistake is refused here; the model's own
+/// range is checked when the trial starts.
+pub const ANGLE_LIMITS_DEG: [f64; 2] = [-90.0, 270.0];
+/// Longest hold or ramp before the lever moves (s).
+pub const MAX_HOLD_S: f64 = 60.0;
+/// Longest trial (s): a Biodex set lasts seconds, ten minutes bounds the run.
+pub const MAX_TRIAL_S: f64 = 600.0;
+
+/// Check a dynamometer mode's numbers: finite angles, speeds, holds and
+/// torques in range, and a movement that ends within [`MAX_TRIAL_S`].
 pub fn check_mode(mode: &Mode, label: &str, field: &str) -> Result<()> {
-    let bad = |what: &str, fix: &str| Err(Error::invalid(label, format!("{field}.{what}"), "invalid value", fix));
+    let bad = |what: &str, value: f64, fix: &str| Err(Error::invalid(label, format!("{field}.{what}"), format!("invalid value {value}"), fix));
+    let angle = |what: &str, v: f64| -> Result<()> {
+        if !(v >= ANGLE_LIMITS_DEG[0] && v <= ANGLE_LIMITS_DEG[1]) {
+            return bad(what, v, "give the elbow angle in degrees (0 = extended, flexion positive), between -90 and 270");
+        }
+        Ok(())
+    };
+    let hold = |what: &str, v: f64| -> Result<()> {
+        if !(v >= 0.0 && v <= MAX_HOLD_S) {
+            return bad(what, v, "give a time in seconds between 0 and 60");
+        }
+        Ok(())
+    };
     match *mode {
+        Mode::Free => {}
+        Mode::Isometric { angle_deg } => angle("angle_deg", angle_deg)?,
         Mode::Isokinetic { velocity_dps, ramp_s, preactivate_s, from_deg, to_deg, .. } => {
+            angle("from_deg", from_deg)?;
+            angle("to_deg", to_deg)?;
             if !(velocity_dps > 0.0 && velocity_dps <= 500.0) {
-                return bad("velocity_dps", "give a speed in (0, 500] deg/s");
+                return bad("velocity_dps", velocity_dps, "give a speed in (0, 500] deg/s");
             }
-            if ramp_s < 0.0 || preactivate_s < 0.0 {
-                return bad("ramp_s", "times must not be negative");
-            }
+            hold("ramp_s", ramp_s)?;
+            hold("preactivate_s", preactivate_s)?;
             if from_deg == to_deg {
-                return bad("to_deg", "from and to must differ");
+                return bad("to_deg", to_deg, "from and to must differ");
             }
         }
         Mode::Passive { velocity_dps, from_deg, to_deg } => {
+            angle("from_deg", from_deg)?;
+            angle("to_deg", to_deg)?;
             if !(velocity_dps > 0.0 && velocity_dps <= 100.0) {
-                return bad("velocity_dps", "give a slow speed in (0, 100] deg/s");
+                return bad("velocity_dps", velocity_dps, "give a slow speed in (0, 100] deg/s");
             }
             if from_deg == to_deg {
-                return bad("to_deg", "from and to must differ");
+                return bad("to_deg", to_deg, "from and to must differ");
             }
         }
-        Mode::Isotonic { torque_nm, .. } if !(torque_nm >= 0.0 && torque_nm.is_finite()) => {
-            return bad("torque_nm", "give a non-negative resisting torque");
+        Mode::Isotonic { torque_nm, from_deg, to_deg, preactivate_s } => {
+            angle("from_deg", from_deg)?;
+            angle("to_deg", to_deg)?;
+            hold("preactivate_s", preactivate_s)?;
+            if !(torque_nm >= 0.0 && torque_nm <= 500.0) {
+                return bad("torque_nm", torque_nm, "give a non-negative resisting torque up to 500 N m");
+            }
         }
-        _ => {}
+    }
+    let d = super::Dynamometer::new(*mode, DynamometerSettings::default(), [0.0, 3.0]).movement_duration();
+    if !(d <= MAX_TRIAL_S) {
+        return Err(Error::invalid(label, field, format!("the movement takes {d:.3e} s"), "a trial lasts at most 600 s: raise the speed or shorten the range"));
+    }
+    Ok(())
+}
+
+/// Check the machine settings: inertia, mass and lever arm of the
+/// attachment within what a dynamometer lever has, stops and shoulder angle
+/// finite and ordered.
+pub fn check_settings(s: &DynamometerSettings, label: &str, field: &str) -> Result<()> {
+    let bad = |what: &str, value: String, fix: &str| Err(Error::invalid(label, format!("{field}.{what}"), format!("invalid value {value}"), fix));
+    if !(s.lever_inertia >= 0.0 && s.lever_inertia <= 5.0) {
+        return bad("lever_inertia", s.lever_inertia.to_string(), "give the lever's moment of inertia in kg m² (a Biodex arm: about 0.05–0.5), between 0 and 5");
+    }
+    if !(s.lever_mass >= 0.0 && s.lever_mass <= 50.0) {
+        return bad("lever_mass", s.lever_mass.to_string(), "give the attachment's mass in kg, between 0 and 50");
+    }
+    if !(s.lever_com_m >= 0.0 && s.lever_com_m <= 1.0) {
+        return bad("lever_com_m", s.lever_com_m.to_string(), "give the attachment's distance from the elbow axis in metres, between 0 and 1");
+    }
+    if let Some([lo, hi]) = s.rom_deg
+        && !(lo >= ANGLE_LIMITS_DEG[0] && hi <= ANGLE_LIMITS_DEG[1] && lo < hi)
+    {
+        return bad("rom_deg", format!("[{lo}, {hi}]"), "give [min, max] stops in degrees, min < max, between -90 and 270");
+    }
+    if !(s.shoulder_deg >= -90.0 && s.shoulder_deg <= 180.0) {
+        return bad("shoulder_deg", s.shoulder_deg.to_string(), "give the shoulder elevation in degrees, between -90 and 180");
     }
     Ok(())
 }

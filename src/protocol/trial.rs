@@ -211,6 +211,7 @@ impl Trial {
             return Err(Error::invalid(&label, "side", format!("`{}`", file.side), "the arm26 model is a right arm: mirror left-arm data (flexion stays positive) and set side = \"right\""));
         }
         super::files::check_mode(&file.protocol, &label, "protocol")?;
+        super::files::check_settings(&file.dynamometer, &label, "dynamometer")?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let (data, cols) = read_data(&file, &label, dir, model)?;
         let excitation = read_excitations(&file, &label, dir, model, &cols, data.time.last().copied().unwrap_or(0.0))?;

@@ -20,6 +20,9 @@ use crate::sim::TrialResult;
 /// session; the bone meshes are logged once.
 pub struct Recorder {
     rec: RecordingStream,
+    /// The recording, held in memory until [`Recorder::finish`] writes it whole.
+    storage: rerun::sink::MemorySinkStorage,
+    path: std::path::PathBuf,
     log_hz: f64,
     /// Steps (of the first trial's step size) already used on the timeline.
     offset_steps: u64,
@@ -41,12 +44,18 @@ fn activation_color(a: f64) -> rerun::Color {
 pub const TRIAL_GAP_S: f64 = 0.5;
 
 impl Recorder {
-    /// Create `path` (refusing to replace a file that is not a rerun recording).
+    /// A recording to be written to `path` (refusing, before anything is
+    /// simulated or written, a file that is not a rerun recording, or a FIFO
+    /// nobody reads). The recording is kept in memory and written whole by
+    /// [`Recorder::finish`] through a temporary file: rerun's own file sink
+    /// only logs a failed write (a full disk would leave a truncated `.rrd`
+    /// and a successful exit), this way every write error is an error.
     pub fn create(path: &Path, force: bool, log_hz: f64) -> Result<Recorder> {
         crate::safe_write::check_overwrite_data(path, force)?;
-        let rec = RecordingStreamBuilder::new("brachium").save(path).map_err(rr)?;
+        crate::safe_write::check_stream_target(path)?;
+        let (rec, storage) = RecordingStreamBuilder::new("brachium").memory().map_err(rr)?;
         rec.set_log_time_enabled(false);
-        Ok(Recorder { rec, log_hz, offset_steps: 0, meshes_logged: false, trials: Vec::new() })
+        Ok(Recorder { rec, storage, path: path.to_path_buf(), log_hz, offset_steps: 0, meshes_logged: false, trials: Vec::new() })
     }
 
     fn log_static(&mut self, model: &Model) -> Result<()> {
@@ -149,7 +158,8 @@ impl Recorder {
         ]);
         Blueprint::new(layout).send(&self.rec, Default::default()).map_err(rr)?;
         self.rec.flush_blocking().map_err(rr)?;
-        Ok(())
+        let bytes = self.storage.drain_as_bytes().map_err(rr)?;
+        crate::safe_write::write_atomic(&self.path, &bytes)
     }
 
     /// Trials logged so far, with their start time on the timeline (s).

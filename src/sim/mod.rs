@@ -364,7 +364,7 @@ fn start_pose(model: &Model, opts: &SimOptions, elbow0: f64) -> Result<(Vec<f64>
     }
     q[elbow] = elbow0;
     let range = model.coordinates[elbow].range;
-    if elbow0 < range[0] - 1e-9 || elbow0 > range[1] + 1e-9 {
+    if !(elbow0 >= range[0] - 1e-9 && elbow0 <= range[1] + 1e-9) {
         return Err(Error::invalid(
             "<trial>",
             "elbow angle",

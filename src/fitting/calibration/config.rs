@@ -28,6 +28,7 @@ pub struct ParameterSpec {
     #[serde(default = "all")]
     pub group: String,
     /// Bounds [lo, hi].
+    #[serde(deserialize_with = "crate::model::file::exact::array")]
     pub range: [f64; 2],
     /// Bounds (and the value) are multiples of the model's value.
     #[serde(default)]
@@ -219,8 +220,8 @@ impl CalibrationConfig {
         if self.format != CALIBRATION_FORMAT {
             return Err(Error::invalid(label, "format", format!("unknown format `{}`", self.format), format!("set format = \"{CALIBRATION_FORMAT}\"")));
         }
-        if !(self.replay_dt_s > 0.0 && self.replay_dt_s <= 0.01) {
-            return Err(Error::invalid(label, "replay_dt_s", format!("{}", self.replay_dt_s), "use a step in (0, 0.01] s"));
+        if !(self.replay_dt_s >= 1e-5 && self.replay_dt_s <= 0.01) {
+            return Err(Error::invalid(label, "replay_dt_s", format!("{:e} s", self.replay_dt_s), "use a step in [1e-5, 0.01] s"));
         }
         if self.annealing.max_evals == 0 {
             return Err(Error::invalid(label, "annealing.max_evals", "0 evaluations calibrate nothing", "give at least 1 (1 evaluates the start only; the default searches)"));
