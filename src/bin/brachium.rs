@@ -731,6 +731,18 @@ fn import_osim(ImportOsimArgs { file, out, mesh_dir, geometry_dir, add, force }:
     for a in &add {
         notes.extend(model::addition::apply(&mut imported.model, a)?);
     }
+    // The model is built and checked in memory (without its meshes) before
+    // anything is written: a refused import leaves no partial model behind,
+    // and its errors name the .osim.
+    Model::from_parts(imported.model.clone(), imported.robot.clone(), &out, &file.display().to_string())?;
+    if let Some((link, _, _, scale)) = imported.meshes.iter().find(|(_, _, _, s)| !s.iter().all(|v| (1e-6..=1e3).contains(&v.abs()))) {
+        return Err(Error::invalid(
+            file.display().to_string(),
+            format!("body `{link}` scale_factors"),
+            format!("{scale:?}"),
+            "give non-zero mesh scale factors of ordinary size (1 = as drawn, −1 mirrors)",
+        ));
+    }
     let mesh_dir = mesh_dir.unwrap_or_else(|| out.join("meshes"));
     let written = model::write::write_imported(&imported, &file, &out, &mesh_dir, &notes, force)?;
     // Check the result loads.

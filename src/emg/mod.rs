@@ -92,6 +92,9 @@ pub fn read_csv(path: &std::path::Path, time_column: &str) -> Result<Vec<Channel
     let label = path.display().to_string();
     let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).from_path(path).map_err(|e| Error::parse(&label, e))?;
     let headers: Vec<String> = rdr.headers().map_err(|e| Error::parse(&label, e))?.iter().map(|s| s.trim().to_string()).collect();
+    if headers.iter().all(|h| h.is_empty()) {
+        return Err(Error::invalid(&label, "header", "the file is empty or has no header row", format!("the first line names the columns, `{time_column}` among them")));
+    }
     let ti = headers.iter().position(|h| h == time_column).ok_or_else(|| Error::invalid(&label, time_column, "no such column", format!("columns are: {}", headers.join(", "))))?;
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); headers.len()];
     for (row, rec) in rdr.records().enumerate() {
@@ -108,13 +111,26 @@ pub fn read_csv(path: &std::path::Path, time_column: &str) -> Result<Vec<Channel
 /// Channels from columns with a time column `ti`, whose sampling must be even.
 fn evenly_sampled(label: &str, time_column: &str, headers: &[String], cols: &[Vec<f64>], ti: usize) -> Result<Vec<Channel>> {
     let label = label.to_string();
+    // Two columns of one name: which one a trial means is a guess, so neither is taken.
+    if let Some((i, h)) = headers.iter().enumerate().find(|(i, h)| headers[..*i].contains(h)) {
+        return Err(Error::invalid(
+            &label,
+            format!("column `{h}`"),
+            format!("the name appears twice (columns {} and {})", headers.iter().position(|x| x == h).unwrap_or(0) + 1, i + 1),
+            "give every column a distinct name",
+        ));
+    }
     let t = &cols[ti];
     if t.len() < 2 {
         return Err(Error::invalid(&label, time_column, "fewer than two samples", "give at least two rows"));
     }
     let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(Error::invalid(&label, time_column, format!("time runs from {} to {} s: not increasing", t[0], t[t.len() - 1]), "give times in seconds, increasing row by row"));
+    }
     for k in 1..t.len() {
-        if ((t[k] - t[k - 1]) - dt).abs() > 1e-3 * dt.abs().max(1e-12) {
+        // (Written so that a NaN time fails too.)
+        if !(((t[k] - t[k - 1]) - dt).abs() <= 1e-3 * dt) {
             return Err(Error::invalid(
                 &label,
                 time_column,

@@ -91,7 +91,7 @@ impl<'a> Names<'a> {
         let body = self.link(&w.body, format!("wrap_objects[{}].body", w.name))?;
         let shape = w.shape;
         if !shape.is_valid() || !w.translation.iter().chain(w.xyz_body_rotation.iter()).all(|v| v.is_finite()) {
-            return Err(self.invalid(format!("wrap_objects[{}].shape", w.name), "dimensions must be positive and finite, pose finite", "give positive radii/lengths"));
+            return Err(self.invalid(format!("wrap_objects[{}].shape", w.name), "dimensions must lie within 0.1 mm–1 m and the pose be finite", "give radii and lengths in metres"));
         }
         let quadrant =
             Quadrant::parse(&w.quadrant).ok_or_else(|| self.invalid(format!("wrap_objects[{}].quadrant", w.name), format!("unknown quadrant `{}`", w.quadrant), "use all, x, -x, y, -y, z or -z"))?;
@@ -102,6 +102,10 @@ impl<'a> Names<'a> {
     pub fn mtc(&self, m: &MtcFile, file: &ModelFile, wrap_objects: &[WrapObject]) -> Result<Mtc> {
         let hill = m.hill();
         hill.validate(self.file_label, &format!("mtcs[{}]", m.name))?;
+        super::params::check_blocks(&m.contraction_params(), &m.thelen2003, &m.millard2012, self.file_label, &format!("mtcs[{}]", m.name))?;
+        if let Some(e) = &m.effects {
+            super::params::check_numbers(e, self.file_label, &format!("mtcs[{}].effects", m.name))?;
+        }
         m.activation.validate(self.file_label, &format!("mtcs[{}].activation", m.name))?;
         let points = self.path_points(m)?;
         let wraps = self.path_wraps(m, wrap_objects)?;
@@ -172,6 +176,16 @@ impl<'a> Names<'a> {
                 .ok_or_else(|| self.invalid(field(&format!("wraps[{}].object", w.object)), format!("no wrap object `{}`", w.object), "define it under [[wrap_objects]]"))?;
             let method =
                 WrapMethod::parse(&w.method).ok_or_else(|| self.invalid(field(&format!("wraps[{}].method", w.object)), format!("unknown method `{}`", w.method), "use hybrid, midpoint or axial"))?;
+            let n = m.path.len() as i32;
+            let [a, b] = w.range;
+            let ok = |i: i32| i == -1 || (1..=n).contains(&i);
+            if !(ok(a) && ok(b) && (a == -1 || b == -1 || a <= b)) {
+                return Err(self.invalid(
+                    field(&format!("wraps[{}].range", w.object)),
+                    format!("[{a}, {b}] for a path of {n} points"),
+                    format!("give 1-based path point numbers within 1–{n}, first ≤ last, or -1 for the path's end (OpenSim's range)"),
+                ));
+            }
             wraps.push(PathWrap { object, method, range: w.range });
         }
         Ok(wraps)

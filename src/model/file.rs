@@ -120,7 +120,8 @@ pub enum WrapShape {
 impl WrapShape {
     /// Every dimension positive and finite.
     pub fn is_valid(&self) -> bool {
-        let ok = |v: f64| v.is_finite() && v > 0.0;
+        // 0.1 mm to 1 m: a wrap surface of an arm (metres, not millimetres).
+        let ok = |v: f64| (1e-4..=1.0).contains(&v);
         match *self {
             WrapShape::Cylinder { radius, length } => ok(radius) && ok(length),
             WrapShape::Sphere { radius } => ok(radius),

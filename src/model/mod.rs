@@ -354,6 +354,13 @@ impl Model {
         Model::from_robot(file, robot, base, file_label)
     }
 
+    /// Build a model from a model file and a URDF held in memory (e.g. an
+    /// import checked before any file is written); mesh paths resolve against `base`.
+    pub fn from_parts(file: ModelFile, robot: urdf_rs::Robot, base: &Path, file_label: &str) -> Result<Model> {
+        check_format(&file, file_label)?;
+        Model::from_robot(file, robot, base, file_label)
+    }
+
     /// Build a model from a parsed model file and its parsed URDF.
     fn from_robot(file: ModelFile, robot: urdf_rs::Robot, base: &Path, file_label: &str) -> Result<Model> {
         let urdf_path = base.join(&file.urdf);
@@ -370,7 +377,18 @@ impl Model {
         let markers = file
             .markers
             .iter()
-            .map(|m| Ok(Marker { name: m.name.clone(), body: names.link(&m.body, format!("markers[{}].body", m.name))?, location: Vector3::from(m.location) }))
+            .map(|m| {
+                let distance = Vector3::from(m.location).norm();
+                if !(distance < build::MAX_POINT_DISTANCE_M) {
+                    return Err(Error::invalid(
+                        file_label,
+                        format!("markers[{}].location", m.name),
+                        format!("{distance} m from the origin of link `{}`", m.body),
+                        "give the marker in metres in its link's frame",
+                    ));
+                }
+                Ok(Marker { name: m.name.clone(), body: names.link(&m.body, format!("markers[{}].body", m.name))?, location: Vector3::from(m.location) })
+            })
             .collect::<Result<Vec<_>>>()?;
         let mut mtcs = Vec::new();
         for m in &file.mtcs {

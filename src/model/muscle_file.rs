@@ -75,6 +75,8 @@ impl MuscleFile {
         let hill = self.hill();
         let contraction_params = self.contraction_params();
         hill.validate(label, "muscle")?;
+        crate::model::params::check_blocks(&contraction_params, &self.thelen2003, &None, label, "muscle")?;
+        crate::model::params::check_numbers(&self.effects, label, "effects")?;
         self.activation.validate(label, "activation")?;
         Ok(IsolatedMuscle {
             name: self.name,

@@ -21,6 +21,25 @@ pub fn pose_to_isometry(p: &urdf_rs::Pose) -> Isometry3<f64> {
     Isometry3::from_parts(Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]), UnitQuaternion::from_rotation_matrix(&r))
 }
 
+/// A URDF pose checked: finite, and within [`MAX_OFFSET_M`] of its frame's
+/// origin (no offset on a human arm is metres long), `what` naming it.
+fn checked_pose(p: &urdf_rs::Pose, file: &str, what: String) -> Result<Isometry3<f64>> {
+    let finite = p.xyz.iter().all(|v| v.is_finite()) && p.rpy.iter().all(|v| v.abs() <= 4.0 * std::f64::consts::PI);
+    let offset = Vector3::new(p.xyz[0], p.xyz[1], p.xyz[2]).norm();
+    if !finite || offset > MAX_OFFSET_M {
+        return Err(Error::invalid(
+            file,
+            what,
+            format!("xyz = {:?}, rpy = {:?}", p.xyz.0, p.rpy.0),
+            format!("give finite offsets in metres (within {MAX_OFFSET_M} m) and angles in radians (within ±4π)"),
+        ));
+    }
+    Ok(pose_to_isometry(p))
+}
+
+/// Largest offset of a URDF origin (m).
+pub const MAX_OFFSET_M: f64 = 2.0;
+
 /// Convert an isometry to a URDF pose.
 pub fn isometry_to_pose(iso: &Isometry3<f64>) -> urdf_rs::Pose {
     let (r, p, y) = iso.rotation.euler_angles();
@@ -76,7 +95,13 @@ pub fn links_and_joints(robot: &urdf_rs::Robot, urdf_path: &Path) -> Result<Kine
     for &o in order.iter().skip(1) {
         let j = &robot.joints[parent_of[&o]];
         joint_index.insert(j.name.clone(), joints.len());
-        joints.push(Joint { name: j.name.clone(), parent: new_index[&by_name[j.parent.link.as_str()]], child: new_index[&o], origin: pose_to_isometry(&j.origin), kind: joint_kind(j, &file)? });
+        joints.push(Joint {
+            name: j.name.clone(),
+            parent: new_index[&by_name[j.parent.link.as_str()]],
+            child: new_index[&o],
+            origin: checked_pose(&j.origin, &file, format!("joint `{}` origin", j.name))?,
+            kind: joint_kind(j, &file)?,
+        });
     }
     Ok(KinematicTree { links, joints, joint_index })
 }
@@ -153,7 +178,7 @@ fn convert_link(l: &urdf_rs::Link, urdf_path: &Path, file: &str) -> Result<Link>
             "give the inertia tensor about the centre of mass (ixy, ixz, iyz are products of inertia, usually small); check signs and units (kg m²)",
         ));
     }
-    let inertial = pose_to_isometry(&l.inertial.origin);
+    let inertial = checked_pose(&l.inertial.origin, file, field("inertial origin"))?;
     let r = inertial.rotation.to_rotation_matrix();
     let inertia = r.matrix() * ic * r.matrix().transpose();
     let mut visuals = Vec::new();
@@ -161,8 +186,14 @@ fn convert_link(l: &urdf_rs::Link, urdf_path: &Path, file: &str) -> Result<Link>
         if let urdf_rs::Geometry::Mesh { filename, scale } = &v.geometry {
             visuals.push(Visual {
                 mesh: resolve_mesh(filename, urdf_path)?,
-                origin: pose_to_isometry(&v.origin),
-                scale: scale.as_ref().map(|s| Vector3::new(s[0], s[1], s[2])).unwrap_or(Vector3::repeat(1.0)),
+                origin: checked_pose(&v.origin, file, field("visual origin"))?,
+                scale: match scale.as_ref().map(|s| Vector3::new(s[0], s[1], s[2])) {
+                    Some(s) if !s.iter().all(|v| (1e-6..=1e3).contains(&v.abs())) => {
+                        return Err(Error::invalid(file, field("visual scale"), format!("{:?}", s.as_slice()), "give non-zero mesh scale factors of ordinary size (1 = metres, −1 mirrors)"));
+                    }
+                    Some(s) => s,
+                    None => Vector3::repeat(1.0),
+                },
             });
         }
     }
@@ -178,8 +209,15 @@ fn joint_kind(j: &urdf_rs::Joint, file: &str) -> Result<JointKind> {
             if !(a.norm() > 1e-9) || !a.iter().all(|v| v.is_finite()) {
                 return Err(Error::invalid(file, format!("joint `{}` axis", j.name), "axis is zero or not finite", "give a non-zero axis xyz"));
             }
-            if matches!(j.joint_type, urdf_rs::JointType::Revolute) && !(j.limit.lower <= j.limit.upper) {
-                return Err(Error::invalid(file, format!("joint `{}` limit", j.name), "lower exceeds upper", "give lower ≤ upper in radians"));
+            // Two turns either way bound any joint; beyond is a degrees-for-radians or typing mistake.
+            let turns = 4.0 * std::f64::consts::PI;
+            if matches!(j.joint_type, urdf_rs::JointType::Revolute) && !(j.limit.lower <= j.limit.upper && j.limit.lower >= -turns && j.limit.upper <= turns) {
+                return Err(Error::invalid(
+                    file,
+                    format!("joint `{}` limit", j.name),
+                    format!("lower {} rad, upper {} rad", j.limit.lower, j.limit.upper),
+                    "give lower ≤ upper in radians, within ±4π",
+                ));
             }
             JointKind::Revolute { axis: Unit::new_normalize(a), coordinate: usize::MAX }
         }

@@ -255,11 +255,19 @@ impl ErgometerProtocol {
         let positive = |field: &str, v: f64| {
             if v.is_finite() && v > 0.0 { Ok(()) } else { Err(Error::invalid(label, field, format!("{v} is not a positive finite number"), "give a positive value in SI units")) }
         };
+        // An MTC on an ergometer (human or animal) is shorter than 2 m; a quick-release mass lighter than 1000 kg.
+        let bounded = |field: &str, v: f64, hi: f64, unit: &str| {
+            positive(field, v)?;
+            if v <= hi { Ok(()) } else { Err(Error::invalid(label, field, format!("{v:e} {unit}"), format!("give at most {hi} {unit} (SI units: metres, kilograms)"))) }
+        };
+        let start = |field: &str, v: f64| {
+            if v.is_finite() && (0.0..=MAX_DURATION_S).contains(&v) { Ok(()) } else { Err(Error::invalid(label, field, format!("{v}"), "give a time ≥ 0 s within the run")) }
+        };
         match &self.length {
-            LengthProgram::Isometric { length_m } => positive("length.length_m", *length_m)?,
+            LengthProgram::Isometric { length_m } => bounded("length.length_m", *length_m, 2.0, "m")?,
             LengthProgram::Ramp { from_m, to_m, start_s, duration_s } => {
-                positive("length.from_m", *from_m)?;
-                positive("length.to_m", *to_m)?;
+                bounded("length.from_m", *from_m, 2.0, "m")?;
+                bounded("length.to_m", *to_m, 2.0, "m")?;
                 positive("length.duration_s", *duration_s)?;
                 if !(start_s.is_finite() && *start_s >= 0.0) {
                     return Err(Error::invalid(label, "length.start_s", format!("{start_s}"), "give a start time ≥ 0 s"));
@@ -267,15 +275,16 @@ impl ErgometerProtocol {
             }
             LengthProgram::Table { time_s, length_m } => {
                 check_table(label, "length", time_s, length_m)?;
-                if length_m.iter().any(|l| *l <= 0.0) {
+                if length_m.iter().any(|l| !(*l > 0.0 && *l <= 2.0)) {
                     return Err(Error::invalid(label, "length.length_m", "a length is not positive", "give MTC lengths in metres"));
                 }
             }
             LengthProgram::QuickRelease { length_m, release_s, load_n, mass_kg, stop_m } => {
-                positive("length.length_m", *length_m)?;
-                positive("length.mass_kg", *mass_kg)?;
-                if !(release_s.is_finite() && *release_s >= 0.0) || !load_n.is_finite() || !(stop_m.is_finite() && *stop_m >= 0.0) {
-                    return Err(Error::invalid(label, "length", "release_s, load_n or stop_m is not a usable number", "give release_s ≥ 0, a finite load_n and stop_m ≥ 0"));
+                bounded("length.length_m", *length_m, 2.0, "m")?;
+                bounded("length.mass_kg", *mass_kg, 1000.0, "kg")?;
+                start("length.release_s", *release_s)?;
+                if !(load_n.abs() <= 1e5) || !(stop_m.is_finite() && (0.0..=2.0).contains(stop_m)) {
+                    return Err(Error::invalid(label, "length", "load_n or stop_m is not a usable number", "give |load_n| ≤ 1e5 N and 0 ≤ stop_m ≤ 2 m"));
                 }
             }
         }
@@ -286,13 +295,18 @@ impl ErgometerProtocol {
             Stimulus::Constant { level: l } => level("stimulus.level", *l)?,
             Stimulus::Step { on_s, off_s, level: l } => {
                 level("stimulus.level", *l)?;
+                start("stimulus.on_s", *on_s)?;
                 if !(off_s > on_s) {
                     return Err(Error::invalid(label, "stimulus.off_s", format!("{off_s} is not after on_s = {on_s}"), "give off_s > on_s"));
                 }
             }
-            Stimulus::Ramp { rise_s, level: l, .. } => {
+            Stimulus::Ramp { rise_s, level: l, on_s, off_s } => {
                 level("stimulus.level", *l)?;
                 positive("stimulus.rise_s", *rise_s)?;
+                start("stimulus.on_s", *on_s)?;
+                if !(off_s > on_s) {
+                    return Err(Error::invalid(label, "stimulus.off_s", format!("{off_s} is not after on_s = {on_s}"), "give off_s > on_s, or leave it out"));
+                }
             }
             Stimulus::Table { time_s, level: l } => {
                 check_table(label, "stimulus", time_s, l)?;
@@ -301,7 +315,8 @@ impl ErgometerProtocol {
                 }
             }
             Stimulus::PulseTrain { rate_hz, on_s, off_s, pulse_s, amplitude } => {
-                positive("stimulus.rate_hz", *rate_hz)?;
+                bounded("stimulus.rate_hz", *rate_hz, 1e4, "Hz")?;
+                start("stimulus.on_s", *on_s)?;
                 positive("stimulus.pulse_s", *pulse_s)?;
                 level("stimulus.amplitude", *amplitude)?;
                 if !(off_s > on_s) {

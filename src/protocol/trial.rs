@@ -292,9 +292,20 @@ fn read_data(file: &TrialFile, label: &str, dir: &Path, model: &Model) -> Result
         }
     };
     let a_scale = to_rad(&file.units.angle, "units.angle")?;
-    let angle: Vec<f64> = get(&file.columns.angle, "columns.angle")?.samples.iter().map(|v| v * a_scale).collect();
+    let raw_angle = &get(&file.columns.angle, "columns.angle")?.samples;
+    // Radians declared as degrees: a motion of more than half a degree that stays within 0–2.8 "degrees".
+    let (lo, hi) = raw_angle.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+    if file.units.angle == "deg" && lo >= -0.2 && hi <= 2.8 && hi - lo > 0.5 {
+        return Err(Error::invalid(
+            label,
+            "units.angle",
+            format!("`deg`, but the angle column of {dlabel} spans {lo:.3}–{hi:.3}: radians, not degrees"),
+            "set units.angle = \"rad\" (and units.velocity = \"rad/s\" if the velocity is in rad/s too)",
+        ));
+    }
+    let angle: Vec<f64> = raw_angle.iter().map(|v| v * a_scale).collect();
     let range = model.coordinates[model.elbow_coordinate()].range;
-    if let Some((i, a)) = angle.iter().enumerate().find(|(_, a)| **a < range[0] - 0.2 || **a > range[1] + 0.2) {
+    if let Some((i, a)) = angle.iter().enumerate().find(|(_, a)| !(**a >= range[0] - 0.2 && **a <= range[1] + 0.2)) {
         return Err(Error::invalid(
             label,
             "columns.angle",
@@ -305,7 +316,9 @@ fn read_data(file: &TrialFile, label: &str, dir: &Path, model: &Model) -> Result
     let velocity = match &file.columns.velocity {
         Some(c) => {
             let s = to_rad(&file.units.velocity, "units.velocity")?;
-            Some(get(c, "columns.velocity")?.samples.iter().map(|v| v * s).collect())
+            let v: Vec<f64> = get(c, "columns.velocity")?.samples.iter().map(|v| v * s).collect();
+            check_velocity(&v, &angle, rate, label, &dlabel)?;
+            Some(v)
         }
         None => None,
     };
@@ -314,12 +327,74 @@ fn read_data(file: &TrialFile, label: &str, dir: &Path, model: &Model) -> Result
             if !matches!(file.units.torque.as_str(), "N m" | "Nm" | "N·m" | "N.m") {
                 return Err(Error::invalid(label, "units.torque", format!("unknown unit `{}`", file.units.torque), "give torque in N m"));
             }
-            Some(get(c, "columns.torque")?.samples.clone())
+            let t = get(c, "columns.torque")?.samples.clone();
+            if let Some((i, v)) = t.iter().enumerate().find(|(_, v)| !(v.abs() <= MAX_TORQUE_NM)) {
+                return Err(Error::invalid(
+                    label,
+                    "columns.torque",
+                    format!("row {} of {dlabel} has a torque of {v:e} N m, beyond what a dynamometer measures (±{MAX_TORQUE_NM} N m)", i + 2),
+                    "check the torque column and its units (N m)",
+                ));
+            }
+            Some(t)
         }
         None => None,
     };
     let time: Vec<f64> = (0..angle.len()).map(|k| k as f64 / rate).collect();
     Ok((Data { time, angle, velocity, torque }, cols))
+}
+
+/// Refuse an EMG channel holding a sample 10⁴ times its median magnitude (a
+/// corrupted sample or a unit change mid-file: surface EMG bursts reach some
+/// hundred times the resting level), naming the channel, the row and the value.
+fn check_spikes(raw: &Channel, label: &str, ch: &str) -> Result<()> {
+    let mut mags: Vec<f64> = raw.samples.iter().map(|v| v.abs()).collect();
+    let mid = mags.len() / 2;
+    let median = *mags.select_nth_unstable_by(mid, f64::total_cmp).1;
+    if median > 0.0
+        && let Some((i, v)) = raw.samples.iter().enumerate().find(|(_, v)| v.abs() > 1e4 * median)
+    {
+        return Err(Error::invalid(
+            label,
+            format!("emg.channels.{ch}"),
+            format!("sample {i} (t = {:.4} s) is {v:e}, {:.0e} times the channel's median magnitude {median:.3e}", i as f64 / raw.rate, v.abs() / median),
+            "remove the corrupted samples, or check that the channel has one unit throughout",
+        ));
+    }
+    Ok(())
+}
+
+/// Largest torque a trial may hold (N m): a Biodex System 4 measures up to 680 N m.
+pub const MAX_TORQUE_NM: f64 = 1000.0;
+/// Largest elbow speed a trial may hold (rad/s, about 2900 °/s; a Biodex drives at most 500 °/s).
+pub const MAX_SPEED_RAD_S: f64 = 50.0;
+
+/// Refuse a velocity column out of range, or one that disagrees with the
+/// angle's derivative: where the elbow moves (RMS of dθ/dt above 0.1 rad/s),
+/// the least-squares gain of the column on dθ/dt (central differences) must
+/// lie in [0.5, 2] — a wrong unit is a gain near 57 or 1/57, a flipped sign −1.
+fn check_velocity(v: &[f64], angle: &[f64], rate: f64, label: &str, dlabel: &str) -> Result<()> {
+    if let Some((i, w)) = v.iter().enumerate().find(|(_, w)| !(w.abs() <= MAX_SPEED_RAD_S)) {
+        return Err(Error::invalid(label, "columns.velocity", format!("row {} of {dlabel} has a speed of {w:e} rad/s", i + 2), "check the velocity column and units.velocity (deg/s or rad/s)"));
+    }
+    if angle.len() < 3 || v.len() != angle.len() {
+        return Ok(());
+    }
+    let d: Vec<f64> = (1..angle.len() - 1).map(|k| (angle[k + 1] - angle[k - 1]) * rate / 2.0).collect();
+    let dd: f64 = d.iter().map(|x| x * x).sum();
+    if (dd / d.len() as f64).sqrt() < 0.1 {
+        return Ok(());
+    }
+    let gain = d.iter().zip(&v[1..]).map(|(a, b)| a * b).sum::<f64>() / dd;
+    if !(0.5..=2.0).contains(&gain) {
+        return Err(Error::invalid(
+            label,
+            "columns.velocity",
+            format!("the velocity column of {dlabel} is {gain:.3} × the angle's derivative: they disagree"),
+            "check units.velocity (deg/s or rad/s) and the sign (flexion positive), or leave columns.velocity out",
+        ));
+    }
+    Ok(())
 }
 
 /// Each MTC's excitation: the `[emg]` channels (from the data CSV's `cols`,
@@ -347,6 +422,7 @@ fn read_excitations(file: &TrialFile, label: &str, dir: &Path, model: &Model, co
             return Err(Error::invalid(label, "emg.sample_rate_hz", format!("{} Hz declared, channel `{ch}` is sampled at {} Hz", e.sample_rate_hz, raw.rate), "correct emg.sample_rate_hz"));
         }
         raw.validate(&format!("{label} (emg channel `{ch}`)"))?;
+        check_spikes(raw, label, ch)?;
         let emg_end = (raw.samples.len() - 1) as f64 / raw.rate;
         if emg_end + 0.01 < data_end {
             return Err(Error::invalid(

@@ -240,8 +240,8 @@ impl CalibrationConfig {
             if !(p.range[0].is_finite() && p.range[1].is_finite() && p.range[0] < p.range[1]) {
                 return Err(Error::invalid(label, format!("{field}.range"), format!("{:?}", p.range), "give [lo, hi] with lo < hi"));
             }
-            if p.relative && p.range[0] <= 0.0 {
-                return Err(Error::invalid(label, format!("{field}.range"), "a relative range must be positive", "e.g. [0.85, 1.15]"));
+            if p.relative && !(p.range[0] >= 1e-3 && p.range[1] <= 1e3) {
+                return Err(Error::invalid(label, format!("{field}.range"), format!("{:?}: a relative range scales the model's value, within [0.001, 1000]", p.range), "e.g. [0.85, 1.15]"));
             }
             if p.name.is_gamma() {
                 if p.range[0] <= -1.0 || p.range[1] >= 1.0 {

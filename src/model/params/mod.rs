@@ -61,6 +61,18 @@ impl HillParameters {
                 return Err(Error::invalid(file, format!("{prefix}.{name}"), format!("{v} is not a positive finite number"), "give a positive value in SI units"));
             }
         }
+        // Far outside any human muscle: a unit or typing mistake (the largest
+        // muscles reach a few kN, fibres 0.5 m, tendons under 0.5 m; Ward et al. 2009).
+        for (name, v, hi, fix) in [
+            ("max_isometric_force", self.max_isometric_force, 1e5, "give F_max in newtons (human muscles: 10 N – 10 kN)"),
+            ("optimal_fiber_length", self.optimal_fiber_length, 1.0, "give l_opt in metres (human fibres: 0.01–0.5 m)"),
+            ("tendon_slack_length", self.tendon_slack_length, 2.0, "give the tendon slack length in metres"),
+            ("max_contraction_velocity", self.max_contraction_velocity, 100.0, "give v_max in optimal fibre lengths per second (typically 10)"),
+        ] {
+            if v > hi {
+                return Err(Error::invalid(file, format!("{prefix}.{name}"), format!("{v:e} is far outside physiology (at most {hi})"), fix));
+            }
+        }
         if !(0.0..std::f64::consts::FRAC_PI_2).contains(&self.pennation_angle_at_optimal) {
             return Err(Error::invalid(
                 file,
@@ -71,6 +83,98 @@ impl HillParameters {
         }
         Ok(())
     }
+}
+
+/// Refuse a parameter block holding a non-finite number or one beyond
+/// ±1e12 (no shape parameter, stiffness in N/m² included, comes near it: a
+/// typing mistake or an overflow), naming the field.
+pub fn check_numbers<T: Serialize>(block: &T, file: &str, prefix: &str) -> Result<()> {
+    fn walk(v: &toml::Value, path: &str) -> Option<(String, f64)> {
+        match v {
+            toml::Value::Float(f) if !(f.is_finite() && f.abs() <= 1e12) => Some((path.to_string(), *f)),
+            toml::Value::Integer(i) if i.unsigned_abs() > 1_000_000_000_000 => Some((path.to_string(), *i as f64)),
+            toml::Value::Table(t) => t.iter().find_map(|(k, x)| walk(x, &format!("{path}.{k}"))),
+            toml::Value::Array(a) => a.iter().enumerate().find_map(|(i, x)| walk(x, &format!("{path}[{i}]"))),
+            _ => None,
+        }
+    }
+    let v = toml::Value::try_from(block).map_err(|e| Error::invalid(file, prefix, e.to_string(), "check the block's values"))?;
+    match walk(&v, prefix) {
+        Some((field, x)) => Err(Error::invalid(file, field, format!("{x:e} is not a usable value"), "give a finite number of ordinary size (a typing or unit mistake?)")),
+        None => Ok(()),
+    }
+}
+
+/// Check an MTC's model-specific parameter blocks: every number finite and
+/// of ordinary size ([`check_numbers`]), and the shape parameters that must be
+/// positive (Thelen 2003's strains and shape factors, F_len > 1; every
+/// Haeufle 2014 width, exponent, Hill and SEE/PEE parameter) positive.
+pub fn check_blocks(p: &ContractionParams, thelen: &Option<Thelen2003Curves>, millard: &Option<Millard2012Params>, file: &str, prefix: &str) -> Result<()> {
+    let positive = |block: &str, fields: &[(&str, f64)]| -> Result<()> {
+        match fields.iter().find(|(_, v)| !(*v > 0.0)) {
+            Some((n, v)) => Err(Error::invalid(file, format!("{prefix}.{block}.{n}"), format!("{v} is not positive"), "give a positive value (see the source paper's table)")),
+            None => Ok(()),
+        }
+    };
+    if let Some(t) = thelen {
+        check_numbers(t, file, &format!("{prefix}.thelen2003"))?;
+        positive(
+            "thelen2003",
+            &[
+                ("fmax_tendon_strain", t.fmax_tendon_strain),
+                ("fmax_muscle_strain", t.fmax_muscle_strain),
+                ("kshape_active", t.kshape_active),
+                ("kshape_passive", t.kshape_passive),
+                ("af", t.af),
+                ("flen", t.flen - 1.0),
+            ],
+        )?;
+    }
+    if let Some(m) = millard {
+        check_numbers(m, file, &format!("{prefix}.millard2012"))?;
+    }
+    if let Some(h) = &p.haeufle2014 {
+        check_numbers(h, file, &format!("{prefix}.haeufle2014"))?;
+        positive(
+            "haeufle2014",
+            &[
+                ("dw_des", h.dw_des),
+                ("dw_asc", h.dw_asc),
+                ("nu_ce_des", h.nu_ce_des),
+                ("nu_ce_asc", h.nu_ce_asc),
+                ("a_rel0", h.a_rel0),
+                ("b_rel0", h.b_rel0),
+                ("s_ecc", h.s_ecc),
+                ("f_ecc", h.f_ecc),
+                ("l_pee0", h.l_pee0),
+                ("nu_pee", h.nu_pee),
+                ("f_pee", h.f_pee),
+                ("du_see_nll", h.du_see_nll),
+                ("du_see_l", h.du_see_l),
+                ("df_see0", h.df_see0),
+                ("r_se", h.r_se),
+            ],
+        )?;
+        if !(h.d_se >= 0.0 && h.d_pe >= 0.0) {
+            return Err(Error::invalid(file, format!("{prefix}.haeufle2014.d_se"), "damping must not be negative", "give d_se, d_pe ≥ 0"));
+        }
+    }
+    if let Some(b) = &p.degroote2016 {
+        check_numbers(b, file, &format!("{prefix}.degroote2016"))?;
+    }
+    if let Some(b) = &p.lloyd2003 {
+        check_numbers(b, file, &format!("{prefix}.lloyd2003"))?;
+    }
+    if let Some(b) = &p.vansoest1993 {
+        check_numbers(b, file, &format!("{prefix}.vansoest1993"))?;
+    }
+    if let Some(b) = &p.hof1981 {
+        check_numbers(b, file, &format!("{prefix}.hof1981"))?;
+    }
+    if let Some(b) = &p.siebert2008 {
+        check_numbers(b, file, &format!("{prefix}.siebert2008"))?;
+    }
+    Ok(())
 }
 
 /// Thelen (2003) curve parameters, OpenSim `Thelen2003Muscle` property names
