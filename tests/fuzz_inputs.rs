@@ -630,7 +630,7 @@ fn run_case(sc: &Scenario, index: usize, case_dir: &Path) -> Case {
     std::fs::write(&target, &bytes).unwrap();
     let before = snapshot(case_dir);
     let Run { status, stdout, stderr } = run(case_dir, &sc.args, None);
-    let last_error = stderr.lines().filter(|l| l.starts_with("error:")).last().unwrap_or("").to_string();
+    let last_error = stderr.lines().rfind(|l| l.starts_with("error:")).unwrap_or("").to_string();
     let message = if last_error.is_empty() { stderr.lines().last().unwrap_or("").to_string() } else { last_error };
     let case = |outcome, message: String| Case { scenario: sc.name, mutation: mutation.clone(), outcome, message };
     let Some(status) = status else {
@@ -798,7 +798,7 @@ fn every_output_target_is_written_or_refused_cleanly() {
             let after = snapshot(&dir);
             let _ = std::fs::remove_dir_all(dir.join("missing"));
             let changed: Vec<String> = after.iter().filter(|(k, h)| !k.starts_with("missing") && before.get(*k) != Some(*h)).map(|(k, _)| k.display().to_string()).collect();
-            let err = r.stderr.lines().filter(|l| l.starts_with("error:")).last().unwrap_or("").to_string();
+            let err = r.stderr.lines().rfind(|l| l.starts_with("error:")).unwrap_or("").to_string();
             let verdict = match r.status.and_then(|s| s.code()) {
                 None => "hang or signal",
                 _ if r.stderr.contains("panicked") => "panic",

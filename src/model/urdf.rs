@@ -37,6 +37,9 @@ fn checked_pose(p: &urdf_rs::Pose, file: &str, what: String) -> Result<Isometry3
     Ok(pose_to_isometry(p))
 }
 
+/// Masses a body with mass may have (kg).
+pub const MASS_RANGE_KG: [f64; 2] = [1e-3, 500.0];
+
 /// Largest offset of a URDF origin (m).
 pub const MAX_OFFSET_M: f64 = 2.0;
 
@@ -159,6 +162,15 @@ fn convert_link(l: &urdf_rs::Link, urdf_path: &Path, file: &str) -> Result<Link>
     let mass = l.inertial.mass.value;
     if !(mass.is_finite() && mass >= 0.0) {
         return Err(Error::invalid(file, field("mass"), format!("{mass} is not a non-negative number"), "give the mass in kg"));
+    }
+    // 0 is a massless frame; otherwise a body of a human arm (or a dynamometer attachment) weighs grams to kilograms.
+    if mass != 0.0 && !(MASS_RANGE_KG[0]..=MASS_RANGE_KG[1]).contains(&mass) {
+        return Err(Error::invalid(
+            file,
+            field("mass"),
+            format!("{mass:e} kg is no body of an arm"),
+            format!("give the mass in kg, 0 for a massless frame or within {}–{} kg (the forearm and hand: about 1.5 kg)", MASS_RANGE_KG[0], MASS_RANGE_KG[1]),
+        ));
     }
     let i = &l.inertial.inertia;
     let ic = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);

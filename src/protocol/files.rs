@@ -217,13 +217,13 @@ pub const MAX_TRIAL_S: f64 = 600.0;
 pub fn check_mode(mode: &Mode, label: &str, field: &str) -> Result<()> {
     let bad = |what: &str, value: f64, fix: &str| Err(Error::invalid(label, format!("{field}.{what}"), format!("invalid value {value}"), fix));
     let angle = |what: &str, v: f64| -> Result<()> {
-        if !(v >= ANGLE_LIMITS_DEG[0] && v <= ANGLE_LIMITS_DEG[1]) {
+        if !(ANGLE_LIMITS_DEG[0]..=ANGLE_LIMITS_DEG[1]).contains(&v) {
             return bad(what, v, "give the elbow angle in degrees (0 = extended, flexion positive), between -90 and 270");
         }
         Ok(())
     };
     let hold = |what: &str, v: f64| -> Result<()> {
-        if !(v >= 0.0 && v <= MAX_HOLD_S) {
+        if !(0.0..=MAX_HOLD_S).contains(&v) {
             return bad(what, v, "give a time in seconds between 0 and 60");
         }
         Ok(())
@@ -257,7 +257,7 @@ pub fn check_mode(mode: &Mode, label: &str, field: &str) -> Result<()> {
             angle("from_deg", from_deg)?;
             angle("to_deg", to_deg)?;
             hold("preactivate_s", preactivate_s)?;
-            if !(torque_nm >= 0.0 && torque_nm <= 500.0) {
+            if !(0.0..=500.0).contains(&torque_nm) {
                 return bad("torque_nm", torque_nm, "give a non-negative resisting torque up to 500 N m");
             }
         }
