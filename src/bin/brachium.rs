@@ -538,8 +538,7 @@ struct VerifyArgs {
     json: bool,
 }
 
-/// Parse `FROM:TO:STEP` (inclusive) or a single number, in degrees.
-/// Angles from `FROM:TO:STEP` or a single number (degrees), at most `max_count` of them.
+/// Angles from `FROM:TO:STEP` (inclusive) or a single number (degrees), at most `max_count` of them.
 fn parse_range_deg(s: &str, what: &str, max_count: usize) -> Result<Vec<f64>> {
     let bad = || Error::invalid("<cli>", what, format!("`{s}` is not FROM:TO:STEP or a number"), "e.g. 0:130:10 or 90");
     let parts: Vec<f64> = s.split(':').map(|p| p.trim().parse::<f64>()).collect::<std::result::Result<_, _>>().map_err(|_| bad())?;
