@@ -267,6 +267,9 @@ fn scenarios() -> Vec<Scenario> {
         )
         .unwrap();
     }
+    // `simulate` of one measured trial (its sidecar), CSV to out.csv.
+    let simulate_trial = |sidecar: &str| s(&["simulate", "protocol.toml", "--trial", sidecar, "--csv", "out.csv", "--quiet"]);
+    let ergometer = s(&["ergometer", "--muscle", "muscle.toml", "--protocol", "ergo.toml", "--out", "out.csv"]);
     let isometric = s(&["isometric", "--model", "arm26", "--angles-deg", "30:120:45", "--hold-s", "0.05"]);
     vec![
         Scenario { name: "model.toml", setup: model_and_protocol, target: "arm26/model.toml".into(), args: isometric.clone(), outputs: vec![] },
@@ -278,55 +281,13 @@ fn scenarios() -> Vec<Scenario> {
             args: s(&["simulate", "protocol.toml", "--csv", "out", "--sto", "sto", "--quiet"]),
             outputs: vec!["out", "sto"],
         },
-        Scenario {
-            name: "trial sidecar",
-            setup: trial_set,
-            target: format!("session/{trial}.toml"),
-            args: vec!["simulate".into(), "protocol.toml".into(), "--trial".into(), format!("session/{trial}.toml"), "--csv".into(), "out.csv".into(), "--quiet".into()],
-            outputs: vec!["out.csv"],
-        },
-        Scenario {
-            name: "trial data CSV",
-            setup: trial_set,
-            target: format!("session/{trial}.csv"),
-            args: vec!["simulate".into(), "protocol.toml".into(), "--trial".into(), format!("session/{trial}.toml"), "--csv".into(), "out.csv".into(), "--quiet".into()],
-            outputs: vec!["out.csv"],
-        },
-        Scenario {
-            name: "EMG CSV",
-            setup: trial_set,
-            target: format!("session/{trial}_emg.csv"),
-            args: vec!["simulate".into(), "protocol.toml".into(), "--trial".into(), format!("session/{trial}.toml"), "--csv".into(), "out.csv".into(), "--quiet".into()],
-            outputs: vec!["out.csv"],
-        },
-        Scenario {
-            name: "C3D",
-            setup: c3d_set,
-            target: "session/emg.c3d".into(),
-            args: s(&["simulate", "protocol.toml", "--trial", "session/c3d_trial.toml", "--csv", "out.csv", "--quiet"]),
-            outputs: vec!["out.csv"],
-        },
-        Scenario {
-            name: "OpenSim .mot trial",
-            setup: mot_set,
-            target: "session/sweep.mot".into(),
-            args: s(&["simulate", "protocol.toml", "--trial", "session/sweep.toml", "--csv", "out.csv", "--quiet"]),
-            outputs: vec!["out.csv"],
-        },
-        Scenario {
-            name: "muscle file",
-            setup: ergometer_set,
-            target: "muscle.toml".into(),
-            args: s(&["ergometer", "--muscle", "muscle.toml", "--protocol", "ergo.toml", "--out", "out.csv"]),
-            outputs: vec!["out.csv"],
-        },
-        Scenario {
-            name: "ergometer protocol",
-            setup: ergometer_set,
-            target: "ergo.toml".into(),
-            args: s(&["ergometer", "--muscle", "muscle.toml", "--protocol", "ergo.toml", "--out", "out.csv"]),
-            outputs: vec!["out.csv"],
-        },
+        Scenario { name: "trial sidecar", setup: trial_set, target: format!("session/{trial}.toml"), args: simulate_trial(&format!("session/{trial}.toml")), outputs: vec!["out.csv"] },
+        Scenario { name: "trial data CSV", setup: trial_set, target: format!("session/{trial}.csv"), args: simulate_trial(&format!("session/{trial}.toml")), outputs: vec!["out.csv"] },
+        Scenario { name: "EMG CSV", setup: trial_set, target: format!("session/{trial}_emg.csv"), args: simulate_trial(&format!("session/{trial}.toml")), outputs: vec!["out.csv"] },
+        Scenario { name: "C3D", setup: c3d_set, target: "session/emg.c3d".into(), args: simulate_trial("session/c3d_trial.toml"), outputs: vec!["out.csv"] },
+        Scenario { name: "OpenSim .mot trial", setup: mot_set, target: "session/sweep.mot".into(), args: simulate_trial("session/sweep.toml"), outputs: vec!["out.csv"] },
+        Scenario { name: "muscle file", setup: ergometer_set, target: "muscle.toml".into(), args: ergometer.clone(), outputs: vec!["out.csv"] },
+        Scenario { name: "ergometer protocol", setup: ergometer_set, target: "ergo.toml".into(), args: ergometer.clone(), outputs: vec!["out.csv"] },
         Scenario {
             name: "calibration file",
             setup: calibration_set,

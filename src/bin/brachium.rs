@@ -940,18 +940,7 @@ fn geometry(GeometryArgs { model, shoulder_deg, elbow_deg, opensim46_lengths }: 
     } else if shoulder_deg != 0.0 {
         return Err(Error::invalid("<cli>", "--shoulder-deg", "the model has no shoulder coordinate", "omit --shoulder-deg"));
     }
-    let range = m.coordinates[elbow].range;
-    for a in &angles {
-        let r = a.to_radians();
-        if r < range[0] - 1e-9 || r > range[1] + 1e-9 {
-            return Err(Error::invalid(
-                "<cli>",
-                "--elbow-deg",
-                format!("{a}° is outside the elbow range {:.1}°–{:.1}°", range[0].to_degrees(), range[1].to_degrees()),
-                "choose angles inside the coordinate's range",
-            ));
-        }
-    }
+    check_elbow_angles(&m, &angles, "--elbow-deg")?;
     let rad: Vec<f64> = angles.iter().map(|a| a.to_radians()).collect();
     let convention = if opensim46_lengths { LengthConvention::OpenSim46 } else { LengthConvention::Consistent };
     let rows = brachium::geometry::sweep(&m, &q, elbow, &rad, convention);
