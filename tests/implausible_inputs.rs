@@ -67,6 +67,11 @@ fn arm26() -> Model {
 /// velocity column, angles scaled by `angle_scale`, `torque` as given and
 /// an EMG channel `emg(k)` at 1 kHz mapped to BIClong; the trial's error text.
 fn trial_error(name: &str, angle_scale: f64, velocity: impl Fn(f64) -> f64, torque: impl Fn(usize) -> f64, emg: impl Fn(usize) -> f64) -> String {
+    trial_error_noisy(name, angle_scale, |_| 0.0, velocity, torque, emg)
+}
+
+/// [`trial_error`] with `angle_noise(k)` degrees added to the angle column.
+fn trial_error_noisy(name: &str, angle_scale: f64, angle_noise: impl Fn(usize) -> f64, velocity: impl Fn(f64) -> f64, torque: impl Fn(usize) -> f64, emg: impl Fn(usize) -> f64) -> String {
     let dir = std::env::temp_dir().join(format!("brachium-implausible-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let n = 1001;
@@ -74,7 +79,7 @@ fn trial_error(name: &str, angle_scale: f64, velocity: impl Fn(f64) -> f64, torq
     let mut e = String::from("time_s,biceps\n");
     for k in 0..n {
         let t = k as f64 * 1e-3;
-        let angle = 10.0 + 120.0 * t;
+        let angle = 10.0 + 120.0 * t + angle_noise(k);
         data.push_str(&format!("{t:.3},{},{},{}\n", angle * angle_scale, velocity(120.0), torque(k)));
         e.push_str(&format!("{t:.3},{:e}\n", emg(k)));
     }
@@ -106,6 +111,8 @@ fn emg(k: usize) -> f64 {
 fn trial_data_that_cannot_be_right_is_refused_by_column() {
     // The reference: a consistent trial loads.
     assert_eq!(trial_error("ok", 1.0, |v| v, |_| 20.0, emg), "");
+    // An encoder's ±0.1° noise on the angle (up to ±100 °/s in a 1 ms difference) with a clean velocity column: loads.
+    assert_eq!(trial_error_noisy("noisy", 1.0, |k| 0.1 * (((k * 7919) % 13) as f64 / 6.0 - 1.0), |v| v, |_| 20.0, emg), "");
     // Velocity in rad/s under a deg/s header: 1/57.3 of d(angle)/dt.
     let e = trial_error("rad_velocity", 1.0, |v| v.to_radians(), |_| 20.0, emg);
     assert!(e.contains("columns.velocity") && e.contains("0.017 × the angle's derivative"), "{e}");

@@ -370,27 +370,33 @@ pub const MAX_TORQUE_NM: f64 = 1000.0;
 pub const MAX_SPEED_RAD_S: f64 = 50.0;
 
 /// Refuse a velocity column out of range, or one that disagrees with the
-/// angle's derivative: where the elbow moves (RMS of dθ/dt above 0.1 rad/s),
-/// the least-squares gain of the column on dθ/dt (central differences) must
-/// lie in [0.5, 2] — a wrong unit is a gain near 57 or 1/57, a flipped sign −1.
+/// angle's derivative. Where the elbow moves (RMS of dθ/dt above 0.1 rad/s),
+/// the derivative is taken over ±20 ms (so encoder noise does not dominate
+/// it) and regressed on the column: the column is Σv²/Σv·dθ times the
+/// derivative, which must lie in [0.5, 2] — a wrong unit gives 1/57 or 57, a
+/// flipped sign −1. (Noise in dθ/dt does not bias this ratio; noise in the
+/// column raises it a little.)
 fn check_velocity(v: &[f64], angle: &[f64], rate: f64, label: &str, dlabel: &str) -> Result<()> {
     if let Some((i, w)) = v.iter().enumerate().find(|(_, w)| !(w.abs() <= MAX_SPEED_RAD_S)) {
         return Err(Error::invalid(label, "columns.velocity", format!("row {} of {dlabel} has a speed of {w:e} rad/s", i + 2), "check the velocity column and units.velocity (deg/s or rad/s)"));
     }
-    if angle.len() < 3 || v.len() != angle.len() {
+    let h = ((0.02 * rate).round() as usize).max(1);
+    if v.len() != angle.len() || angle.len() < 2 * h + 1 {
         return Ok(());
     }
-    let d: Vec<f64> = (1..angle.len() - 1).map(|k| (angle[k + 1] - angle[k - 1]) * rate / 2.0).collect();
-    let dd: f64 = d.iter().map(|x| x * x).sum();
-    if (dd / d.len() as f64).sqrt() < 0.1 {
+    let d: Vec<f64> = (h..angle.len() - h).map(|k| (angle[k + h] - angle[k - h]) * rate / (2 * h) as f64).collect();
+    let moving = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt() >= 0.1;
+    if !moving {
         return Ok(());
     }
-    let gain = d.iter().zip(&v[1..]).map(|(a, b)| a * b).sum::<f64>() / dd;
-    if !(0.5..=2.0).contains(&gain) {
+    let col = &v[h..v.len() - h];
+    let vv = col.iter().map(|x| x * x).sum::<f64>();
+    let ratio = if vv == 0.0 { 0.0 } else { vv / col.iter().zip(&d).map(|(a, b)| a * b).sum::<f64>() };
+    if !(0.5..=2.0).contains(&ratio) {
         return Err(Error::invalid(
             label,
             "columns.velocity",
-            format!("the velocity column of {dlabel} is {gain:.3} × the angle's derivative: they disagree"),
+            format!("the velocity column of {dlabel} is {ratio:.3} × the angle's derivative: they disagree"),
             "check units.velocity (deg/s or rad/s) and the sign (flexion positive), or leave columns.velocity out",
         ));
     }
