@@ -5,6 +5,7 @@
 //!   isokinetic trial, at the 1 ms step whose trajectory error is ≤ 0.1°
 //!   (0.077° against a 0.05 ms reference, see `examples/step_convergence.rs`)
 //!   and at the 0.5 ms default; with and without writing a rerun recording;
+//! - a rerun recording alone, of a 10 s trial moving all the time;
 //! - one contraction-model evaluation per call, for every model;
 //! - one calibration objective evaluation (seven replayed trials);
 //! - start-up: loading the arm26 model, and building its geometry table
@@ -69,6 +70,29 @@ fn one_second(c: &mut Criterion) {
         });
     }
     g.finish();
+    // The recording alone (the trial simulated in the setup): a 10 s
+    // isokinetic sweep at 10 °/s, the arm moving all the time, so every 3-D
+    // frame needs a path update; per simulated second = time / 10, the
+    // per-file cost (meshes, blueprint, encoding: about 10 ms) included.
+    #[cfg(feature = "rerun")]
+    {
+        let mut g = c.benchmark_group("rerun recording");
+        g.sample_size(20);
+        let dt = 1e-3;
+        let opts = SimOptions { dt, record_every: (0.005 / dt) as usize, table: table.clone(), ..Default::default() };
+        let mode = Mode::Isokinetic { from_deg: 20.0, to_deg: 120.0, velocity_dps: 10.0, ramp_s: 0.05, preactivate_s: 0.1, free_when_slower: true };
+        let (mut sim, mut ctl, mut res) = setup(&m, &opts, Some(mode), 20f64.to_radians());
+        sim.run(10.0, &mut ctl, &mut res);
+        let path = std::env::temp_dir().join("brachium_bench_10s.rrd");
+        g.bench_function("10 s isokinetic 10 °/s trial, recording only", |b| {
+            b.iter(|| {
+                let mut rec = brachium::record::rerun::Recorder::create(&path, true, 100.0).unwrap();
+                rec.log_trial(&m, &res, dt, 0.0).unwrap();
+                rec.finish().unwrap();
+            })
+        });
+        g.finish();
+    }
 }
 
 fn mtc_eval(c: &mut Criterion) {

@@ -39,6 +39,12 @@ fn recording_reads_back_with_the_trial_values() {
         assert!((t - te).abs() < 1e-9, "time {t} vs {te}");
         assert_eq!(v, ve, "angle values are stored exactly");
     }
+    // Poses and paths are sent as columns, one row per 3-D frame: every
+    // third scalar sample.
+    let frames = (0..res.len()).step_by(10 * record::rerun::POSE_DECIMATION).count();
+    for e in ["world/r_ulna_radius_hand", "world/mtc/BIClong", "world/mtc/TRIlong"] {
+        assert_eq!(c.rows[e], frames, "{e}: one row per 3-D frame");
+    }
     let torque = &c.scalars["plots/torque_nm/simulated"];
     assert_eq!(torque[5].1, res.torque[50]);
     let _ = std::fs::remove_file(&path);

@@ -2,7 +2,8 @@
 //! MTC paths coloured by activation, and time series of angle, speed,
 //! measured and simulated torque, and per-MTC activation, force and fibre
 //! length. Static geometry (meshes, wrap surfaces, series styles) is logged
-//! once; time series are decimated to `log_hz` and sent in columns; the
+//! once; time series are decimated to `log_hz`, the 3-D frames to a
+//! third of that ([`POSE_DECIMATION`]), and everything is sent in columns; the
 //! `sim_time` timeline comes from integer step counts; a blueprint lays the
 //! views out, one tab per trial.
 
@@ -39,6 +40,12 @@ fn activation_color(a: f64) -> rerun::Color {
     let a = a.clamp(0.0, 1.0) as f32;
     rerun::Color::from_rgb((40.0 + 215.0 * a) as u8, (90.0 * (1.0 - a) + 40.0) as u8, (230.0 * (1.0 - a) + 25.0) as u8)
 }
+
+/// The 3-D frames (bone poses, MTC paths) are every this many scalar
+/// samples: 33 Hz at the default 100 Hz, a viewer's frame rate. Each frame
+/// costs an exact path update (wrapping included, about 0.1 ms), so at the
+/// scalar series' rate the 3-D view was two thirds of a recording's cost.
+pub const POSE_DECIMATION: usize = 3;
 
 /// Pause between trials on the timeline (s).
 pub const TRIAL_GAP_S: f64 = 0.5;
@@ -111,29 +118,53 @@ impl Recorder {
             send(format!("plots/force_n/{mname}"), col(&res.force))?;
             send(format!("plots/fiber_length_m/{mname}"), col(&res.fiber_length))?;
         }
-        // Poses and paths, frame by frame at the log rate.
+        // Poses and paths every [`POSE_DECIMATION`] scalar samples (a
+        // viewer's frame rate), computed frame by frame and sent as one
+        // column per entity (rerun's `send_columns`: a chunk per entity
+        // instead of a log call per frame and entity). A frame at the same
+        // elbow angle as the one before (a hold) reuses its geometry.
+        let pose_every = every * POSE_DECIMATION;
+        let pose_rows: Vec<usize> = (0..res.len()).step_by(pose_every).collect();
+        let pose_times: Vec<f64> = pose_rows.iter().map(|&r| (offset + res.step[r]) as f64 * dt).collect();
+        let pose_tc = || rerun::TimeColumn::new_duration_secs("sim_time", pose_times.iter().copied());
         let mut geo = GeometryState::new(model);
         let mut q = model.default_pose();
         if let Some(s) = model.shoulder_coordinate() {
             q[s] = shoulder;
         }
         let e = model.elbow_coordinate();
-        for (i, &r) in rows.iter().enumerate() {
-            rec.set_duration_secs("sim_time", times[i]);
-            q[e] = res.elbow[r];
-            geo.update_paths(model, &q);
-            for (l, link) in model.links.iter().enumerate() {
+        let nl = model.links.len();
+        let mut translations: Vec<Vec<[f32; 3]>> = vec![Vec::with_capacity(pose_rows.len()); nl];
+        let mut rotations: Vec<Vec<rerun::Quaternion>> = vec![Vec::with_capacity(pose_rows.len()); nl];
+        let mut strips: Vec<Vec<Vec<[f32; 3]>>> = vec![Vec::with_capacity(pose_rows.len()); m];
+        let mut colors: Vec<Vec<rerun::Color>> = vec![Vec::with_capacity(pose_rows.len()); m];
+        let mut last_angle = f64::NAN;
+        for &r in &pose_rows {
+            if res.elbow[r] != last_angle {
+                last_angle = res.elbow[r];
+                q[e] = last_angle;
+                geo.update_paths(model, &q);
+            }
+            for l in 0..nl {
                 let x = geo.poses.world[l];
                 let t = x.translation.vector;
                 let c = x.rotation.coords;
-                let tr = rerun::Transform3D::from_translation_rotation([t.x as f32, t.y as f32, t.z as f32], rerun::Quaternion::from_xyzw([c.x as f32, c.y as f32, c.z as f32, c.w as f32]));
-                rec.log(format!("world/{}", link.name), &tr).map_err(rr)?;
+                translations[l].push([t.x as f32, t.y as f32, t.z as f32]);
+                rotations[l].push(rerun::Quaternion::from_xyzw([c.x as f32, c.y as f32, c.z as f32, c.w as f32]));
             }
-            for (k, mname) in res.mtc_names.iter().enumerate() {
-                let pts: Vec<[f32; 3]> = geo.paths[k].points.iter().map(|p| [p.world.x as f32, p.world.y as f32, p.world.z as f32]).collect();
-                let a = res.activation[r * m + k];
-                rec.log(format!("world/mtc/{mname}"), &rerun::LineStrips3D::new([pts]).with_colors([activation_color(a)]).with_radii([0.003f32])).map_err(rr)?;
+            for k in 0..m {
+                strips[k].push(geo.paths[k].points.iter().map(|p| [p.world.x as f32, p.world.y as f32, p.world.z as f32]).collect());
+                colors[k].push(activation_color(res.activation[r * m + k]));
             }
+        }
+        for (l, link) in model.links.iter().enumerate() {
+            let tr = rerun::Transform3D::update_fields().with_many_translation(std::mem::take(&mut translations[l])).with_many_quaternion(std::mem::take(&mut rotations[l]));
+            rec.send_columns(format!("world/{}", link.name), [pose_tc()], tr.columns_of_unit_batches().map_err(rr)?).map_err(rr)?;
+        }
+        for (k, mname) in res.mtc_names.iter().enumerate() {
+            let n = strips[k].len();
+            let lines = rerun::LineStrips3D::update_fields().with_strips(std::mem::take(&mut strips[k])).with_colors(std::mem::take(&mut colors[k])).with_radii(vec![0.003f32; n]);
+            rec.send_columns(format!("world/mtc/{mname}"), [pose_tc()], lines.columns_of_unit_batches().map_err(rr)?).map_err(rr)?;
         }
         let last = res.step.last().copied().unwrap_or(0);
         self.trials.push((res.name.clone(), start));
