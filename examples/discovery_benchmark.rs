@@ -4,7 +4,10 @@
 //! and timings. `cargo run --release --example discovery_benchmark -- [SEEDS] [EFFECT …]`
 //! (SEEDS: N for seeds 1–N, or FIRST:LAST; default: seeds 1–3, every effect and control). `BRACHIUM_ENVELOPE=trial`
 //! (or a chain preset) sets discovery's EMG amplitude estimate (default `sanger2007`);
-//! `BRACHIUM_UNWEIGHTED=1` fits without the torque error model (`discover --unweighted`).
+//! `BRACHIUM_UNWEIGHTED=1` fits without the torque error model (`discover --unweighted`);
+//! `BRACHIUM_TRUTH_MUSCLE=degroote2016` (any contraction model) generates the
+//! sessions with other true muscles than the fitted model's (a session from
+//! "another simulator").
 
 use brachium::fitting::benchmark::{Case, confusion_matrix, gap_closed, hidden_effects, oracle_rmse, run_case};
 use brachium::fitting::discovery::{DiscoveryOptions, mean_rmse};
@@ -26,13 +29,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         options.envelope = if e == "trial" { None } else { Some(e.parse()?) };
     }
     options.error_model = !std::env::var("BRACHIUM_UNWEIGHTED").is_ok_and(|v| v == "1");
+    let truth: Option<brachium::model::ContractionModel> = match std::env::var("BRACHIUM_TRUTH_MUSCLE") {
+        Ok(name) => Some(name.parse().map_err(|e: String| format!("BRACHIUM_TRUTH_MUSCLE: {e}"))?),
+        Err(_) => None,
+    };
+    println!("true muscles: {}", truth.map(|c| c.name()).unwrap_or("the model file's"));
     println!("EMG amplitude for discovery: {}; error model: {}", options.envelope.map(|c| c.name()).unwrap_or("each trial file's chain"), if options.error_model { "combined" } else { "none" });
     for seed in seeds.clone() {
         for h in &effects {
             let dir = std::env::temp_dir().join(format!("brachium_bench_{}_{}_{}", std::process::id(), h.name, seed));
-            let (case, d) = run_case(&model, h, seed, &dir, &options)?;
+            let (case, d) = run_case(&model, h, seed, &dir, &options, truth)?;
             if h.name == "none" {
-                let (cal, val) = oracle_rmse(&model, h, seed, &dir, &options)?;
+                let (cal, val) = oracle_rmse(&model, h, seed, &dir, &options, truth)?;
                 println!(
                     "floor, seed {seed}: the true subject on its own EMG {cal:.3} / {val:.3} N m (calibration / validation); calibrated baseline {:.3} / {:.3} N m",
                     mean_rmse(&d.baseline, true),

@@ -485,6 +485,11 @@ struct SynthSessionArgs {
     /// gravity_correction_error.
     #[arg(long, default_value = "none")]
     effect: String,
+    /// The true muscles' contraction model (default: the model file's), e.g.
+    /// degroote2016 or lloyd2003: a session from "another simulator", which
+    /// the fitted model can only approximate.
+    #[arg(long)]
+    truth_muscle_model: Option<ContractionModel>,
     /// Overwrite outputs that brachium did not write.
     #[arg(long)]
     force: bool,
@@ -848,14 +853,14 @@ fn discover(DiscoverArgs { args, envelope, unweighted }: DiscoverArgs) -> Result
 }
 
 /// `brachium synth-session`.
-fn synth_session(SynthSessionArgs { out, model, seed, noise_nm, effect, force }: SynthSessionArgs) -> Result<()> {
+fn synth_session(SynthSessionArgs { out, model, seed, noise_nm, effect, truth_muscle_model, force }: SynthSessionArgs) -> Result<()> {
     use brachium::fitting::synthetic::{benchmark_subject, discovery_session, parse_hidden_effect, write_session};
     if !(noise_nm.is_finite() && (0.0..=50.0).contains(&noise_nm)) {
         return Err(Error::invalid("<cli>", "--noise-nm", format!("{noise_nm}"), "give the torque noise SD in N m, within 0–50"));
     }
     let m = Model::load(&model)?;
     let (hidden, value) = parse_hidden_effect(&effect)?;
-    let subject = brachium::fitting::synthetic::SyntheticSubject { torque_noise_nm: noise_nm, ..benchmark_subject(&hidden, value, seed)? };
+    let subject = brachium::fitting::synthetic::SyntheticSubject { torque_noise_nm: noise_nm, truth_contraction: truth_muscle_model, ..benchmark_subject(&hidden, value, seed)? };
     let paths = write_session(&m, &subject, &discovery_session(&m, seed), &out, force)?;
     eprintln!("wrote {} trials to {} (hidden: {} = {value}; {}; torque noise {noise_nm} N m; EMG at {} Hz)", paths.len(), out.display(), hidden.name, hidden.value_meaning, subject.emg_rate_hz);
     Ok(())
@@ -903,6 +908,7 @@ fn batch(BatchArgs { manifest, shard, quiet, force }: BatchArgs) -> Result<()> {
                 seed: seed.unwrap_or(7),
                 noise_nm: noise_nm.unwrap_or(0.3),
                 effect: effect.clone().unwrap_or_else(|| "none".into()),
+                truth_muscle_model: None,
                 force,
             }),
         };

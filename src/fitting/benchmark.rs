@@ -11,9 +11,9 @@ use serde::Serialize;
 
 use super::calibration::CalibrationConfig;
 use super::discovery::{Answer, Discovery, DiscoveryOptions, discover, mean_rmse};
-use super::synthetic::{HIDDEN_EFFECTS, HiddenEffect, benchmark_subject, discovery_session, write_session};
+use super::synthetic::{HIDDEN_EFFECTS, HiddenEffect, SyntheticSubject, benchmark_subject, discovery_session, write_session};
 use crate::error::Result;
-use crate::model::Model;
+use crate::model::{ContractionModel, Model};
 use crate::protocol::trial::Trial;
 
 /// One blind run of the benchmark.
@@ -88,10 +88,12 @@ pub fn score(hidden: &HiddenEffect, value: f64, seed: u64, d: &Discovery) -> Cas
 }
 
 /// Write the session hiding `hidden` (its default value) for `seed` into
-/// `dir`, load it as a user's trial files and discover blind.
-pub fn run_case(model: &Model, hidden: &HiddenEffect, seed: u64, dir: &Path, options: &DiscoveryOptions) -> Result<(Case, Discovery)> {
+/// `dir`, load it as a user's trial files and discover blind. `truth`: the
+/// true muscles' contraction model, when it is not the model file's (a
+/// session from "another simulator").
+pub fn run_case(model: &Model, hidden: &HiddenEffect, seed: u64, dir: &Path, options: &DiscoveryOptions, truth: Option<ContractionModel>) -> Result<(Case, Discovery)> {
     let value = hidden.default_value;
-    let subject = benchmark_subject(hidden, value, seed)?;
+    let subject = SyntheticSubject { truth_contraction: truth, ..benchmark_subject(hidden, value, seed)? };
     let paths = write_session(model, &subject, &discovery_session(model, seed), dir, true)?;
     let trials: Vec<Trial> = paths.iter().map(|p| Trial::load(p, model)).collect::<Result<_>>()?;
     let d = discover(model, &trials, &CalibrationConfig::default_config(), options, &|_| {})?;
@@ -141,9 +143,9 @@ pub fn gap_closed(cases: &[Case], case: &Case) -> Option<(f64, f64, f64)> {
 /// EMG — nothing calibrated — over the session in `dir` written for
 /// `hidden` and `seed` by [`run_case`].
 /// The EMG is processed with the chain discovery uses (`options.envelope`).
-pub fn oracle_rmse(model: &Model, hidden: &HiddenEffect, seed: u64, dir: &Path, options: &DiscoveryOptions) -> Result<(f64, f64)> {
+pub fn oracle_rmse(model: &Model, hidden: &HiddenEffect, seed: u64, dir: &Path, options: &DiscoveryOptions, truth: Option<ContractionModel>) -> Result<(f64, f64)> {
     use super::calibration::{ParameterSpec, calibrate};
-    let subject = benchmark_subject(hidden, hidden.default_value, seed)?;
+    let subject = SyntheticSubject { truth_contraction: truth, ..benchmark_subject(hidden, hidden.default_value, seed)? };
     let truth = super::synthetic::true_model(model, &subject);
     let paths: Vec<_> = std::fs::read_dir(dir).map_err(|e| crate::error::Error::io(dir, e))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
     let mut paths = paths;

@@ -20,7 +20,8 @@ use crate::emg::synthetic::synthetic_channel;
 use crate::emg::{self, Chain, ChainPreset, Normalisation};
 use crate::error::{Error, Result};
 use crate::model::{
-    ActivationDynamicsParams, ActivationModel, BuchananParams, EffectsConfig, FatigueParams, HistoryParams, LengthDependentActivationParams, MeasurementParams, Model, PotentiationParams,
+    ActivationDynamicsParams, ActivationModel, BuchananParams, ContractionModel, EffectsConfig, FatigueParams, HistoryParams, LengthDependentActivationParams, MeasurementParams, Model,
+    PotentiationParams,
 };
 use crate::protocol::Dynamometer;
 use crate::protocol::trial::{Columns, EmgSection, NormSpec, TRIAL_FORMAT, TrialFile, Units};
@@ -56,6 +57,11 @@ pub struct SyntheticSubject {
     pub drive: TruthDrive,
     /// Seed of EMG and noise.
     pub seed: u64,
+    /// The true muscles' contraction model (`None`: the model file's own). A
+    /// different one than the model discovery fits makes the session come
+    /// from "another simulator": the fitted model is then structurally wrong
+    /// by the difference of the two models' curves and dynamics.
+    pub truth_contraction: Option<ContractionModel>,
 }
 
 impl Default for SyntheticSubject {
@@ -77,6 +83,7 @@ impl Default for SyntheticSubject {
             emg_rate_hz: 2000.0,
             drive: TruthDrive::ProcessedEmg,
             seed: 7,
+            truth_contraction: None,
         }
     }
 }
@@ -105,6 +112,9 @@ pub fn true_model(model: &Model, s: &SyntheticSubject) -> Model {
         mtc.hill.optimal_fiber_length *= if flexor { s.optimal_fiber_flexors } else { s.optimal_fiber_extensors };
         mtc.activation_model = ActivationModel::Buchanan(s.buchanan);
         mtc.effects = s.effects;
+        if let Some(c) = s.truth_contraction {
+            mtc.contraction = c;
+        }
     }
     m
 }
@@ -422,6 +432,7 @@ pub fn benchmark_subject(effect: &HiddenEffect, value: f64, seed: u64) -> Result
         emg_rate_hz: if seed.is_multiple_of(2) { 2000.0 } else { 1000.0 },
         drive: TruthDrive::NeuralDrive,
         seed,
+        truth_contraction: None,
     };
     if !(effect.valid)(value) {
         return Err(Error::invalid("<hidden effect>", effect.name, format!("{value}: outside {}", effect.valid_range), format!("give {}", effect.value_meaning)));
