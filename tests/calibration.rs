@@ -152,3 +152,45 @@ fn bad_sessions_are_refused_by_name(model: &Model, dir: &std::path::Path, paths:
     let e = brachium::fitting::calibration::prepare(model, &[t], 0.002).unwrap_err().to_string();
     assert!(e.contains("flipped") && e.contains("sign"), "{e}");
 }
+
+/// `active_force_length_width` scales Thelen 2003's γ (f_L = exp(−(l̃ − 1)²/γ),
+/// γ = 0.45 in the paper, 0.5 in OpenSim's arm26) in the calibrated group
+/// only: at width 0.5 an arm26 flexor's f_L(0.6) is exp(−0.16/0.25) = 0.5273
+/// (analytic), the extensors keep their model value.
+#[test]
+fn active_width_scales_thelens_curve_in_its_group() {
+    use brachium::fitting::calibration::{Parameter, ParameterSet, ParameterSpec};
+    use brachium::muscle::contraction::thelen2003::Thelen2003;
+    let model = Model::load(root("models/arm26")).unwrap();
+    let mut config = CalibrationConfig::default_config();
+    config.parameters = vec![ParameterSpec { name: Parameter::ActiveWidth, group: "flexors".into(), range: [0.15, 2.0], relative: true, start: None }];
+    let ps = ParameterSet::new(&model, &config);
+    let values = ps.mtc_values(&model, &[0.5]);
+    for (m, v) in model.mtcs.iter().zip(&values) {
+        let flexor = m.groups.iter().any(|g| g == "flexors");
+        let fal = Thelen2003::new(v.hill, v.thelen2003, 0.01).fal(0.6);
+        let gamma = m.thelen2003.kshape_active * if flexor { 0.5 } else { 1.0 };
+        let expected = (-0.16f64 / gamma).exp();
+        assert!((fal - expected).abs() < 1e-12, "{}: f_L(0.6) = {fal}, expected {expected}", m.name);
+        assert_eq!(v.hill, m.hill, "{}: the width leaves the Hill parameters alone", m.name);
+    }
+}
+
+/// `synth-session --truth-muscle-model`: the true subject's muscles follow
+/// the named contraction model (a session from "another simulator"), all
+/// else the benchmark subject's.
+#[test]
+fn synthetic_truth_can_use_another_muscle_model() {
+    use brachium::fitting::synthetic::{HIDDEN_EFFECTS, benchmark_subject, true_model};
+    use brachium::model::ContractionModel;
+    let model = Model::load(root("models/arm26")).unwrap();
+    let none = HIDDEN_EFFECTS.iter().find(|h| h.name == "none").unwrap();
+    let s = SyntheticSubject { truth_contraction: Some(ContractionModel::DeGroote2016), ..benchmark_subject(none, 0.0, 1).unwrap() };
+    let truth = true_model(&model, &s);
+    for (t, m) in truth.mtcs.iter().zip(&model.mtcs) {
+        assert_eq!(t.contraction, ContractionModel::DeGroote2016, "{}", t.name);
+        assert_eq!(t.hill, m.hill, "{}: the Hill parameters are the model's", t.name);
+    }
+    let own = true_model(&model, &benchmark_subject(none, 0.0, 1).unwrap());
+    assert!(own.mtcs.iter().zip(&model.mtcs).all(|(t, m)| t.contraction == m.contraction));
+}

@@ -169,7 +169,7 @@ impl ParameterSet {
             .iter()
             .enumerate()
             .map(|(k, m)| {
-                let mut v = MtcValues { hill: m.hill, effects: m.effects };
+                let mut v = MtcValues { hill: m.hill, thelen2003: m.thelen2003, effects: m.effects };
                 for ((p, mask), val) in self.free.iter().zip(&self.masks).zip(x) {
                     if !mask[k] {
                         continue;
@@ -179,6 +179,7 @@ impl ParameterSet {
                         Parameter::Strength => v.hill.max_isometric_force = scale(m.hill.max_isometric_force),
                         Parameter::TendonSlackLength => v.hill.tendon_slack_length = scale(m.hill.tendon_slack_length),
                         Parameter::OptimalFiberLength => v.hill.optimal_fiber_length = scale(m.hill.optimal_fiber_length),
+                        Parameter::ActiveWidth => v.thelen2003.kshape_active = scale(m.thelen2003.kshape_active),
                         Parameter::HistoryShortening | Parameter::HistoryStretch => {
                             let h = v.effects.history.get_or_insert(HistoryParams {
                                 k_shortening: 0.0,
@@ -228,7 +229,7 @@ impl ParameterSet {
             .iter()
             .zip(values)
             .map(|(m, v)| {
-                let spec = MuscleSpec { hill: v.hill, ..MuscleSpec::of_mtc(m) };
+                let spec = MuscleSpec { hill: v.hill, thelen2003: v.thelen2003, ..MuscleSpec::of_mtc(m) };
                 let activation = build_activation(&ActivationModel::Buchanan(buchanan), &m.activation, dt, "calibration", "buchanan")?;
                 let effects = Effects::new(v.effects, activation.steady_state(0.0));
                 Ok(MtcUnit { contraction: build_contraction_from(&spec, m.contraction, "calibration")?, activation, effects })
@@ -242,6 +243,8 @@ impl ParameterSet {
 pub struct MtcValues {
     /// Hill parameters.
     pub hill: crate::model::HillParameters,
+    /// Thelen 2003's curve parameters (the active force–length width).
+    pub thelen2003: crate::model::params::Thelen2003Curves,
     /// Effects.
     pub effects: EffectsConfig,
 }

@@ -14,6 +14,11 @@ pub enum Parameter {
     /// Optimal fibre length l_opt.
     #[serde(rename = "optimal_fiber_length")]
     OptimalFiberLength,
+    /// Width of the active force–length curve, Thelen 2003's γ in
+    /// f_L = exp(−(l̃ − 1)²/γ) (`kshape_active`; per group; usually
+    /// relative): narrower or wider curves than 0.45 (other muscle models', a subject's).
+    #[serde(rename = "active_force_length_width")]
+    ActiveWidth,
     /// Buchanan's electromechanical delay d (s).
     #[serde(rename = "delay")]
     Delay,
@@ -75,10 +80,11 @@ pub enum Parameter {
 
 impl Parameter {
     /// Every parameter, in a fixed order.
-    pub const ALL: [Parameter; 22] = [
+    pub const ALL: [Parameter; 23] = [
         Parameter::Strength,
         Parameter::TendonSlackLength,
         Parameter::OptimalFiberLength,
+        Parameter::ActiveWidth,
         Parameter::Delay,
         Parameter::Gamma1,
         Parameter::Gamma2,
@@ -107,6 +113,7 @@ impl Parameter {
             P::Strength => "strength",
             P::TendonSlackLength => "tendon_slack_length",
             P::OptimalFiberLength => "optimal_fiber_length",
+            P::ActiveWidth => "active_force_length_width",
             P::Delay => "delay",
             P::Gamma1 => "gamma1",
             P::Gamma2 => "gamma2",

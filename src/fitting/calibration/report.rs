@@ -149,6 +149,9 @@ pub fn write_model(model: &Model, r: &CalibrationResult, out: &Path, force: bool
         m.max_isometric_force = v.hill.max_isometric_force;
         m.tendon_slack_length = v.hill.tendon_slack_length;
         m.optimal_fiber_length = v.hill.optimal_fiber_length;
+        if m.thelen2003.is_some() || v.thelen2003 != Default::default() {
+            m.thelen2003 = Some(v.thelen2003);
+        }
         m.activation_dynamics = Some(ActivationModel::Buchanan(r.buchanan));
         if v.effects != Default::default() {
             m.effects = Some(v.effects);
@@ -180,6 +183,14 @@ pub fn check_osim_output(osim: &Path, out: &Path, force: bool) -> Result<std::pa
 /// [`crate::model::osim::write_back`]): returns the path and the calibrated
 /// MTCs the `.osim` has no muscle for.
 pub fn write_osim(model: &Model, r: &CalibrationResult, osim: &Path, out: &Path, force: bool) -> Result<(std::path::PathBuf, Vec<String>)> {
+    if let Some(m) = model.mtcs.iter().zip(&r.mtc_values).find(|(m, v)| m.thelen2003 != v.thelen2003).map(|(m, _)| m) {
+        return Err(Error::invalid(
+            osim.display().to_string(),
+            format!("{}: active_force_length_width", m.name),
+            "the calibration changed a Thelen curve parameter, which the .osim write-back does not carry (it writes F_max, l_opt and l_ts)",
+            "use the calibrated model.toml, or calibrate without `active_force_length_width` to export to OpenSim",
+        ));
+    }
     let text = crate::error::read_to_string(osim)?;
     let values: Vec<(String, crate::model::HillParameters)> = model.mtcs.iter().zip(&r.mtc_values).map(|(m, v)| (m.name.clone(), v.hill)).collect();
     let note = format!("brachium calibrate of model {}, objective {:.6} -> {:.6}", model.name, r.objective.0, r.objective.1);
