@@ -64,6 +64,9 @@ pub struct DiscoveryOptions {
     pub min_gain: f64,
     /// Candidates recalibrated per round, best screened first.
     pub screened: usize,
+    /// After the first round, candidates whose screened (linearised)
+    /// held-out gain is below this are not recalibrated (the delay always is).
+    pub later_round_min_screen: f64,
     /// Effects named at most (forward selection rounds).
     pub max_effects: usize,
     /// Levenberg–Marquardt evaluations (Jacobian columns included) of a candidate's recalibration.
@@ -92,6 +95,10 @@ impl Default for DiscoveryOptions {
     /// benchmark's twelve control sessions no candidate exceeded 2.8 %, and
     /// no second candidate after the right one 6.4 %; hidden
     /// length-dependent activation at λ = 0.15 reaches 14.5 %); six candidates per round; two effects at most;
+    /// after the first round only candidates that screen at ≥ 2 % (on the
+    /// seed-1 benchmark and three control sessions from De Groote muscles,
+    /// 48 of 81 second-round recalibrations screened below 2 % and none of
+    /// them gained more than 2 % held out; every named effect screened ≥ 5.7 %);
     /// 300 refinement evaluations stopped at a relative reduction of 10⁻⁶
     /// (the decision turns on held-out differences of per cent, and the
     /// folds refit by a Gauss–Newton step from the optimum: the last
@@ -108,6 +115,7 @@ impl Default for DiscoveryOptions {
             z_threshold: 2.0,
             min_gain: 0.10,
             screened: 6,
+            later_round_min_screen: 0.02,
             max_effects: 2,
             refine_evals: 300,
             refine_tolerance: 1e-6,

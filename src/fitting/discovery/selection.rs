@@ -152,7 +152,10 @@ impl<'a> Selection<'a> {
                 let c = pool[s.index];
                 // Delay is always recalibrated: at d = 0 its linearisation sits on
                 // the bound, and a delay the filter poles absorbed looks like no gain.
-                if rank >= self.options.screened && c.effect != Effect::Delay {
+                // After the first round, a candidate whose linearised gain is
+                // below `later_round_min_screen` is only screened.
+                let below_screen = round > 0 && s.screen.gain < self.options.later_round_min_screen;
+                if (rank >= self.options.screened || below_screen) && c.effect != Effect::Delay {
                     tests.push(untested(c, round, s.screen, &current));
                     continue;
                 }
