@@ -123,9 +123,8 @@ impl Recorder {
         // column per entity (rerun's `send_columns`: a chunk per entity
         // instead of a log call per frame and entity). A frame at the same
         // elbow angle as the one before (a hold) reuses its geometry.
-        let pose_every = every * POSE_DECIMATION;
-        let pose_rows: Vec<usize> = (0..res.len()).step_by(pose_every).collect();
-        let pose_times: Vec<f64> = pose_rows.iter().map(|&r| (offset + res.step[r]) as f64 * dt).collect();
+        let pose_rows: Vec<usize> = rows.iter().copied().step_by(POSE_DECIMATION).collect();
+        let pose_times: Vec<f64> = times.iter().copied().step_by(POSE_DECIMATION).collect();
         let pose_tc = || rerun::TimeColumn::new_duration_secs("sim_time", pose_times.iter().copied());
         let mut geo = GeometryState::new(model);
         let mut q = model.default_pose();
