@@ -176,6 +176,32 @@ fn active_width_scales_thelens_curve_in_its_group() {
     }
 }
 
+/// `tendon_strain` and `force_velocity_shape` scale Thelen 2003's ε₀ᵀ and
+/// A_f (the structural candidate `muscle_curves` frees them). Analytic:
+/// eq 1 with OpenSim's toe constants reaches f_SE = 1 exactly at the strain
+/// ε₀ᵀ, so at 1.5 ε₀ᵀ once the strain is scaled by 1.5; eq 6 at a = f_L = 1
+/// and f_M = ½ gives ṽ = −1/(2 + 1/A_f), −0.2727… at A_f = 2 × 0.3.
+#[test]
+fn tendon_strain_and_force_velocity_shape_scale_thelens_curves() {
+    use brachium::fitting::calibration::{Parameter, ParameterSet, ParameterSpec};
+    use brachium::muscle::contraction::thelen2003::Thelen2003;
+    let model = Model::load(root("models/arm26")).unwrap();
+    let mut config = CalibrationConfig::default_config();
+    let spec = |name| ParameterSpec { name, group: "all".into(), range: [0.4, 3.0], relative: true, start: None };
+    config.parameters = vec![spec(Parameter::TendonStrain), spec(Parameter::ForceVelocityShape)];
+    let ps = ParameterSet::new(&model, &config);
+    let values = ps.mtc_values(&model, &[1.5, 2.0]);
+    for (m, v) in model.mtcs.iter().zip(&values) {
+        let t = Thelen2003::new(v.hill, v.thelen2003, 0.01);
+        let fse = t.fse(1.0 + 1.5 * m.thelen2003.fmax_tendon_strain);
+        assert!((fse - 1.0).abs() < 1e-12, "{}: f_SE at 1.5 ε₀ = {fse}", m.name);
+        let expected = -1.0 / (2.0 + 1.0 / (2.0 * m.thelen2003.af));
+        let vn = t.dlcen(1.0, 1.0, 0.5);
+        assert!((vn - expected).abs() < 1e-12, "{}: ṽ = {vn}, expected {expected}", m.name);
+        assert_eq!(v.hill, m.hill, "{}: the curves leave the Hill parameters alone", m.name);
+    }
+}
+
 /// `synth-session --truth-muscle-model`: the true subject's muscles follow
 /// the named contraction model (a session from "another simulator"), all
 /// else the benchmark subject's.

@@ -180,6 +180,8 @@ impl ParameterSet {
                         Parameter::TendonSlackLength => v.hill.tendon_slack_length = scale(m.hill.tendon_slack_length),
                         Parameter::OptimalFiberLength => v.hill.optimal_fiber_length = scale(m.hill.optimal_fiber_length),
                         Parameter::ActiveWidth => v.thelen2003.kshape_active = scale(m.thelen2003.kshape_active),
+                        Parameter::TendonStrain => v.thelen2003.fmax_tendon_strain = scale(m.thelen2003.fmax_tendon_strain),
+                        Parameter::ForceVelocityShape => v.thelen2003.af = scale(m.thelen2003.af),
                         Parameter::HistoryShortening | Parameter::HistoryStretch => {
                             let h = v.effects.history.get_or_insert(HistoryParams {
                                 k_shortening: 0.0,

@@ -19,6 +19,14 @@ pub enum Parameter {
     /// relative): narrower or wider curves than 0.45 (other muscle models', a subject's).
     #[serde(rename = "active_force_length_width")]
     ActiveWidth,
+    /// Tendon strain at F_max, Thelen 2003's ε₀ᵀ (`fmax_tendon_strain`;
+    /// per group; usually relative): a stiffer or more compliant tendon.
+    #[serde(rename = "tendon_strain")]
+    TendonStrain,
+    /// Force–velocity shape, Thelen 2003's A_f (`af`; per group; usually
+    /// relative): a flatter or more curved concentric force–velocity curve.
+    #[serde(rename = "force_velocity_shape")]
+    ForceVelocityShape,
     /// Buchanan's electromechanical delay d (s).
     #[serde(rename = "delay")]
     Delay,
@@ -80,11 +88,13 @@ pub enum Parameter {
 
 impl Parameter {
     /// Every parameter, in a fixed order.
-    pub const ALL: [Parameter; 23] = [
+    pub const ALL: [Parameter; 25] = [
         Parameter::Strength,
         Parameter::TendonSlackLength,
         Parameter::OptimalFiberLength,
         Parameter::ActiveWidth,
+        Parameter::TendonStrain,
+        Parameter::ForceVelocityShape,
         Parameter::Delay,
         Parameter::Gamma1,
         Parameter::Gamma2,
@@ -114,6 +124,8 @@ impl Parameter {
             P::TendonSlackLength => "tendon_slack_length",
             P::OptimalFiberLength => "optimal_fiber_length",
             P::ActiveWidth => "active_force_length_width",
+            P::TendonStrain => "tendon_strain",
+            P::ForceVelocityShape => "force_velocity_shape",
             P::Delay => "delay",
             P::Gamma1 => "gamma1",
             P::Gamma2 => "gamma2",
