@@ -56,3 +56,28 @@ fn discovery_names_hidden_effects_blind_and_nothing_on_controls() {
         }
     }
 }
+
+/// A session from another muscle model: the true subject has De Groote
+/// 2016's muscles (a narrower active force–length curve, another
+/// force–velocity curve, a more compliant tendon), the workflow fits Thelen
+/// 2003's. On the clean control the answer must still be "no missing
+/// effect" (the control's expected answer, issue 9), with the misfit taken
+/// up by the fitted muscle curves — the structural candidate — and not by a
+/// dynamometer-side effect (before it, seed 1 named `torque_offset`, held-out
+/// gain 35 %). About 70 s.
+#[test]
+fn a_session_from_other_muscles_gets_its_curves_recalibrated_not_an_effect() {
+    use brachium::fitting::discovery::Effect;
+    use brachium::model::ContractionModel;
+    let model = Model::load(root("models/arm26")).unwrap();
+    let h = hidden_effects(&["none"]).remove(0);
+    let dir = std::env::temp_dir().join(format!("brachium_discovery_{}_degroote_none", std::process::id()));
+    let (case, d) = run_case(&model, &h, 1, &dir, &DiscoveryOptions::default(), Some(ContractionModel::DeGroote2016)).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    println!("De Groote control: {} ({:.1} s); validation RMSE {:.3} → {:.3} N m", case.answer, case.seconds, case.validation_rmse.0, case.validation_rmse.1);
+    assert_eq!(d.answer, Answer::NoMissingEffect, "De Groote control answered {}", case.answer);
+    assert_eq!(d.structure, vec![Effect::MuscleCurves]);
+    // The recalibrated curves close most of the structural misfit on the
+    // never-fitted validation trials (measured 4.616 → 3.151 N m).
+    assert!(case.validation_rmse.1 < 0.8 * case.validation_rmse.0, "validation RMSE {:.3} → {:.3} N m", case.validation_rmse.0, case.validation_rmse.1);
+}

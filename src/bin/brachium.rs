@@ -848,6 +848,9 @@ fn discover(DiscoverArgs { args, envelope, unweighted }: DiscoverArgs) -> Result
         discovery::Answer::NoMissingEffect => out!("no missing effect; wrote {0}/discovery.md and the recalibrated model {0}/model.toml", out.display()),
         a => out!("missing: {}; wrote {1}/discovery.md and {1}/model.toml (with it switched on)", a.label(), out.display()),
     }
+    for e in &d.structure {
+        eprintln!("discover: the fitted muscles' curves were recalibrated ({e}); not an effect, see discovery.md");
+    }
     eprintln!("discovery took {:.1} s", d.timings.total_s);
     Ok(())
 }

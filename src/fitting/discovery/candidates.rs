@@ -45,6 +45,11 @@ pub enum Effect {
     /// gravity correction error.
     #[serde(rename = "gravity_correction_error")]
     GravityCorrectionError,
+    /// not an effect: the fitted muscle model's own curves (active
+    /// force–length width, tendon strain, force–velocity shape),
+    /// recalibrated when the data ask for it (a structural candidate).
+    #[serde(rename = "muscle_curves")]
+    MuscleCurves,
 }
 
 impl Effect {
@@ -62,6 +67,7 @@ impl Effect {
             Effect::AngleOffset => "angle_offset",
             Effect::TorqueOffset => "torque_offset",
             Effect::GravityCorrectionError => "gravity_correction_error",
+            Effect::MuscleCurves => "muscle_curves",
         }
     }
 }
@@ -91,6 +97,10 @@ pub struct Candidate {
     /// A trial on which this effect's prediction differs most from the
     /// effects the same residual could also be read as.
     pub discriminating_trial: &'static str,
+    /// Not a missing effect but a freer shape of the fitted muscle model's
+    /// own curves: taken into the model like an effect when it passes the
+    /// same test, never named missing (the answer stays about effects).
+    pub structural: bool,
 }
 
 impl Candidate {
@@ -119,6 +129,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             parameters: vec![spec(Parameter::Delay, "all", [0.0, 0.12], 0.03)],
             needs_session_time: false,
             absorbed_by: &["gamma", "gamma1", "gamma2"],
+            structural: false,
             discriminating_trial: "fast isometric onsets and offsets at two efforts: a delay shifts both alike, activation dynamics change their shapes",
         },
         Candidate {
@@ -127,6 +138,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             parameters: vec![spec(Parameter::ShapeFactor, "all", [-2.999, -0.001], a0.clamp(-2.9, -0.01))],
             needs_session_time: false,
             absorbed_by: &[],
+            structural: false,
             discriminating_trial: "an effort ladder (25, 50, 75, 100 %) at one angle: plateaus not proportional to the EMG",
         },
         Candidate {
@@ -135,6 +147,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             parameters: vec![spec(Parameter::TauAct, "all", [0.002, 0.1], 0.015), spec(Parameter::TauDeact, "all", [0.005, 0.3], 0.05)],
             needs_session_time: false,
             absorbed_by: &["gamma", "gamma1", "gamma2"],
+            structural: false,
             discriminating_trial: "brief (100–200 ms) isometric bursts: rise and fall times differ, which a delay cannot do",
         },
         Candidate {
@@ -143,6 +156,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             parameters: vec![spec(Parameter::LengthDependence, "all", [-0.3, 0.6], 0.0)],
             needs_session_time: false,
             absorbed_by: &[],
+            structural: false,
             discriminating_trial: "isometric holds at five or more angles at 25 % and at 100 % effort: the submaximal torque–angle curve peaks at a longer muscle",
         },
         Candidate {
@@ -156,6 +170,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             ],
             needs_session_time: false,
             absorbed_by: &[],
+            structural: false,
             discriminating_trial: "ramp-then-hold trials ending at an angle that also has a plain isometric hold at the same effort",
         },
         Candidate {
@@ -164,6 +179,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             parameters: vec![spec(Parameter::Fatigue, "all", [0.0, 0.5], 0.01)],
             needs_session_time: false,
             absorbed_by: &[],
+            structural: false,
             discriminating_trial: "one long (20–30 s) maximal isometric hold: the torque falls while the EMG holds",
         },
         Candidate {
@@ -172,6 +188,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             parameters: vec![spec(Parameter::SessionFatigue, "all", [0.0, 0.05], 0.001)],
             needs_session_time: true,
             absorbed_by: &[],
+            structural: false,
             discriminating_trial: "the same isometric hold at the start and at the end of the session, then again after a 10 min rest",
         },
         Candidate {
@@ -180,6 +197,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             parameters: vec![spec(Parameter::SessionPotentiation, "all", [0.0, 3.0], 0.05)],
             needs_session_time: true,
             absorbed_by: &[],
+            structural: false,
             discriminating_trial: "a submaximal hold before and seconds after a maximal contraction",
         },
         Candidate {
@@ -188,6 +206,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             parameters: vec![spec(Parameter::AngleOffset, "all", [-15.0, 15.0], 0.0)],
             needs_session_time: false,
             absorbed_by: &[],
+            structural: false,
             discriminating_trial: "a slow passive sweep over the whole range: the passive torque–angle curve shifts as a whole",
         },
         Candidate {
@@ -196,6 +215,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             parameters: vec![spec(Parameter::TorqueOffset, "all", [-10.0, 10.0], 0.0), spec(Parameter::TorqueDrift, "all", [-0.005, 0.005], 0.0)],
             needs_session_time: false,
             absorbed_by: &[],
+            structural: false,
             discriminating_trial: "rest periods with relaxed muscles at several angles, early and late in the session",
         },
         Candidate {
@@ -204,7 +224,31 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             parameters: vec![spec(Parameter::GravityCorrectionError, "all", [-1.0, 1.0], 0.0)],
             needs_session_time: false,
             absorbed_by: &[],
+            structural: false,
             discriminating_trial: "a relaxed passive sweep through horizontal: the residual follows the weight torque's cosine",
+        },
+        // Sessions from another muscle model (De Groote 2016's narrower
+        // f_L, other f_V, a more compliant tendon; seed 1) left the fixed
+        // curves' baseline at 3.75 / 4.62 N m against a 1.27 / 1.36 floor,
+        // and a dynamometer-side candidate took up the misfit (torque
+        // offset, gain 35 %). As a competitor instead of baseline
+        // parameters the curves do not bend the baseline of a session whose
+        // misfit an effect explains better (the width in the baseline kept
+        // the history session's improved model in the bent basin, gap
+        // closed 48 %).
+        Candidate {
+            effect: Effect::MuscleCurves,
+            description: "the fitted muscles' own curves unlike the data's (another simulator's or the subject's), not an effect: Thelen 2003's active force–length width γ per group, tendon strain ε₀ᵀ and force–velocity shape A_f",
+            parameters: vec![
+                ParameterSpec { name: Parameter::ActiveWidth, group: "flexors".into(), range: [0.15, 2.0], relative: true, start: Some(1.0) },
+                ParameterSpec { name: Parameter::ActiveWidth, group: "extensors".into(), range: [0.15, 2.0], relative: true, start: Some(1.0) },
+                ParameterSpec { name: Parameter::TendonStrain, group: "all".into(), range: [0.5, 3.0], relative: true, start: Some(1.0) },
+                ParameterSpec { name: Parameter::ForceVelocityShape, group: "all".into(), range: [0.4, 3.0], relative: true, start: Some(1.0) },
+            ],
+            needs_session_time: false,
+            absorbed_by: &[],
+            structural: true,
+            discriminating_trial: "isometric holds at six or more angles over the whole range at two efforts, and isokinetics at three speeds: the torque–angle curve's width and the torque–velocity curve's shape",
         },
     ]
 }

@@ -29,7 +29,12 @@
 //!    two cannot be told apart (paired z < 1 between them), the answer is
 //!    "X or Y" with the trial that would separate them. Forward selection
 //!    then tries the remaining candidates on the improved model, up to
-//!    `max_effects`.
+//!    `max_effects`. One candidate is structural, not an effect: the fitted
+//!    muscles' own curves (Thelen's active force–length width per group,
+//!    tendon strain, force–velocity shape). It competes like the others; when it is the best, the model takes it in
+//!    (a session from other muscles, e.g. another simulator's) and the
+//!    effects are tested on the recalibrated curves, but it is never named
+//!    missing and never counts as one of the effects.
 //! 5. **Report** ([`report`]): the answer, the candidate table with its
 //!    evidence, the effect parameters with jackknife intervals over trials,
 //!    what the baseline parameters absorbed, the residual by protocol phase
@@ -62,10 +67,14 @@ pub struct DiscoveryOptions {
     pub z_threshold: f64,
     /// Relative held-out gain an effect must reach.
     pub min_gain: f64,
+    /// The same, once the structural candidate (the muscles' own curves)
+    /// has been taken into the model.
+    pub min_gain_after_structure: f64,
     /// Candidates recalibrated per round, best screened first.
     pub screened: usize,
-    /// After the first round, candidates whose screened (linearised)
-    /// held-out gain is below this are not recalibrated (the delay always is).
+    /// After the first round (for the structural candidate, in every
+    /// round), candidates whose screened (linearised) held-out gain is below
+    /// this are not recalibrated (the delay always is).
     pub later_round_min_screen: f64,
     /// Effects named at most (forward selection rounds).
     pub max_effects: usize,
@@ -110,10 +119,15 @@ impl Default for DiscoveryOptions {
     /// is an error in the model's input that slowed activation poles smooth
     /// away (errors in variables); the Bayesian estimate carries less of it
     /// (the seed-1 clean control's EMG floor: 2.05 → 1.47 N m).
+    /// After the muscles' own curves were recalibrated, 15 %: on seed-1
+    /// sessions from De Groote 2016's muscles the rest of the misfit gave
+    /// candidates that were not hidden up to 11.7 % (an angle offset), the
+    /// hidden delay, activation dynamics and angle offset 26–72 %.
     fn default() -> Self {
         Self {
             z_threshold: 2.0,
             min_gain: 0.10,
+            min_gain_after_structure: 0.15,
             screened: 6,
             later_round_min_screen: 0.02,
             max_effects: 2,
@@ -238,6 +252,9 @@ pub struct Discovery {
     pub answer: Answer,
     /// Effects named missing (empty for "none"; the better one for "X or Y").
     pub missing: Vec<Effect>,
+    /// Structural candidates taken into the improved model: the fitted
+    /// muscles' own curves recalibrated (not effects, not in the answer).
+    pub structure: Vec<Effect>,
     /// The decision's settings.
     pub options: DiscoveryOptions,
     /// Baseline parameters (labels).
@@ -295,12 +312,14 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
     let baseline_held: f64 = start.held_out.iter().sum();
     let mut forward = selection.forward(start, progress)?;
     let mut dropped = None;
-    if forward.named.len() == 2 && forward.ambiguous.is_none() {
+    // The backward pass refits the second effect on the baseline: not when a
+    // structural candidate came in between (the second effect was fitted with it).
+    if forward.named.len() == 2 && forward.ambiguous.is_none() && forward.structure.is_empty() {
         let base = Current { config: base_cfg.clone(), result: baseline.clone(), x: x_of(&baseline), held_out: Vec::new() };
         dropped = selection.backward(&mut forward, base, progress)?;
     }
     let tests_s = t_tests.elapsed().as_secs_f64();
-    let Forward { current, named, tests, ambiguous } = forward;
+    let Forward { current, named, structure, tests, ambiguous } = forward;
     let answer = match (&ambiguous, named.is_empty()) {
         (Some(a), _) => a.clone(),
         (None, true) => Answer::NoMissingEffect,
@@ -314,6 +333,7 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
     Ok(Discovery {
         answer,
         missing: named,
+        structure,
         options: *options,
         baseline_parameters: baseline.estimates.iter().map(|e| e.label.clone()).collect(),
         held_out: (baseline_held, current.held_out.iter().sum()),

@@ -38,6 +38,15 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
             }
         )),
     }
+    for e in &d.structure {
+        let c = super::candidates(-0.1).into_iter().find(|c| c.effect == *e);
+        let names: Vec<&str> = c.iter().flat_map(|c| c.parameters.iter().map(|p| p.name.name())).collect();
+        let values: Vec<String> = d.improved.estimates.iter().filter(|p| names.iter().any(|n| p.label.starts_with(n))).map(|p| format!("{} = {}", p.label, num(p.value, 3))).collect();
+        s.push_str(&format!(
+            "The fitted muscle model's own curves did not fit these data: `{e}` was recalibrated (scales of the model file's values: {}; 1 is the contraction model's own curve). This is the model's structure, not a missing effect; the tests after it ran on the recalibrated curves.\n\n",
+            values.join(", ")
+        ));
+    }
     if let Some(e) = &d.dropped {
         s.push_str(&format!("Forward selection also added `{e}`; the backward pass dropped it again: the named effect alone predicts the held-out trials as well.\n\n"));
     }
@@ -51,8 +60,9 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
         num(super::mean_rmse(&d.improved, false), 3)
     ));
     s.push_str(&format!(
-        "Decision: an effect is named when its held-out error, trial by trial, is lower than the current model's by ≥ {:.0} % with a paired z ≥ {:.1}, and the never-fitted validation trials are predicted no worse (mean RMSE within {:.0} %; trials are the exchangeable unit; samples within a trial are autocorrelated and are not counted as observations).\n\n",
+        "Decision: an effect is named when its held-out error, trial by trial, is lower than the current model's by ≥ {:.0} % ({:.0} % once the muscles' own curves were recalibrated) with a paired z ≥ {:.1}, and the never-fitted validation trials are predicted no worse (mean RMSE within {:.0} %; trials are the exchangeable unit; samples within a trial are autocorrelated and are not counted as observations).\n\n",
         100.0 * d.options.min_gain,
+        100.0 * d.options.min_gain_after_structure,
         d.options.z_threshold,
         100.0 * (super::selection::VALIDATION_TOLERANCE - 1.0)
     ));

@@ -25,6 +25,8 @@ pub(super) struct Forward {
     pub current: Current,
     /// Effects named, in the order added.
     pub named: Vec<Effect>,
+    /// Structural candidates taken into the model (not effects).
+    pub structure: Vec<Effect>,
     /// Every candidate screened or tested.
     pub tests: Vec<CandidateTest>,
     /// "X or Y", when the evidence cannot tell two apart.
@@ -92,6 +94,8 @@ fn off_values(c: &Candidate) -> Vec<f64> {
         .iter()
         .map(|p| match p.name {
             Parameter::ShapeFactor => p.start.unwrap_or(-0.1),
+            // Relative to the model's own curve: "off" is the scale 1.
+            Parameter::ActiveWidth | Parameter::TendonStrain | Parameter::ForceVelocityShape => 1.0,
             Parameter::TauAct | Parameter::TauDeact => p.range[0],
             _ => 0.0f64.clamp(p.range[0], p.range[1]),
         })
@@ -136,10 +140,16 @@ impl<'a> Selection<'a> {
     pub fn forward(&self, mut current: Current, progress: &dyn Fn(&str)) -> Result<Forward> {
         let mut tests: Vec<CandidateTest> = Vec::new();
         let mut named: Vec<Effect> = Vec::new();
+        let mut structure: Vec<Effect> = Vec::new();
         let mut ambiguous: Option<Answer> = None;
-        for round in 0..self.options.max_effects {
-            // A candidate whose slot a named effect already holds cannot be added on top of it.
-            let held_slots: Vec<&str> = named.iter().map(|n| self.candidate(*n).slot()).collect();
+        // A structural candidate taken is a round that names no effect.
+        let structural = self.all.iter().filter(|c| c.structural).count();
+        for round in 0..self.options.max_effects + structural {
+            if named.len() >= self.options.max_effects {
+                break;
+            }
+            // A candidate whose slot the model already holds cannot be added on top of it.
+            let held_slots: Vec<&str> = named.iter().chain(&structure).map(|n| self.candidate(*n).slot()).collect();
             let pool: Vec<&Candidate> = self.all.iter().filter(|c| !held_slots.contains(&c.slot()) && (self.has_session_time || !c.needs_session_time)).collect();
             if pool.is_empty() {
                 break;
@@ -153,16 +163,24 @@ impl<'a> Selection<'a> {
                 // Delay is always recalibrated: at d = 0 its linearisation sits on
                 // the bound, and a delay the filter poles absorbed looks like no gain.
                 // After the first round, a candidate whose linearised gain is
-                // below `later_round_min_screen` is only screened.
-                let below_screen = round > 0 && s.screen.gain < self.options.later_round_min_screen;
+                // below `later_round_min_screen` is only screened; so is the
+                // structural candidate in every round (its recalibration
+                // re-runs every MTC at each evaluation: on the seed-1 clean
+                // control it screened at 0.8 %, gained 1.0 % and doubled the
+                // session's time).
+                let below_screen = (round > 0 || c.structural) && s.screen.gain < self.options.later_round_min_screen;
                 if (rank >= self.options.screened || below_screen) && c.effect != Effect::Delay {
                     tests.push(untested(c, round, s.screen, &current));
                     continue;
                 }
                 progress(&format!("round {}: testing {}", round + 1, c.effect));
-                round_tests.push(self.test(&current, c, s, round)?);
+                // Once the model's own curves had to be recalibrated, the
+                // residual carries the rest of a structural misfit: a higher bar.
+                let min_gain = if structure.is_empty() { self.options.min_gain } else { self.options.min_gain_after_structure };
+                round_tests.push(self.test(&current, c, s, round, min_gain)?);
             }
-            let (chosen, round_ambiguous) = self.decide(&round_tests, round);
+            // "X or Y" is an answer about the first effect (after the structural candidate, if taken first).
+            let (chosen, round_ambiguous) = self.decide(&round_tests, named.is_empty());
             if round_ambiguous.is_some() {
                 ambiguous = round_ambiguous;
             }
@@ -170,7 +188,12 @@ impl<'a> Selection<'a> {
             match chosen {
                 Some(i) => {
                     let t = round_tests.swap_remove(i);
-                    named.push(t.test.effect);
+                    if self.candidate(t.test.effect).structural {
+                        progress(&format!("round {}: {} recalibrated (structural, not an effect)", round + 1, t.test.effect));
+                        structure.push(t.test.effect);
+                    } else {
+                        named.push(t.test.effect);
+                    }
                     current = Current { x: x_of(&t.result), config: t.config, result: t.result, held_out: t.errors };
                     if ambiguous.is_some() {
                         break;
@@ -179,7 +202,7 @@ impl<'a> Selection<'a> {
                 None => break,
             }
         }
-        Ok(Forward { current, named, tests, ambiguous })
+        Ok(Forward { current, named, structure, tests, ambiguous })
     }
 
     /// Screening: one linearisation with every candidate's parameters at
@@ -255,8 +278,9 @@ impl<'a> Selection<'a> {
         starts.into_iter().map(|s0| (obj.value(&s0), s0)).min_by(|a, b| a.0.total_cmp(&b.0)).map(|x| x.1).unwrap_or(default_start)
     }
 
-    /// Recalibrate `current` with candidate `c` added and compare it with `current` on the held-out trials.
-    fn test(&self, current: &Current, c: &Candidate, s: &Screened, round: usize) -> Result<RoundTest> {
+    /// Recalibrate `current` with candidate `c` added and compare it with
+    /// `current` on the held-out trials; it passes with a held-out gain of `min_gain`.
+    fn test(&self, current: &Current, c: &Candidate, s: &Screened, round: usize, min_gain: f64) -> Result<RoundTest> {
         let nb = current.x.len();
         let mut cfg = with_candidate(current, c);
         let chosen_start = self.recalibration_start(&cfg, c, &s.start);
@@ -317,7 +341,7 @@ impl<'a> Selection<'a> {
         // z 4.3, 1.352 → 1.378 N m, +1.9 %); the false positive had risen
         // 1.1 % with the generator's earlier, amplitude-adding floor.
         let validation_ok = !(mean_rmse(&r, false) > VALIDATION_TOLERANCE * mean_rmse(&current.result, false));
-        let passes = converged && !all_off && validation_ok && cmp.gain >= self.options.min_gain && cmp.z >= self.options.z_threshold;
+        let passes = converged && !all_off && validation_ok && cmp.gain >= min_gain && cmp.z >= self.options.z_threshold;
         let test = CandidateTest {
             effect: c.effect,
             round,
@@ -336,15 +360,18 @@ impl<'a> Selection<'a> {
 
     /// The round's decision: the passing candidate with the lowest held-out
     /// error, and "X or Y" when the evidence cannot separate two.
-    fn decide(&self, round_tests: &[RoundTest], round: usize) -> (Option<usize>, Option<Answer>) {
+    fn decide(&self, round_tests: &[RoundTest], first_effect: bool) -> (Option<usize>, Option<Answer>) {
         let total = |i: usize| round_tests[i].errors.iter().sum::<f64>();
         let mut passing: Vec<usize> = (0..round_tests.len()).filter(|&i| round_tests[i].test.passes).collect();
         passing.sort_by(|&a, &b| total(a).total_cmp(&total(b)));
         let chosen = passing.first().copied();
         let mut ambiguous = None;
+        let structural = |i: usize| self.candidate(round_tests[i].test.effect).structural;
         if let (Some(&a), Some(&b)) = (passing.first(), passing.get(1)) {
             let between = paired(&round_tests[b].errors, &round_tests[a].errors);
-            if between.z < 1.0 && round == 0 {
+            // A structural candidate is never one of "X or Y": the next
+            // round tests the effect on the model with it.
+            if between.z < 1.0 && first_effect && !structural(a) && !structural(b) {
                 let ca = self.candidate(round_tests[a].test.effect);
                 ambiguous = Some(Answer::Ambiguous {
                     effects: [round_tests[a].test.effect.to_string(), round_tests[b].test.effect.to_string()],
@@ -353,7 +380,7 @@ impl<'a> Selection<'a> {
                 });
             }
         }
-        if chosen.is_none() && round == 0 {
+        if chosen.is_none() && first_effect {
             ambiguous = self.absorbed_alternative(round_tests).or(ambiguous);
         }
         (chosen, ambiguous)
@@ -364,6 +391,9 @@ impl<'a> Selection<'a> {
     fn absorbed_alternative(&self, round_tests: &[RoundTest]) -> Option<Answer> {
         for RoundTest { test: t, .. } in round_tests {
             let c = self.candidate(t.effect);
+            if c.structural {
+                continue;
+            }
             let off = off_values(c);
             let clearly_on = t.parameters.iter().zip(&off).any(|(p, o)| p.jackknife_se.is_finite() && !p.at_bound && (p.interval[0] > *o || p.interval[1] < *o));
             let absorber = t.correlated.iter().find_map(|(a, b, r)| {
