@@ -31,10 +31,11 @@
 //!    then tries the remaining candidates on the improved model, up to
 //!    `max_effects`. One candidate is structural, not an effect: the fitted
 //!    muscles' own curves (Thelen's active force–length width per group,
-//!    tendon strain, force–velocity shape). It competes like the others; when it is the best, the model takes it in
-//!    (a session from other muscles, e.g. another simulator's) and the
-//!    effects are tested on the recalibrated curves, but it is never named
-//!    missing and never counts as one of the effects.
+//!    tendon strain, force–velocity shape). It competes like the others;
+//!    when it is the best, the model takes it in (a session from other
+//!    muscles, e.g. another simulator's) and the effects are tested on the
+//!    recalibrated curves, but it is never named missing and never counts
+//!    as one of the effects.
 //! 5. **Report** ([`report`]): the answer, the candidate table with its
 //!    evidence, the effect parameters with jackknife intervals over trials,
 //!    what the baseline parameters absorbed, the residual by protocol phase
