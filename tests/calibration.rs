@@ -202,6 +202,39 @@ fn tendon_strain_and_force_velocity_shape_scale_thelens_curves() {
     }
 }
 
+/// `force_velocity_eccentric_slope` and `force_velocity_activation_dependence`
+/// scale Thelen 2003's κ (eq 7's 2 in 2 + 2/A_f) and ρ (eq 6's 0.75 in
+/// 0.25 + 0.75 a). Analytic, with arm26's A_f = 0.3, F_len = 1.8:
+/// ρ scaled by 0 at a = ½, f_L = 1, f_M = ¼: eq 6 gives ṽ = −¼/(½ + ¼/A_f)
+/// (V_max no longer falls with activation); κ scaled by ½ (κ = 1) at
+/// a = f_L = 1, f_M = 1.2: eq 7 gives ṽ = 0.2/(κ(1 + 1/A_f)(F_len − 1.2)/(F_len − 1));
+/// `afalfv_for` inverts both.
+#[test]
+fn eccentric_slope_and_vmax_activation_dependence_scale_thelens_eqs_6_and_7() {
+    use brachium::fitting::calibration::{Parameter, ParameterSet, ParameterSpec};
+    use brachium::muscle::contraction::thelen2003::Thelen2003;
+    let model = Model::load(root("models/arm26")).unwrap();
+    let mut config = CalibrationConfig::default_config();
+    let spec = |name| ParameterSpec { name, group: "all".into(), range: [0.0, 3.0], relative: true, start: None };
+    config.parameters = vec![spec(Parameter::EccentricSlope), spec(Parameter::VmaxActivationDependence)];
+    let ps = ParameterSet::new(&model, &config);
+    let values = ps.mtc_values(&model, &[0.5, 0.0]);
+    for (m, v) in model.mtcs.iter().zip(&values) {
+        let (af, flen) = (m.thelen2003.af, m.thelen2003.flen);
+        assert_eq!((af, flen, m.thelen2003.eccentric_slope_ratio, m.thelen2003.vmax_activation_dependence), (0.3, 1.8, 2.0, 0.75), "{}: arm26's Thelen defaults", m.name);
+        let t = Thelen2003::new(v.hill, v.thelen2003, 0.01);
+        let shortening = -0.25 / (0.5 + 0.25 / af);
+        let vn = t.dlcen(0.5, 1.0, 0.25);
+        assert!((vn - shortening).abs() < 1e-12, "{}: ṽ = {vn}, expected {shortening}", m.name);
+        assert!((t.afalfv_for(0.5, 1.0, vn) - 0.25).abs() < 1e-12, "{}", m.name);
+        let lengthening = 0.2 / (1.0 * (1.0 + 1.0 / af) * (flen - 1.2) / (flen - 1.0));
+        let vn = t.dlcen(1.0, 1.0, 1.2);
+        assert!((vn - lengthening).abs() < 1e-12, "{}: ṽ = {vn}, expected {lengthening}", m.name);
+        assert!((t.afalfv_for(1.0, 1.0, vn) - 1.2).abs() < 1e-12, "{}", m.name);
+        assert_eq!(v.hill, m.hill, "{}: the curves leave the Hill parameters alone", m.name);
+    }
+}
+
 /// `synth-session --truth-muscle-model`: the true subject's muscles follow
 /// the named contraction model (a session from "another simulator"), all
 /// else the benchmark subject's.

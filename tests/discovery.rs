@@ -64,7 +64,7 @@ fn discovery_names_hidden_effects_blind_and_nothing_on_controls() {
 /// effect" (the control's expected answer, issue 9), with the misfit taken
 /// up by the fitted muscle curves — the structural candidate — and not by a
 /// dynamometer-side effect (before it, seed 1 named `torque_offset`, held-out
-/// gain 35 %). About 70 s.
+/// gain 35 %). About 90 s.
 #[test]
 fn a_session_from_other_muscles_gets_its_curves_recalibrated_not_an_effect() {
     use brachium::fitting::discovery::Effect;
@@ -78,6 +78,30 @@ fn a_session_from_other_muscles_gets_its_curves_recalibrated_not_an_effect() {
     assert_eq!(d.answer, Answer::NoMissingEffect, "De Groote control answered {}", case.answer);
     assert_eq!(d.structure, vec![Effect::MuscleCurves]);
     // The recalibrated curves close most of the structural misfit on the
-    // never-fitted validation trials (measured 4.616 → 3.151 N m).
-    assert!(case.validation_rmse.1 < 0.8 * case.validation_rmse.0, "validation RMSE {:.3} → {:.3} N m", case.validation_rmse.0, case.validation_rmse.1);
+    // never-fitted validation trials (measured 4.616 → 1.579 N m with the
+    // eccentric slope and V_max's activation dependence among them; 1.979
+    // without).
+    assert!(case.validation_rmse.1 < 0.45 * case.validation_rmse.0, "validation RMSE {:.3} → {:.3} N m", case.validation_rmse.0, case.validation_rmse.1);
+}
+
+/// History hidden in a session from De Groote muscles: the curves are
+/// recalibrated first, then history is named on them (before the eccentric
+/// slope and V_max's activation dependence were among the curves, history
+/// gained 23.5 % with z 1.58 and the answer was "no missing effect"). Its
+/// shortening constant is not asserted: on curves that only approximate
+/// De Groote's it trades with them. About 140 s.
+#[test]
+fn history_in_a_session_from_other_muscles_is_named_after_the_curves() {
+    use brachium::fitting::discovery::Effect;
+    use brachium::model::ContractionModel;
+    let model = Model::load(root("models/arm26")).unwrap();
+    let h = hidden_effects(&["history"]).remove(0);
+    let dir = std::env::temp_dir().join(format!("brachium_discovery_{}_degroote_history", std::process::id()));
+    let (case, d) = run_case(&model, &h, 1, &dir, &DiscoveryOptions::default(), Some(ContractionModel::DeGroote2016)).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    println!("De Groote history: {} ({:.1} s); validation RMSE {:.3} → {:.3} N m", case.answer, case.seconds, case.validation_rmse.0, case.validation_rmse.1);
+    assert_eq!(case.answer, "history", "De Groote history session answered {}", case.answer);
+    assert_eq!(d.structure, vec![Effect::MuscleCurves]);
+    // Measured 5.040 → 1.518 N m.
+    assert!(case.validation_rmse.1 < 0.4 * case.validation_rmse.0, "validation RMSE {:.3} → {:.3} N m", case.validation_rmse.0, case.validation_rmse.1);
 }

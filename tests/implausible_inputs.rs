@@ -40,6 +40,11 @@ fn impossible_model_values_are_refused_by_field() {
     // A negative Thelen passive shape factor.
     let e = model_error("toml", "kshape_passive = 4.0", "kshape_passive = -1e300");
     assert!(e.contains("kshape_passive"), "{e}");
+    // ρ of Thelen eq 6 above 1: V_max would turn negative at low activation.
+    let e = model_error("toml", "flen = 1.8", "flen = 1.8\nvmax_activation_dependence = 1.5");
+    assert!(e.contains("thelen2003.vmax_activation_dependence") && e.contains("0–1"), "{e}");
+    let e = model_error("toml", "flen = 1.8", "flen = 1.8\neccentric_slope_ratio = 0.0");
+    assert!(e.contains("thelen2003.eccentric_slope_ratio") && e.contains("not positive"), "{e}");
     // `1,5` typed for 1.5 makes a location of four numbers: toml would drop the fourth silently.
     let e = model_error("toml", "location = [-0.039235, ", "location = [-0.039235, 1,5, ");
     assert!(e.contains("expected 3 numbers, found 5") && e.contains("line 300"), "{e}");

@@ -264,6 +264,20 @@ impl CalibrationConfig {
                     "give the EMG floor as an absolute fraction of the MVC amplitude within [0, 0.5), e.g. [0, 0.1], relative = false",
                 ));
             }
+            if p.name == Parameter::VmaxActivationDependence {
+                // ρ of Thelen eq 6 must stay within 0–1 for every MTC the parameter reaches.
+                let members = model.members(&p.group);
+                let highest =
+                    model.mtcs.iter().zip(&members).filter(|(_, m)| **m).map(|(m, _)| if p.relative { p.range[1] * m.thelen2003.vmax_activation_dependence } else { p.range[1] }).fold(0.0, f64::max);
+                if (!p.relative && p.range[0] < 0.0) || highest > 1.0 {
+                    return Err(Error::invalid(
+                        label,
+                        format!("{field}.range"),
+                        format!("{:?}{} reaches ρ = {highest:.3}", p.range, if p.relative { " (relative)" } else { "" }),
+                        "keep ρ within 0–1 (relative to Thelen's 0.75: at most [0.001, 1.33])",
+                    ));
+                }
+            }
             if let Some(s) = p.start
                 && !(s >= p.range[0] && s <= p.range[1])
             {

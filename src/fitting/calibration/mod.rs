@@ -182,6 +182,8 @@ impl ParameterSet {
                         Parameter::ActiveWidth => v.thelen2003.kshape_active = scale(m.thelen2003.kshape_active),
                         Parameter::TendonStrain => v.thelen2003.fmax_tendon_strain = scale(m.thelen2003.fmax_tendon_strain),
                         Parameter::ForceVelocityShape => v.thelen2003.af = scale(m.thelen2003.af),
+                        Parameter::EccentricSlope => v.thelen2003.eccentric_slope_ratio = scale(m.thelen2003.eccentric_slope_ratio),
+                        Parameter::VmaxActivationDependence => v.thelen2003.vmax_activation_dependence = scale(m.thelen2003.vmax_activation_dependence),
                         Parameter::HistoryShortening | Parameter::HistoryStretch => {
                             let h = v.effects.history.get_or_insert(HistoryParams {
                                 k_shortening: 0.0,

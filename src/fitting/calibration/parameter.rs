@@ -27,6 +27,16 @@ pub enum Parameter {
     /// relative): a flatter or more curved concentric force–velocity curve.
     #[serde(rename = "force_velocity_shape")]
     ForceVelocityShape,
+    /// Ratio κ of the lengthening to the shortening force–velocity slope at
+    /// isometric (Thelen 2003 eq 7's 2, `eccentric_slope_ratio`; per group;
+    /// usually relative): the eccentric branch steeper or flatter than Thelen's.
+    #[serde(rename = "force_velocity_eccentric_slope")]
+    EccentricSlope,
+    /// How much V_max falls with activation, ρ in Thelen 2003 eq 6's
+    /// (1 − ρ) + ρ a (`vmax_activation_dependence`, 0.75; per group; usually
+    /// relative, 0 = the same V_max at every activation).
+    #[serde(rename = "force_velocity_activation_dependence")]
+    VmaxActivationDependence,
     /// Buchanan's electromechanical delay d (s).
     #[serde(rename = "delay")]
     Delay,
@@ -88,13 +98,15 @@ pub enum Parameter {
 
 impl Parameter {
     /// Every parameter, in a fixed order.
-    pub const ALL: [Parameter; 25] = [
+    pub const ALL: [Parameter; 27] = [
         Parameter::Strength,
         Parameter::TendonSlackLength,
         Parameter::OptimalFiberLength,
         Parameter::ActiveWidth,
         Parameter::TendonStrain,
         Parameter::ForceVelocityShape,
+        Parameter::EccentricSlope,
+        Parameter::VmaxActivationDependence,
         Parameter::Delay,
         Parameter::Gamma1,
         Parameter::Gamma2,
@@ -126,6 +138,8 @@ impl Parameter {
             P::ActiveWidth => "active_force_length_width",
             P::TendonStrain => "tendon_strain",
             P::ForceVelocityShape => "force_velocity_shape",
+            P::EccentricSlope => "force_velocity_eccentric_slope",
+            P::VmaxActivationDependence => "force_velocity_activation_dependence",
             P::Delay => "delay",
             P::Gamma1 => "gamma1",
             P::Gamma2 => "gamma2",

@@ -235,15 +235,24 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
         // parameters the curves do not bend the baseline of a session whose
         // misfit an effect explains better (the width in the baseline kept
         // the history session's improved model in the bent basin, gap
-        // closed 48 %).
+        // closed 48 %). The eccentric slope: Thelen's eq 7 ties the
+        // lengthening branch's slope at isometric to twice the shortening
+        // one's, De Groote's smooth f_V has them equal; with A_f alone the
+        // recalibration drove A_f and ε₀ᵀ to their bounds and left the
+        // ramp-in-stretch trials at 3.1–3.2 N m (seed-1 control). The
+        // activation dependence of V_max: Thelen's eq 6 slows a
+        // half-activated muscle's V_max to 62.5 %, De Groote's does not;
+        // freed, it went to ρ ≈ 0 and the validation RMSE fell 1.90 → 1.57 N m.
         Candidate {
             effect: Effect::MuscleCurves,
-            description: "the fitted muscles' own curves unlike the data's (another simulator's or the subject's), not an effect: Thelen 2003's active force–length width γ per group, tendon strain ε₀ᵀ and force–velocity shape A_f",
+            description: "the fitted muscles' own curves unlike the data's (another simulator's or the subject's), not an effect: Thelen 2003's active force–length width γ per group, tendon strain ε₀ᵀ, force–velocity shape A_f and the eccentric slope ratio κ",
             parameters: vec![
                 ParameterSpec { name: Parameter::ActiveWidth, group: "flexors".into(), range: [0.15, 2.0], relative: true, start: Some(1.0) },
                 ParameterSpec { name: Parameter::ActiveWidth, group: "extensors".into(), range: [0.15, 2.0], relative: true, start: Some(1.0) },
                 ParameterSpec { name: Parameter::TendonStrain, group: "all".into(), range: [0.5, 3.0], relative: true, start: Some(1.0) },
                 ParameterSpec { name: Parameter::ForceVelocityShape, group: "all".into(), range: [0.4, 3.0], relative: true, start: Some(1.0) },
+                ParameterSpec { name: Parameter::EccentricSlope, group: "all".into(), range: [0.2, 3.0], relative: true, start: Some(1.0) },
+                ParameterSpec { name: Parameter::VmaxActivationDependence, group: "all".into(), range: [1e-3, 1.3], relative: true, start: Some(1.0) },
             ],
             needs_session_time: false,
             absorbed_by: &[],

@@ -19,6 +19,18 @@ use crate::fitting::calibration::ReplayTrial;
 use crate::fitting::calibration::{Objective, ParameterSet};
 use crate::model::Model;
 
+/// Directions of the normal matrix (unit-norm columns) whose singular value is
+/// below this fraction of the largest are not determined by the data and are
+/// left out of every fold's refit. Measured: after the muscles' curves were
+/// recalibrated on a session from De Groote muscles, two directions sat at
+/// 4–6 × 10⁻⁶ of the largest (the curves' scales trading with l_opt and
+/// l_ts), the others at ≥ 1.1 × 10⁻³ (one candidate's column at 1.8 × 10⁻⁴);
+/// with them in (at 10⁻⁸) leaving one trial out swung the refit along them
+/// and every candidate of the next round screened at −83 % to −17 000 %.
+/// Without the curves, the baseline's and the effects' smallest were
+/// ≥ 4.8 × 10⁻³ of the largest.
+pub const RELATIVE_RANK_TOLERANCE: f64 = 1e-4;
+
 /// Held-out errors of one fitted model.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HeldOut {
@@ -54,6 +66,9 @@ pub struct Linearisation {
     pub residuals: Vec<Vec<f64>>,
     /// Per parameter, per trial: ∂r_k/∂θ.
     pub columns: Vec<Vec<Vec<f64>>>,
+    /// Per parameter, the shifts from this point that stay inside its
+    /// bounds: [lower − θ, upper − θ].
+    pub limits: Vec<[f64; 2]>,
 }
 
 /// Residuals and Jacobian of `trials` at `x` (forward differences of 1e-4 of
@@ -71,16 +86,84 @@ pub fn linearise(model: &Model, params: &ParameterSet, trials: &[ReplayTrial], x
         let r = blocks(&objective, &xp)?;
         columns.push(r.iter().zip(&r0).map(|(a, b)| a.iter().zip(b).map(|(u, v)| (u - v) / h).collect()).collect());
     }
-    Some(Linearisation { residuals: r0, columns })
+    let limits = bounds.iter().zip(x).map(|(b, v)| [b[0] - v, b[1] - v]).collect();
+    Some(Linearisation { residuals: r0, columns, limits })
 }
 
 impl Linearisation {
+    /// A fold's refit step inside the bounds, by an active set as the
+    /// bounded refit would: solve for the free parameters; the one that
+    /// leaves its bounds furthest (relative to its step) is held on that
+    /// bound, its share moved to the right-hand side, and the rest re-solved,
+    /// until every step is inside. Without the bounds, a candidate screened
+    /// at "off" on its lower bound (a fatigue rate of 0) took negative values
+    /// in every fold, and a fold of the muscles' curves from De Groote
+    /// sessions (six scales that trade with each other) stepped far outside
+    /// the ranges: a held-out "gain" of −298 % for a recalibration that
+    /// lowered the validation RMSE 5.50 → 1.61 N m. (Shortening the whole
+    /// step to the first bound instead lost the seed-3 torque offset: its
+    /// drift, bounded at ±0.005 N m/s, cut the offset's step too.)
+    fn bounded_step(&self, subset: &[usize], scale: &[f64], g: &DMatrix<f64>, b: &DVector<f64>, solve: &dyn Fn(DMatrix<f64>, DVector<f64>) -> DVector<f64>) -> DVector<f64> {
+        let p = subset.len();
+        let mut delta = DVector::zeros(p);
+        let mut free: Vec<usize> = (0..p).filter(|&a| scale[a].is_finite()).collect();
+        // Held parameters' steps, in the unit-norm coordinates.
+        let mut held: Vec<(usize, f64)> = Vec::new();
+        while !free.is_empty() {
+            let mut rhs = b.select_rows(&free);
+            for (i, &a) in free.iter().enumerate() {
+                rhs[i] += held.iter().map(|&(h, d)| g[(a, h)] * d).sum::<f64>();
+            }
+            let step = solve(g.select_rows(&free).select_columns(&free), rhs);
+            // The worst violation: how far outside its bound, as a fraction of its step.
+            let mut worst: Option<(usize, f64, f64)> = None;
+            for (i, &a) in free.iter().enumerate() {
+                let (d, lim) = (step[i] / scale[a], self.limits[subset[a]]);
+                let bound = if d > lim[1] {
+                    lim[1]
+                } else if d < lim[0] {
+                    lim[0]
+                } else {
+                    continue;
+                };
+                if !bound.is_finite() {
+                    continue;
+                }
+                let excess = (d - bound).abs() / d.abs().max(f64::MIN_POSITIVE);
+                if worst.is_none_or(|w| excess > w.2) {
+                    worst = Some((i, bound * scale[a], excess));
+                }
+            }
+            match worst {
+                Some((i, at_bound, _)) => {
+                    held.push((free[i], at_bound));
+                    free.remove(i);
+                }
+                None => {
+                    for (i, &a) in free.iter().enumerate() {
+                        delta[a] = step[i];
+                    }
+                    break;
+                }
+            }
+        }
+        for &(a, d) in &held {
+            delta[a] = d;
+        }
+        delta
+    }
+
     /// Leave-one-trial-out errors of the model whose free parameters are the
     /// columns `subset` of this linearisation; `fitted[k]` says whether trial
     /// k takes part in the fit. Each fold's refit is the Gauss–Newton step
     /// from this point with trial k left out; directions the data do not
-    /// determine (singular values below 1e-8 of the largest, columns scaled
-    /// to unit norm) are left out of it.
+    /// determine (singular values below [`RELATIVE_RANK_TOLERANCE`] of the
+    /// largest, columns scaled to unit norm) are left out of it, and the step stays inside every
+    /// parameter's bounds ([`Self::bounded_step`]). Without the bounds, a fold of a nearly unidentified model
+    /// (the muscles' curves from De Groote sessions, six scales that trade
+    /// with each other) stepped far outside the parameter ranges and its
+    /// left-out trial's error exploded: a held-out "gain" of −298 % for a
+    /// recalibration that lowered the validation RMSE 5.50 → 1.61 N m.
     pub fn held_out(&self, subset: &[usize], fitted: &[bool]) -> HeldOut {
         let p = subset.len();
         // Unit-norm columns, so parameters of any unit compare; a column
@@ -112,7 +195,7 @@ impl Linearisation {
         let solve = |g: DMatrix<f64>, b: DVector<f64>| -> DVector<f64> {
             nalgebra::linalg::SVD::try_new(g, true, true, 1e-14, 500)
                 .and_then(|svd| {
-                    let tol = 1e-8 * svd.singular_values.max();
+                    let tol = RELATIVE_RANK_TOLERANCE * svd.singular_values.max();
                     svd.solve(&(-b), tol).ok()
                 })
                 .filter(|d| d.iter().all(|v| v.is_finite()))
@@ -124,7 +207,7 @@ impl Linearisation {
         let mut shifts: Vec<Vec<f64>> = Vec::new();
         for k in 0..nt {
             let (g, b) = if fitted[k] { (&g_all - &gk[k], &b_all - &bk[k]) } else { (g_all.clone(), b_all.clone()) };
-            let delta = solve(g, b);
+            let delta = self.bounded_step(subset, &scale, &g, &b, &solve);
             let e: f64 = r0[k].iter().enumerate().map(|(i, rv)| (rv + (0..p).map(|a| cols[a][k][i] * delta[a]).sum::<f64>()).powi(2)).sum();
             errors.push(e);
             if fitted[k] {

@@ -95,7 +95,7 @@ fn off_values(c: &Candidate) -> Vec<f64> {
         .map(|p| match p.name {
             Parameter::ShapeFactor => p.start.unwrap_or(-0.1),
             // Relative to the model's own curve: "off" is the scale 1.
-            Parameter::ActiveWidth | Parameter::TendonStrain | Parameter::ForceVelocityShape => 1.0,
+            Parameter::ActiveWidth | Parameter::TendonStrain | Parameter::ForceVelocityShape | Parameter::EccentricSlope | Parameter::VmaxActivationDependence => 1.0,
             Parameter::TauAct | Parameter::TauDeact => p.range[0],
             _ => 0.0f64.clamp(p.range[0], p.range[1]),
         })
@@ -169,7 +169,13 @@ impl<'a> Selection<'a> {
                 // control it screened at 0.8 %, gained 1.0 % and doubled the
                 // session's time).
                 let below_screen = (round > 0 || c.structural) && s.screen.gain < self.options.later_round_min_screen;
-                if (rank >= self.options.screened || below_screen) && c.effect != Effect::Delay {
+                // Once the curves are taken every candidate is recalibrated:
+                // linearised at recalibrated curves from De Groote sessions,
+                // one trial's residual jumped under the finite differences
+                // and the screening said −13 % to −11 000 % for effects
+                // whose recalibration then gained 76 % (the hidden
+                // activation dynamics, τ_deact 0.102 s).
+                if (rank >= self.options.screened || below_screen) && c.effect != Effect::Delay && structure.is_empty() {
                     tests.push(untested(c, round, s.screen, &current));
                     continue;
                 }

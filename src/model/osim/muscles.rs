@@ -109,6 +109,8 @@ fn thelen<'a>(ctx: &Ctx<'a>, f: Node<'a, 'a>) -> Result<(Thelen2003Curves, First
         kshape_passive: ctx.f64_or(f, "KshapePassive", d.kshape_passive)?,
         af: ctx.f64_or(f, "Af", d.af)?,
         flen: ctx.f64_or(f, "Flen", d.flen)?,
+        eccentric_slope_ratio: d.eccentric_slope_ratio,
+        vmax_activation_dependence: d.vmax_activation_dependence,
     };
     let a = FirstOrderActivation {
         tau_act: ctx.f64_or(f, "activation_time_constant", 0.015)?,

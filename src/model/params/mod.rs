@@ -127,8 +127,18 @@ pub fn check_blocks(p: &ContractionParams, thelen: &Option<Thelen2003Curves>, mi
                 ("kshape_passive", t.kshape_passive),
                 ("af", t.af),
                 ("flen", t.flen - 1.0),
+                ("eccentric_slope_ratio", t.eccentric_slope_ratio),
             ],
         )?;
+        let rho = t.vmax_activation_dependence;
+        if !(0.0..=1.0).contains(&rho) {
+            return Err(Error::invalid(
+                file,
+                format!("{prefix}.thelen2003.vmax_activation_dependence"),
+                format!("{rho} is outside 0–1"),
+                "give ρ within 0–1 (Thelen 2003 eq 6's 0.75; above 1 the maximum velocity turns negative at low activation)",
+            ));
+        }
     }
     if let Some(m) = millard {
         check_numbers(m, file, &format!("{prefix}.millard2012"))?;
@@ -194,12 +204,55 @@ pub struct Thelen2003Curves {
     pub af: f64,
     /// Maximum normalised lengthening force F_len.
     pub flen: f64,
+    /// Ratio κ of the force–velocity slopes at isometric, lengthening to
+    /// shortening: Thelen 2003 eq 7's factor 2 in b = (2 + 2/A_f)(…) = κ(1 + 1/A_f)(…)
+    /// (Katz 1939, J Physiol 96:45, measured the lengthening slope steeper than
+    /// the shortening one). Thelen's 2 unless the file (or a calibration) sets it;
+    /// OpenSim has no such property.
+    #[serde(default = "thelen_eccentric_slope_ratio", skip_serializing_if = "is_thelen_eccentric_slope_ratio")]
+    pub eccentric_slope_ratio: f64,
+    /// How much the maximum shortening velocity falls with activation, ρ in
+    /// Thelen 2003 eq 6's (1 − ρ) + ρ a = 0.25 + 0.75 a (ρ = 0: the same
+    /// V_max at every activation, as in De Groote 2016). Thelen's 0.75 unless set.
+    #[serde(default = "thelen_vmax_activation_dependence", skip_serializing_if = "is_thelen_vmax_activation_dependence")]
+    pub vmax_activation_dependence: f64,
+}
+
+/// Thelen 2003 eq 6's ρ = 0.75.
+pub const THELEN_VMAX_ACTIVATION_DEPENDENCE: f64 = 0.75;
+
+fn thelen_vmax_activation_dependence() -> f64 {
+    THELEN_VMAX_ACTIVATION_DEPENDENCE
+}
+
+fn is_thelen_vmax_activation_dependence(r: &f64) -> bool {
+    *r == THELEN_VMAX_ACTIVATION_DEPENDENCE
+}
+
+/// Thelen 2003 eq 7's κ = 2.
+pub const THELEN_ECCENTRIC_SLOPE_RATIO: f64 = 2.0;
+
+fn thelen_eccentric_slope_ratio() -> f64 {
+    THELEN_ECCENTRIC_SLOPE_RATIO
+}
+
+fn is_thelen_eccentric_slope_ratio(k: &f64) -> bool {
+    *k == THELEN_ECCENTRIC_SLOPE_RATIO
 }
 
 impl Default for Thelen2003Curves {
     /// OpenSim 4 constructor defaults (`Thelen2003Muscle.cpp`).
     fn default() -> Self {
-        Self { fmax_tendon_strain: 0.04, fmax_muscle_strain: 0.6, kshape_active: 0.45, kshape_passive: 5.0, af: 0.25, flen: 1.4 }
+        Self {
+            fmax_tendon_strain: 0.04,
+            fmax_muscle_strain: 0.6,
+            kshape_active: 0.45,
+            kshape_passive: 5.0,
+            af: 0.25,
+            flen: 1.4,
+            eccentric_slope_ratio: THELEN_ECCENTRIC_SLOPE_RATIO,
+            vmax_activation_dependence: THELEN_VMAX_ACTIVATION_DEPENDENCE,
+        }
     }
 }
 

@@ -99,16 +99,23 @@ impl Thelen2003 {
         if lcen > 1.0 { k / e0 * (k * (lcen - 1.0) / e0).exp() / self.passive_denominator } else { 0.0 }
     }
 
+    /// Thelen eq 6's activation scaling of V_max, (1 − ρ) + ρ a (ρ = 0.75: 0.25 + 0.75 a).
+    fn vmax_scale(&self, a: f64) -> f64 {
+        let rho = self.curves.vmax_activation_dependence;
+        (1.0 - rho) + rho * a
+    }
+
     /// Normalised fibre velocity from a·f_L·f_V (Thelen eqs 6–7, OpenSim's `calcdlceN`).
     pub fn dlcen(&self, a: f64, fal: f64, afalfv: f64) -> f64 {
-        let (af, flen) = (self.curves.af, self.curves.flen);
+        let (af, flen, kappa) = (self.curves.af, self.curves.flen, self.curves.eccentric_slope_ratio);
         let afl = a * fal;
         let fm = afalfv;
         let asy_c = 0.0;
         let asy_e = afl * flen;
         let thresh = FV_EXTRAPOLATION_THRESHOLD;
-        let b_of = |fm: f64| -> (f64, f64) { if fm <= afl { (afl + fm / af, 1.0 / af) } else { ((2.0 + 2.0 / af) * (afl * flen - fm) / (flen - 1.0), -(2.0 + 2.0 / af) / (flen - 1.0)) } };
-        let g = 0.25 + 0.75 * a;
+        let b_of =
+            |fm: f64| -> (f64, f64) { if fm <= afl { (afl + fm / af, 1.0 / af) } else { (kappa * (1.0 + 1.0 / af) * (afl * flen - fm) / (flen - 1.0), -kappa * (1.0 + 1.0 / af) / (flen - 1.0)) } };
+        let g = self.vmax_scale(a);
         if fm > asy_c && fm < asy_e * thresh {
             let (b, _) = b_of(fm);
             g * (fm - afl) / b
@@ -127,9 +134,10 @@ impl Thelen2003 {
     pub fn afalfv_for(&self, a: f64, fal: f64, vn: f64) -> f64 {
         let (af, flen) = (self.curves.af, self.curves.flen);
         let afl = a * fal;
-        let g = 0.25 + 0.75 * a;
-        // Eq 7's slope factor above isometric: b = c (a f_L f_len − f_M).
-        let c = (2.0 + 2.0 / af) / (flen - 1.0);
+        let g = self.vmax_scale(a);
+        // Eq 7's slope factor above isometric: b = c (a f_L f_len − f_M), with
+        // Thelen's 2 + 2/A_f as κ(1 + 1/A_f).
+        let c = self.curves.eccentric_slope_ratio * (1.0 + 1.0 / af) / (flen - 1.0);
         let fm_e = FV_EXTRAPOLATION_THRESHOLD * afl * flen;
         // The velocities where the curve turns linear: −g at f_M = 0, v_e at f_M = fm_e.
         let v_e = g * (fm_e - afl) / (c * (afl * flen - fm_e));
