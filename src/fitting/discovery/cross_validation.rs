@@ -21,14 +21,14 @@ use crate::model::Model;
 
 /// Directions of the normal matrix (unit-norm columns) whose singular value is
 /// below this fraction of the largest are not determined by the data and are
-/// left out of every fold's refit. Measured: after the muscles' curves were
-/// recalibrated on a session from De Groote muscles, two directions sat at
-/// 4–6 × 10⁻⁶ of the largest (the curves' scales trading with l_opt and
-/// l_ts), the others at ≥ 1.1 × 10⁻³ (one candidate's column at 1.8 × 10⁻⁴);
-/// with them in (at 10⁻⁸) leaving one trial out swung the refit along them
-/// and every candidate of the next round screened at −83 % to −17 000 %.
-/// Without the curves, the baseline's and the effects' smallest were
-/// ≥ 4.8 × 10⁻³ of the largest.
+/// left out of every fold's refit (10⁻⁸ before). Measured: after the muscles'
+/// curves were recalibrated on a session from De Groote muscles, two
+/// directions sat at 4–6 × 10⁻⁶ of the largest (the curves' scales trading
+/// with l_opt and l_ts), the others at ≥ 1.1 × 10⁻³ (one candidate's column
+/// at 1.8 × 10⁻⁴); a fold's step along the first two is the linearisation's,
+/// not the data's. Without the curves, the baseline's and the effects'
+/// smallest were ≥ 4.8 × 10⁻³ of the largest: the tolerance changes only
+/// fits with the curves in them.
 pub const RELATIVE_RANK_TOLERANCE: f64 = 1e-4;
 
 /// Held-out errors of one fitted model.
@@ -158,12 +158,8 @@ impl Linearisation {
     /// k takes part in the fit. Each fold's refit is the Gauss–Newton step
     /// from this point with trial k left out; directions the data do not
     /// determine (singular values below [`RELATIVE_RANK_TOLERANCE`] of the
-    /// largest, columns scaled to unit norm) are left out of it, and the step stays inside every
-    /// parameter's bounds ([`Self::bounded_step`]). Without the bounds, a fold of a nearly unidentified model
-    /// (the muscles' curves from De Groote sessions, six scales that trade
-    /// with each other) stepped far outside the parameter ranges and its
-    /// left-out trial's error exploded: a held-out "gain" of −298 % for a
-    /// recalibration that lowered the validation RMSE 5.50 → 1.61 N m.
+    /// largest, columns scaled to unit norm) are left out of it, and the
+    /// step stays inside every parameter's bounds ([`Self::bounded_step`]).
     pub fn held_out(&self, subset: &[usize], fitted: &[bool]) -> HeldOut {
         let p = subset.len();
         // Unit-norm columns, so parameters of any unit compare; a column
