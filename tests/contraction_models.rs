@@ -191,16 +191,7 @@ fn thelen_mapped_models_share_the_mtc_scales() {
     // The Hill/Thelen mappings keep F_max and l_opt: each model's isometric force at
     // l_opt with a slack-free tendon and full activation is F_max within its curve shape.
     let h = hill(987.26, 0.0858, 0.0535, 0.0);
-    let c = Thelen2003Curves {
-        fmax_tendon_strain: 0.033,
-        fmax_muscle_strain: 0.6,
-        kshape_active: 0.5,
-        kshape_passive: 4.0,
-        af: 0.3,
-        flen: 1.8,
-        eccentric_slope_ratio: 2.0,
-        vmax_activation_dependence: 0.75,
-    };
+    let c = Thelen2003Curves::arm26();
     let vs = brachium::model::VanSoest1993Params::from_hill(&h, &c);
     assert!((vs.a_rel - 0.3).abs() < 1e-15 && (vs.b_rel - 3.0).abs() < 1e-12);
     // Same half-maximum width as Thelen's Gaussian: 1 − (x/w)² = 0.5 where exp(−x²/γ) = 0.5.

@@ -22,16 +22,7 @@ const MASS: f64 = 3.4e-3;
 
 fn elements(passive: PassiveModel, start: (f64, f64)) -> SiebertElements {
     let hill = HillParameters { max_isometric_force: 987.26, optimal_fiber_length: 0.0858, tendon_slack_length: 0.0535, pennation_angle_at_optimal: 0.0, max_contraction_velocity: 10.0 };
-    let c = Thelen2003Curves {
-        fmax_tendon_strain: 0.033,
-        fmax_muscle_strain: 0.6,
-        kshape_active: 0.5,
-        kshape_passive: 4.0,
-        af: 0.3,
-        flen: 1.8,
-        eccentric_slope_ratio: 2.0,
-        vmax_activation_dependence: 0.75,
-    };
+    let c = Thelen2003Curves::arm26();
     let p = Siebert2008Params::from_hill(&hill, &c, Arrangement::CePe, passive);
     SiebertElements::new(p, hill.max_isometric_force, hill.optimal_fiber_length, start)
 }

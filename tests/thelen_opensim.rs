@@ -18,16 +18,7 @@ fn arm26_thelen(name: &str) -> Thelen2003 {
         _ => unreachable!(),
     };
     let hill = HillParameters { max_isometric_force: fmax, optimal_fiber_length: lopt, tendon_slack_length: lts, pennation_angle_at_optimal: penn, max_contraction_velocity: 10.0 };
-    let curves = Thelen2003Curves {
-        fmax_tendon_strain: 0.033,
-        fmax_muscle_strain: 0.6,
-        kshape_active: 0.5,
-        kshape_passive: 4.0,
-        af: 0.3,
-        flen: 1.8,
-        eccentric_slope_ratio: 2.0,
-        vmax_activation_dependence: 0.75,
-    };
+    let curves = Thelen2003Curves::arm26();
     Thelen2003::new(hill, curves, 0.01)
 }
 

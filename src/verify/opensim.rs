@@ -99,16 +99,7 @@ fn geometry(m: &Model, out: &mut Vec<Check>) -> Result<()> {
 }
 
 fn thelen(out: &mut Vec<Check>) -> Result<()> {
-    let curves = Thelen2003Curves {
-        fmax_tendon_strain: 0.033,
-        fmax_muscle_strain: 0.6,
-        kshape_active: 0.5,
-        kshape_passive: 4.0,
-        af: 0.3,
-        flen: 1.8,
-        eccentric_slope_ratio: 2.0,
-        vmax_activation_dependence: 0.75,
-    };
+    let curves = Thelen2003Curves::arm26();
     let t = Fixture::parse(THELEN_STATES, "thelen2003_states.csv")?;
     let (mut worst_f, mut worst_v): (f64, f64) = (0.0, 0.0);
     for row in &t.rows {

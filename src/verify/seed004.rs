@@ -27,16 +27,7 @@ const SUBSTITUTE: &str = "substitute elements from arm26 BRA (F_max 987 N, l_opt
 
 fn elements(passive: PassiveModel) -> SiebertElements {
     let hill = HillParameters { max_isometric_force: F_MAX, optimal_fiber_length: 0.0858, tendon_slack_length: 0.0535, pennation_angle_at_optimal: 0.0, max_contraction_velocity: 10.0 };
-    let c = Thelen2003Curves {
-        fmax_tendon_strain: 0.033,
-        fmax_muscle_strain: 0.6,
-        kshape_active: 0.5,
-        kshape_passive: 4.0,
-        af: 0.3,
-        flen: 1.8,
-        eccentric_slope_ratio: 2.0,
-        vmax_activation_dependence: 0.75,
-    };
+    let c = Thelen2003Curves::arm26();
     SiebertElements::new(Siebert2008Params::from_hill(&hill, &c, Arrangement::CePe, passive), F_MAX, hill.optimal_fiber_length, (0.0, 0.0))
 }
 

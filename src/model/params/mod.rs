@@ -256,6 +256,14 @@ impl Default for Thelen2003Curves {
     }
 }
 
+impl Thelen2003Curves {
+    /// The curves of OpenSim's arm26 model (`arm26.osim`, every muscle):
+    /// ε₀ᵀ 0.033, k_PE 4, γ 0.5, A_f 0.3, F_len 1.8, Thelen's κ and ρ.
+    pub fn arm26() -> Self {
+        Self { fmax_tendon_strain: 0.033, kshape_active: 0.5, kshape_passive: 4.0, af: 0.3, flen: 1.8, ..Self::default() }
+    }
+}
+
 /// Millard (2012) equilibrium-muscle parameters kept from an OpenSim import
 /// (`Millard2012EquilibriumMuscle`). The Bézier curves themselves use
 /// OpenSim's defaults unless the file overrides them.
