@@ -245,7 +245,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
         // freed, it went to ρ ≈ 0 and the validation RMSE fell 1.90 → 1.57 N m.
         Candidate {
             effect: Effect::MuscleCurves,
-            description: "the fitted muscles' own curves unlike the data's (another simulator's or the subject's), not an effect: Thelen 2003's active force–length width γ per group, tendon strain ε₀ᵀ, force–velocity shape A_f and the eccentric slope ratio κ",
+            description: "the fitted muscles' own curves unlike the data's (another simulator's or the subject's), not an effect: Thelen 2003's active force–length width γ per group, tendon strain ε₀ᵀ, force–velocity shape A_f, the eccentric slope ratio κ and how much V_max falls with activation (ρ)",
             parameters: vec![
                 ParameterSpec { name: Parameter::ActiveWidth, group: "flexors".into(), range: [0.15, 2.0], relative: true, start: Some(1.0) },
                 ParameterSpec { name: Parameter::ActiveWidth, group: "extensors".into(), range: [0.15, 2.0], relative: true, start: Some(1.0) },
