@@ -217,3 +217,48 @@ fn degroote_contractile_element_never_pushes_at_fast_shortening() {
         assert!(out.fiber_velocity >= -h.max_contraction_velocity * h.optimal_fiber_length - 1e-12);
     }
 }
+
+/// A stiff tendon coming off slack under a low activation: the stage
+/// equation's kink at slack length is far sharper than a 2 ms step. The
+/// case is the brachioradialis of a curve recalibration on a De Groote
+/// session (tendon strain 0.5×, f_L width 0.23×, a = 0.05, a 180 °/s
+/// extension lengthening the MTC at 0.56 m/s from a slack tendon), where
+/// Newton's stage solve leapt the fibre 0.10 → 0.67 m (longer than the MTC)
+/// in one step; here at a = 0.04 and 0.8 m/s, where it failed in the fifth
+/// step. Reference: the same integrator at a 200× finer step.
+#[test]
+fn thelen_stiff_tendon_off_slack_at_low_activation_stays_on_the_fine_step_solution() {
+    use brachium::muscle::contraction::thelen2003::Thelen2003;
+    let h = HillParameters { max_isometric_force: 296.6, optimal_fiber_length: 0.17199, tendon_slack_length: 0.132119, pennation_angle_at_optimal: 0.0, max_contraction_velocity: 10.0 };
+    let curves = Thelen2003Curves { fmax_tendon_strain: 0.0165, kshape_active: 0.11577, af: 0.50311, eccentric_slope_ratio: 0.4, vmax_activation_dependence: 0.011573, ..Thelen2003Curves::arm26() };
+    let m = Thelen2003::new(h, curves, 0.01);
+    let (l0, speed, a, dt) = (0.224104, 0.8, 0.04, 2e-3);
+    let run = |step: f64| -> Vec<(f64, f64)> {
+        // From a slack tendon: the recorded fibre length at the start of the ramp.
+        let mut x = 0.11535;
+        let per = (dt / step).round() as usize;
+        (0..40)
+            .map(|k| {
+                let mut out = None;
+                for j in 0..per {
+                    let s = (k * per + j) as f64 * step;
+                    let p = MtcInput { length: l0 + speed * s, speed, activation: a };
+                    let q = MtcInput { length: l0 + speed * (s + step), speed, activation: a };
+                    out = Some(integrate(&m, &p, &q, step, &mut x));
+                }
+                let o = out.unwrap();
+                (o.fiber_length, o.force)
+            })
+            .collect()
+    };
+    let (coarse, fine) = (run(dt), run(dt / 200.0));
+    let mut worst: f64 = 0.0;
+    for (k, ((lc, fc), (_, ff))) in coarse.iter().zip(&fine).enumerate() {
+        let l = l0 + speed * (k + 1) as f64 * dt;
+        assert!(*lc > 0.0 && *lc < l, "step {k}: fibre {lc} m outside (0, MTC length {l} m)");
+        worst = worst.max((fc - ff).abs());
+    }
+    // Measured: 0.048 N (Newton alone: the fibre at 0.76 m in the fifth step).
+    println!("largest force gap to the 200× finer step: {worst:.3} N; final forces {:.3} / {:.3} N", coarse[39].1, fine[39].1);
+    assert!(worst < 0.5, "2 ms steps leave the fine-step solution by {worst} N");
+}

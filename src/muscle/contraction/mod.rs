@@ -162,10 +162,12 @@ fn implicit_stage(model: &dyn Contraction, input: &MtcInput, base: f64, h: f64, 
     let eps = 1e-7 * scale;
     let tol = 1e-11 * scale;
     let mut y = model.clamp(base + h * predicted.unwrap_or_else(|| f(base)));
+    let mut converged = false;
     for _ in 0..30 {
         let fy = f(y);
         let ry = y - base - h * fy;
         if ry.abs() < tol {
+            converged = true;
             break;
         }
         let d = 1.0 - h * (f(y + eps) - fy) / eps;
@@ -176,9 +178,66 @@ fn implicit_stage(model: &dyn Contraction, input: &MtcInput, base: f64, h: f64, 
         // another evaluation to confirm it.
         if (y_new - y).abs() < 1e-15 * scale || (step.abs() < 1e-7 * scale && y_new == y + step) {
             y = y_new;
+            converged = true;
             break;
         }
         y = y_new;
     }
+    if !converged || !y.is_finite() {
+        y = bracketed_stage(model, input, base, h).unwrap_or(y);
+    }
     (y - base) / h
+}
+
+/// The stage equation y = base + h f(y) solved by bracketing, when Newton
+/// did not converge. Newton fails where f has a kink much sharper than the
+/// step: a stiff tendon coming off slack (f_SE is 0 below slack length and
+/// steep above) under a low activation (the fibre's speed per unit force is
+/// 1/(a f_L) large). Measured: with a 0.5× tendon strain and 0.23× f_L width
+/// (a curve recalibration on De Groote sessions), the brachioradialis' fibre
+/// leapt 0.10 → 0.67 m in one 2 ms step of a 180 °/s extension, the tendon
+/// length negative, and one parameter's 10⁻⁴ change moved the trial's
+/// torque by 3 N m. The stage residual g(y) = y − base − h f(y) rises with y
+/// wherever f falls with the fibre length (a longer fibre, a shorter tendon,
+/// less force, a slower lengthening), so a sign change is found by stepping
+/// out from `base` and the root kept by Brent's method; at the lower clamp
+/// with g still positive the clamp is the solution. `None` when no sign
+/// change is found (the caller keeps Newton's last iterate).
+fn bracketed_stage(model: &dyn Contraction, input: &MtcInput, base: f64, h: f64) -> Option<f64> {
+    let g = |y: f64| {
+        let y = model.clamp(y);
+        y - base - h * model.derivative(input, y)
+    };
+    let scale = model.state_scale();
+    let y0 = model.clamp(base);
+    let g0 = g(y0);
+    if !g0.is_finite() {
+        return None;
+    }
+    if g0 == 0.0 {
+        return Some(y0);
+    }
+    let direction = if g0 > 0.0 { -1.0 } else { 1.0 };
+    let mut near = y0;
+    let mut step = 1e-3 * scale;
+    for _ in 0..60 {
+        let far = model.clamp(near + direction * step);
+        let gf = g(far);
+        if !gf.is_finite() {
+            return None;
+        }
+        if gf.signum() != g0.signum() || gf == 0.0 {
+            crate::numerics::fallbacks::note("implicit stage solved by bracketing after Newton failed");
+            let (lo, hi) = if far < near { (far, near) } else { (near, far) };
+            return crate::numerics::brent_root(&g, lo, hi, 1e-13 * scale, "implicit stage").ok().map(|y| model.clamp(y));
+        }
+        if far == near {
+            // Held at the lower clamp with the residual still of one sign: the clamp is the solution.
+            crate::numerics::fallbacks::note("implicit stage held at the state's lower clamp after Newton failed");
+            return Some(far);
+        }
+        near = far;
+        step *= 2.0;
+    }
+    None
 }
