@@ -75,8 +75,7 @@ pub struct DiscoveryOptions {
     pub screened: usize,
     /// After the first round (for the structural candidate, in every
     /// round), candidates whose screened (linearised) held-out gain is below
-    /// this are not recalibrated (the delay always is; once the structural
-    /// candidate has been taken, every candidate is recalibrated).
+    /// this are not recalibrated (the delay always is).
     pub later_round_min_screen: f64,
     /// Effects named at most (forward selection rounds).
     pub max_effects: usize,

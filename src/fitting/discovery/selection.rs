@@ -168,14 +168,16 @@ impl<'a> Selection<'a> {
                 // re-runs every MTC at each evaluation: on the seed-1 clean
                 // control it screened at 0.8 %, gained 1.0 % and doubled the
                 // session's time).
+                // (The same holds after the curves are taken. Linearised at
+                // recalibrated curves from De Groote sessions, the screens
+                // once said −13 % to −11 000 % for effects whose
+                // recalibration then gained 76 %: a failed implicit stage
+                // made one trial's residual jump under the finite
+                // differences. With the stage bracketed, the seed-1 screens
+                // after the curves ranged −9 % to +32 %, and every effect
+                // that was hidden screened ≥ 3 %.)
                 let below_screen = (round > 0 || c.structural) && s.screen.gain < self.options.later_round_min_screen;
-                // Once the curves are taken every candidate is recalibrated:
-                // linearised at recalibrated curves from De Groote sessions,
-                // one trial's residual jumped under the finite differences
-                // and the screening said −13 % to −11 000 % for effects
-                // whose recalibration then gained 76 % (the hidden
-                // activation dynamics, τ_deact 0.102 s).
-                if (rank >= self.options.screened || below_screen) && c.effect != Effect::Delay && structure.is_empty() {
+                if (rank >= self.options.screened || below_screen) && c.effect != Effect::Delay {
                     tests.push(untested(c, round, s.screen, &current));
                     continue;
                 }
