@@ -262,3 +262,42 @@ fn thelen_stiff_tendon_off_slack_at_low_activation_stays_on_the_fine_step_soluti
     println!("largest force gap to the 200× finer step: {worst:.3} N; final forces {:.3} / {:.3} N", coarse[39].1, fine[39].1);
     assert!(worst < 0.5, "2 ms steps leave the fine-step solution by {worst} N");
 }
+
+/// Thelen's closed-form slope ∂l̇_CE/∂l_CE (what the implicit stages'
+/// Newton uses) against central differences of the derivative itself,
+/// over fibre lengths, MTC lengths and activations, pennate and not.
+/// Points where the forward and backward differences disagree (a branch
+/// of eqs 6–7, a slack tendon's kink) are skipped: there the slope is one
+/// side's.
+#[test]
+fn thelen_closed_form_slope_matches_differences_of_the_derivative() {
+    use brachium::muscle::contraction::thelen2003::Thelen2003;
+    let mut checked = 0;
+    for penn in [0.0, 0.3] {
+        let h = hill(624.3, 0.1157, 0.2723, penn);
+        let m = Thelen2003::new(h, Thelen2003Curves::arm26(), 0.01);
+        for a in [0.02, 0.3, 1.0] {
+            for dl in [-0.02, 0.0, 0.01, 0.02] {
+                for speed in [-0.5, 0.0, 0.4] {
+                    let input = MtcInput { length: 0.1157 + 0.2723 + dl, speed, activation: a };
+                    for k in 0..40 {
+                        let x = 0.07 + 0.002 * k as f64;
+                        let (f, slope) = m.derivative_with_slope(&input, x).unwrap();
+                        assert_eq!(f, m.derivative(&input, x), "the derivative itself at x {x}");
+                        let e = 1e-7;
+                        let (fp, fmn) = (m.derivative(&input, x + e), m.derivative(&input, x - e));
+                        let (fwd, bwd) = ((fp - f) / e, (f - fmn) / e);
+                        if (fwd - bwd).abs() > 1e-3 * fwd.abs().max(bwd.abs()).max(1.0) {
+                            continue;
+                        }
+                        let central = (fp - fmn) / (2.0 * e);
+                        assert!((slope - central).abs() <= 1e-4 * central.abs().max(1.0), "a {a} L {} v {speed} x {x}: slope {slope}, differences {central}", input.length);
+                        checked += 1;
+                    }
+                }
+            }
+        }
+    }
+    println!("{checked} points checked");
+    assert!(checked > 1000, "only {checked} smooth points");
+}

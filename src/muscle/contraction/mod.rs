@@ -100,6 +100,14 @@ pub trait Contraction: Send + Sync + std::fmt::Debug {
     fn derivative(&self, input: &MtcInput, x: f64) -> f64 {
         self.evaluate(input, x).0
     }
+    /// The state derivative and its slope ∂ẋ/∂x at `x` (the model clamps
+    /// `x` itself), where the model has the slope in closed form: the
+    /// implicit stages' Newton iterations then evaluate the model once per
+    /// iteration instead of twice. `None`: the integrator differences
+    /// [`Self::derivative`].
+    fn derivative_with_slope(&self, _input: &MtcInput, _x: f64) -> Option<(f64, f64)> {
+        None
+    }
     /// Typical magnitude of the state, for solver tolerances.
     fn state_scale(&self) -> f64 {
         self.hill().optimal_fiber_length.max(1e-6)
@@ -152,7 +160,8 @@ pub fn integrate(model: &dyn Contraction, a: &MtcInput, b: &MtcInput, dt: f64, x
 }
 
 /// Solve k = f(base + h k) for the stage slope k (safeguarded Newton on
-/// y = base + h k, derivative by a one-sided difference; the stage residual
+/// y = base + h k, the derivative the model's closed form
+/// ([`Contraction::derivative_with_slope`]) or else a one-sided difference; the stage residual
 /// is solved to 1e-11 of the state's scale, well below the integration error).
 /// Newton starts from `predicted` (a slope known to be close: the previous
 /// stage's), else from the explicit Euler step.
@@ -164,13 +173,16 @@ fn implicit_stage(model: &dyn Contraction, input: &MtcInput, base: f64, h: f64, 
     let mut y = model.clamp(base + h * predicted.unwrap_or_else(|| f(base)));
     let mut converged = false;
     for _ in 0..30 {
-        let fy = f(y);
+        let (fy, slope) = match model.derivative_with_slope(input, y) {
+            Some((fy, slope)) => (fy, Some(slope)),
+            None => (f(y), None),
+        };
         let ry = y - base - h * fy;
         if ry.abs() < tol {
             converged = true;
             break;
         }
-        let d = 1.0 - h * (f(y + eps) - fy) / eps;
+        let d = 1.0 - h * slope.unwrap_or_else(|| (f(y + eps) - fy) / eps);
         let step = if d.is_finite() && d > 1e-12 { -ry / d } else { -ry };
         let y_new = model.clamp(y + step.clamp(-0.2 * scale, 0.2 * scale));
         // A full Newton step this small leaves an error of order its square

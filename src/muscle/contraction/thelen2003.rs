@@ -286,6 +286,43 @@ impl Contraction for Thelen2003 {
         if lce <= self.min_fiber_length && dlce < 0.0 { 0.0 } else { dlce }
     }
 
+    fn derivative_with_slope(&self, input: &MtcInput, x: f64) -> Option<(f64, f64)> {
+        // `derivative` and its chain rule through eqs 1–3 and the
+        // constant-width pennation: lce cos φ = √(lce² − h²), so
+        // d(lce cos φ)/dlce = 1/cos φ and d(1/cos φ)/dlce = −sin²φ/(lce cos³φ).
+        // The partials of eqs 6–7 (rational, piecewise) are differenced.
+        let h = &self.hill;
+        let (lopt, lts) = (h.optimal_fiber_length, h.tendon_slack_length);
+        let vscale = h.max_contraction_velocity * lopt;
+        let a = self.activation(input.activation);
+        let lce = x.max(self.min_fiber_length);
+        let s = self.height / lce;
+        if s >= 1.0 {
+            return None;
+        }
+        let cosphi = (1.0 - s * s).sqrt();
+        let tl = input.length - lce * cosphi;
+        let (lcen, tln) = (lce / lopt, tl / lts);
+        let (fse, fpe, fal) = (self.fse(tln), self.fpe(lcen), self.fal(lcen));
+        let inv_cos = 1.0 / cosphi;
+        let fm = fse / cosphi - fpe;
+        let v = self.dlcen(a, fal, fm);
+        let dlce = v * h.max_contraction_velocity * lopt;
+        if lce <= self.min_fiber_length && dlce < 0.0 {
+            return Some((0.0, 0.0));
+        }
+        if x < self.min_fiber_length {
+            return Some((dlce, 0.0));
+        }
+        let dfm = self.dfse(tln) * (-inv_cos / lts) * inv_cos - fse * s * s / (lce * cosphi.powi(3)) - self.dfpe(lcen) / lopt;
+        let dfal = -2.0 * (lcen - 1.0) / self.curves.kshape_active * fal / lopt;
+        let ef = 1e-7 * fal.abs().max(1e-12);
+        let em = 1e-7 * fm.abs().max(a * fal).max(1e-12);
+        let dv_dfal = (self.dlcen(a, fal + ef, fm) - v) / ef;
+        let dv_dfm = (self.dlcen(a, fal, fm + em) - v) / em;
+        Some((dlce, (dv_dfal * dfal + dv_dfm * dfm) * vscale))
+    }
+
     fn clamp(&self, x: f64) -> f64 {
         x.max(self.min_fiber_length)
     }
