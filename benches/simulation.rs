@@ -124,12 +124,24 @@ fn calibration_objective(c: &mut Criterion) {
     let config = CalibrationConfig::default_config();
     let replays = prepare(&m, &trials, config.replay_dt_s).unwrap();
     let params = ParameterSet::new(&m, &config);
-    let obj = Objective::new(&m, &params, &replays, true, false);
     let x = params.start();
     let mut g = c.benchmark_group("calibration");
     g.sample_size(20);
-    g.bench_function("objective over 7 trials (25 s of data, 2 ms replay)", |b| b.iter(|| std::hint::black_box(obj.value(&x))));
+    // A fresh objective per evaluation: the objective keeps each MTC's last
+    // replays, and the same point again would be a cache hit.
+    g.bench_function("objective over 7 trials (25 s of data, 2 ms replay)", |b| b.iter(|| std::hint::black_box(Objective::new(&m, &params, &replays, true, false).value(&x))));
+    // Issue 12's figure: the 30-trial discovery session (the benchmark's clean control, seed 1, ~99 s of trials).
+    let none = brachium::fitting::benchmark::hidden_effects(&["none"])[0];
+    let subject = brachium::fitting::synthetic::benchmark_subject(&none, none.default_value, 1).unwrap();
+    let dir30 = std::env::temp_dir().join(format!("brachium_bench_session30_{}", std::process::id()));
+    let paths = write_session(&m, &subject, &brachium::fitting::synthetic::discovery_session(&m, 1), &dir30, true).unwrap();
+    let trials: Vec<_> = paths.iter().map(|p| brachium::protocol::trial::Trial::load(p, &m).unwrap()).collect();
+    for dt in [0.002, 0.004] {
+        let replays = prepare(&m, &trials, dt).unwrap();
+        g.bench_function(format!("objective over 30 trials (99 s of data, {} ms replay)", dt * 1e3), |b| b.iter(|| std::hint::black_box(Objective::new(&m, &params, &replays, true, false).value(&x))));
+    }
     g.finish();
+    let _ = std::fs::remove_dir_all(&dir30);
 }
 
 fn start_up(c: &mut Criterion) {
