@@ -64,7 +64,7 @@ fn discovery_names_hidden_effects_blind_and_nothing_on_controls() {
 /// effect" (the control's expected answer, issue 9), with the misfit taken
 /// up by the fitted muscle curves — the structural candidate — and not by a
 /// dynamometer-side effect (before it, seed 1 named `torque_offset`, held-out
-/// gain 35 %). About 160 s.
+/// gain 35 %). About 85 s.
 #[test]
 fn a_session_from_other_muscles_gets_its_curves_recalibrated_not_an_effect() {
     use brachium::fitting::discovery::Effect;
