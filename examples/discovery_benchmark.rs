@@ -58,7 +58,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 case.validation_rmse.1,
                 case.seconds
             );
-            // Every recalibrated candidate's evidence (all of them when the answer is wrong).
+            // The muscle-model comparison (step 1b), then every recalibrated
+            // candidate's evidence (all of them when the answer is wrong).
+            for t in &d.muscle_model_tests {
+                println!(
+                    "      muscle model {} → {}: held-out gain {:+.3} z {:.2} validation RMSE {:.3} → {:.3} switched {}",
+                    t.from, t.to, t.held_out.gain, t.held_out.z, t.validation_rmse.0, t.validation_rmse.1, t.passes
+                );
+            }
             for t in d.tests.iter().filter(|t| !case.right || t.held_out.is_some()) {
                 println!(
                     "      {:<28} round {} screen {:+.3} held-out {} validation RMSE {:.3} → {:.3} passes {}",

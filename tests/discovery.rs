@@ -60,11 +60,12 @@ fn discovery_names_hidden_effects_blind_and_nothing_on_controls() {
 /// A session from another muscle model: the true subject has De Groote
 /// 2016's muscles (a narrower active force–length curve, another
 /// force–velocity curve, a more compliant tendon), the workflow fits Thelen
-/// 2003's. On the clean control the answer must still be "no missing
-/// effect" (the control's expected answer, issue 9), with the misfit taken
-/// up by the fitted muscle curves — the structural candidate — and not by a
-/// dynamometer-side effect (before it, seed 1 named `torque_offset`, held-out
-/// gain 35 %). About 85 s.
+/// 2003's and may not change the muscle model (`compare_muscle_models`
+/// off: the case of muscles no shipped model matches). On the clean control
+/// the answer must still be "no missing effect" (the control's expected
+/// answer, issue 9), with the misfit taken up by the fitted muscle curves —
+/// the structural candidate — and not by a dynamometer-side effect (before
+/// it, seed 1 named `torque_offset`, held-out gain 35 %). About 85 s.
 #[test]
 fn a_session_from_other_muscles_gets_its_curves_recalibrated_not_an_effect() {
     use brachium::fitting::discovery::Effect;
@@ -72,11 +73,13 @@ fn a_session_from_other_muscles_gets_its_curves_recalibrated_not_an_effect() {
     let model = Model::load(root("models/arm26")).unwrap();
     let h = hidden_effects(&["none"]).remove(0);
     let dir = std::env::temp_dir().join(format!("brachium_discovery_{}_degroote_none", std::process::id()));
-    let (case, d) = run_case(&model, &h, 1, &dir, &DiscoveryOptions::default(), Some(ContractionModel::DeGroote2016)).unwrap();
+    let options = DiscoveryOptions { compare_muscle_models: false, ..Default::default() };
+    let (case, d) = run_case(&model, &h, 1, &dir, &options, Some(ContractionModel::DeGroote2016)).unwrap();
     let _ = std::fs::remove_dir_all(&dir);
     println!("De Groote control: {} ({:.1} s); validation RMSE {:.3} → {:.3} N m", case.answer, case.seconds, case.validation_rmse.0, case.validation_rmse.1);
     assert_eq!(d.answer, Answer::NoMissingEffect, "De Groote control answered {}", case.answer);
     assert_eq!(d.structure, vec![Effect::MuscleCurves]);
+    assert_eq!(d.muscle_model, None);
     // The recalibrated curves close most of the structural misfit on the
     // never-fitted validation trials (measured 4.616 → 1.579 N m with the
     // eccentric slope and V_max's activation dependence among them; 1.979
@@ -84,24 +87,28 @@ fn a_session_from_other_muscles_gets_its_curves_recalibrated_not_an_effect() {
     assert!(case.validation_rmse.1 < 0.45 * case.validation_rmse.0, "validation RMSE {:.3} → {:.3} N m", case.validation_rmse.0, case.validation_rmse.1);
 }
 
-/// History hidden in a session from De Groote muscles: the curves are
-/// recalibrated first, then history is named on them (before the eccentric
-/// slope and V_max's activation dependence were among the curves, history
-/// gained 23.5 % with z 1.58 and the answer was "no missing effect"). Its
-/// shortening constant is not asserted: on curves that only approximate
-/// De Groote's it trades with them. About 140 s.
+/// History hidden in a session from De Groote muscles, discovered with the
+/// default options: step 1b finds that the data's muscles follow De Groote
+/// 2016 better than the model's Thelen 2003 and switches the model (measured:
+/// held-out gain 92 %, z 10), then history is named on De Groote's curves
+/// with its shortening constant within issue 9's 15 % of the hidden −3 m⁻¹
+/// (on Thelen's recalibrated curves it traded with them, and the answer
+/// needed a 15 % bar). About 125 s.
 #[test]
-fn history_in_a_session_from_other_muscles_is_named_after_the_curves() {
-    use brachium::fitting::discovery::Effect;
+fn history_in_a_session_from_other_muscles_is_named_in_the_muscle_model_the_data_follow() {
     use brachium::model::ContractionModel;
     let model = Model::load(root("models/arm26")).unwrap();
     let h = hidden_effects(&["history"]).remove(0);
     let dir = std::env::temp_dir().join(format!("brachium_discovery_{}_degroote_history", std::process::id()));
     let (case, d) = run_case(&model, &h, 1, &dir, &DiscoveryOptions::default(), Some(ContractionModel::DeGroote2016)).unwrap();
     let _ = std::fs::remove_dir_all(&dir);
-    println!("De Groote history: {} ({:.1} s); validation RMSE {:.3} → {:.3} N m", case.answer, case.seconds, case.validation_rmse.0, case.validation_rmse.1);
+    println!("De Groote history: {} ({:.1} s); validation RMSE {:.3} → {:.3} N m; parameter {:?}", case.answer, case.seconds, case.validation_rmse.0, case.validation_rmse.1, case.parameter);
+    assert_eq!(d.muscle_model, Some(ContractionModel::DeGroote2016));
+    assert!(d.structure.is_empty(), "structure {:?}", d.structure);
     assert_eq!(case.answer, "history", "De Groote history session answered {}", case.answer);
-    assert_eq!(d.structure, vec![Effect::MuscleCurves]);
-    // Measured 5.040 → 1.518 N m.
+    assert_eq!(case.parameter_ok, Some(true), "parameter {:?}", case.parameter);
+    // Measured 5.914 → 0.958 N m (the model as given, refitted under the
+    // chosen model's error weights → De Groote's muscles with history);
+    // k_shortening[flexors] −3.03.
     assert!(case.validation_rmse.1 < 0.4 * case.validation_rmse.0, "validation RMSE {:.3} → {:.3} N m", case.validation_rmse.0, case.validation_rmse.1);
 }

@@ -459,6 +459,11 @@ struct DiscoverArgs {
     /// baseline's residuals), every trial alike.
     #[arg(long)]
     unweighted: bool,
+    /// Keep the model's muscle model: do not refit the baseline in the
+    /// other of Thelen 2003 / De Groote 2016 and switch when the data's
+    /// muscles follow it better (discovery's step 1b).
+    #[arg(long)]
+    keep_muscle_model: bool,
 }
 
 /// Write a synthetic measured session (trial sidecars, data and raw EMG CSVs)
@@ -828,7 +833,7 @@ fn calibrate(CalibrateArgs { args, osim }: CalibrateArgs) -> Result<()> {
 }
 
 /// `brachium discover`.
-fn discover(DiscoverArgs { args, envelope, unweighted }: DiscoverArgs) -> Result<()> {
+fn discover(DiscoverArgs { args, envelope, unweighted, keep_muscle_model }: DiscoverArgs) -> Result<()> {
     use brachium::fitting::discovery;
     let envelope = match envelope.as_str() {
         "trial" => None,
@@ -837,7 +842,7 @@ fn discover(DiscoverArgs { args, envelope, unweighted }: DiscoverArgs) -> Result
     // Loaded once, with the chain discovery uses: discover then has nothing to re-process.
     let (m, trials, cfg) = args.load_with_chain(envelope)?;
     let SessionArgs { out, quiet, force, .. } = args;
-    let options = discovery::DiscoveryOptions { envelope, error_model: !unweighted, ..Default::default() };
+    let options = discovery::DiscoveryOptions { envelope, error_model: !unweighted, compare_muscle_models: !keep_muscle_model, ..Default::default() };
     let d = discovery::discover(&m, &trials, &cfg, &options, &|s| {
         if !quiet {
             eprintln!("discover: {s}");
@@ -847,6 +852,9 @@ fn discover(DiscoverArgs { args, envelope, unweighted }: DiscoverArgs) -> Result
     match &d.answer {
         discovery::Answer::NoMissingEffect => out!("no missing effect; wrote {0}/discovery.md and the recalibrated model {0}/model.toml", out.display()),
         a => out!("missing: {}; wrote {1}/discovery.md and {1}/model.toml (with it switched on)", a.label(), out.display()),
+    }
+    if let Some(f) = d.muscle_model {
+        eprintln!("discover: the data's muscles follow {f} better than the model's; the model was switched to it (not an effect, see discovery.md)");
     }
     for e in &d.structure {
         eprintln!("discover: the fitted muscles' curves were recalibrated ({e}); not an effect, see discovery.md");
@@ -902,9 +910,12 @@ fn batch(BatchArgs { manifest, shard, quiet, force }: BatchArgs) -> Result<()> {
                 force,
             }),
             JobKind::Calibrate { session, out, model, config, osim } => calibrate(CalibrateArgs { args: session_args(session, out, model, config), osim: osim.as_ref().map(at) }),
-            JobKind::Discover { session, out, model, config, envelope } => {
-                discover(DiscoverArgs { args: session_args(session, out, model, config), envelope: envelope.clone().unwrap_or_else(|| "sanger2007".into()), unweighted: false })
-            }
+            JobKind::Discover { session, out, model, config, envelope } => discover(DiscoverArgs {
+                args: session_args(session, out, model, config),
+                envelope: envelope.clone().unwrap_or_else(|| "sanger2007".into()),
+                unweighted: false,
+                keep_muscle_model: false,
+            }),
             JobKind::SynthSession { out, effect, seed, noise_nm, model } => synth_session(SynthSessionArgs {
                 out: at(out),
                 model: model.as_ref().map(at).unwrap_or_else(default_model),

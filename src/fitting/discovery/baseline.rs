@@ -1,6 +1,7 @@
 //! Step 1 of discovery: the replays (EMG re-processed with the discovery's
 //! chain), the baseline calibration without any candidate effect, and the
-//! torque error model every later fit is weighted by.
+//! torque error model every later fit is weighted by (fitted after the
+//! muscle model is chosen, [`super::muscle_model`]).
 
 use super::DiscoveryOptions;
 use super::candidates;
@@ -65,35 +66,40 @@ pub(super) fn fitted_trials(base_cfg: &CalibrationConfig, names: &[String]) -> R
     Ok(fitted)
 }
 
-/// The baseline fit. With `options.error_model`, the error model
-/// (DISCOVERY.md §5, the EMG floor) is fitted to the baseline's residuals on
-/// the calibration trials, every step of `replays` weighted by it, and the
-/// baseline refitted from where it ended.
-pub(super) fn fit(
+/// The baseline weighted: with `options.error_model`, the error model
+/// (DISCOVERY.md §5, the EMG floor) is fitted to the residuals of the
+/// unweighted baseline `unweighted` on the calibration trials, every step of
+/// `replays` weighted by it, and the baseline refitted from where it ended.
+pub(super) fn weighted(
     model: &Model,
     replays: &mut [ReplayTrial],
     base_cfg: &CalibrationConfig,
     fitted: &[bool],
+    unweighted: CalibrationResult,
     options: &DiscoveryOptions,
     progress: &dyn Fn(&str),
 ) -> Result<(CalibrationResult, Option<ErrorModel>)> {
-    let baseline = calibrate_replays(model, replays, base_cfg, &|_, _| {})?;
     if !options.error_model {
-        return Ok((baseline, None));
+        return Ok((unweighted, None));
     }
-    let sims = simulate_all(model, replays, base_cfg, &x_of(&baseline))?;
+    let sims = simulate_all(model, replays, base_cfg, &x_of(&unweighted))?;
     let series: Vec<Vec<(f64, f64)>> = replays.iter().zip(&sims).zip(fitted).filter(|(_, f)| **f).map(|((t, s), _)| ErrorModel::samples(t, s).collect()).collect();
-    let Some(em) = ErrorModel::fit_with_noise(&series) else { return Ok((baseline, None)) };
+    let Some(em) = ErrorModel::fit_with_noise(&series) else { return Ok((unweighted, None)) };
     progress(&format!("error model: σ = √({:.3}² + ({:.4}·τ)²) N m; baseline again, weighted", em.additive_nm, em.proportional));
     for (t, s) in replays.iter_mut().zip(&sims) {
         em.apply(t, s);
     }
+    Ok((refit(model, replays, base_cfg, &unweighted)?, Some(em)))
+}
+
+/// `base_cfg` calibrated again on `replays`, started from the fit `from`.
+pub(super) fn refit(model: &Model, replays: &[ReplayTrial], base_cfg: &CalibrationConfig, from: &CalibrationResult) -> Result<CalibrationResult> {
     let mut cfg = base_cfg.clone();
-    for (p, e) in cfg.parameters.iter_mut().zip(&baseline.estimates) {
+    for (p, e) in cfg.parameters.iter_mut().zip(&from.estimates) {
         p.start = Some(e.value.clamp(p.range[0], p.range[1]));
     }
     cfg.annealing.max_evals = 1;
-    Ok((calibrate_replays(model, replays, &cfg, &|_, _| {})?, Some(em)))
+    calibrate_replays(model, replays, &cfg, &|_, _| {})
 }
 
 /// The estimates of a fit, in the configuration's parameter order.

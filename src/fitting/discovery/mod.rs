@@ -13,6 +13,12 @@
 //!    active force (DISCOVERY.md §5) — every step is weighted by 1/σ, every
 //!    trial alike, and the baseline refitted; all later fits and held-out
 //!    errors use these weights (`error_model`, on by default).
+//!
+//!    **Muscle model** ([`muscle_model`]), before the error model: the
+//!    unweighted baseline is refitted in the other published muscle model
+//!    (Thelen 2003 ↔ De Groote 2016, the Hill parameters kept) and the model
+//!    switched when that predicts the held-out trials better by the effects'
+//!    own test — structure, never named missing (`compare_muscle_models`).
 //! 2. **Screening.** One Jacobian of the residuals in the baseline and every
 //!    candidate's parameters at "off" gives, for each candidate, the held-out
 //!    error of its linearised refit ([`cross_validation`]); the most promising
@@ -44,6 +50,7 @@
 pub mod baseline;
 pub mod candidates;
 pub mod cross_validation;
+pub mod muscle_model;
 pub mod phases;
 pub mod report;
 mod selection;
@@ -51,14 +58,15 @@ mod selection;
 use serde::Serialize;
 
 pub use baseline::baseline_config;
-use baseline::{simulate_all, x_of};
+use baseline::{refit, simulate_all, x_of};
 pub use candidates::{Candidate, Effect, candidates};
 use cross_validation::Paired;
+pub use muscle_model::MuscleModelTest;
 use selection::{Current, Forward, Selection};
 
-use super::calibration::{CalibrationConfig, CalibrationResult, ErrorModel, ReplayTrial};
+use super::calibration::{CalibrationConfig, CalibrationResult, ErrorModel, ReplayTrial, calibrate_replays};
 use crate::error::Result;
-use crate::model::Model;
+use crate::model::{ContractionModel, Model};
 use crate::protocol::trial::Trial;
 
 /// Settings of the decision (defaults in [`DiscoveryOptions::default`]).
@@ -97,6 +105,10 @@ pub struct DiscoveryOptions {
     /// unweighted fits read as slowed filter poles, and keeps every other
     /// answer (see the README).
     pub error_model: bool,
+    /// Refit the baseline in the other muscle models of
+    /// [`muscle_model::FAMILIES`] and switch when one passes the effects'
+    /// test (step 1b; on by default).
+    pub compare_muscle_models: bool,
 }
 
 impl Default for DiscoveryOptions {
@@ -138,6 +150,7 @@ impl Default for DiscoveryOptions {
             replay_dt_s: 0.004,
             envelope: Some(crate::emg::ChainPreset::Sanger2007),
             error_model: true,
+            compare_muscle_models: true,
         }
     }
 }
@@ -256,11 +269,15 @@ pub struct Discovery {
     /// Structural candidates taken into the improved model: the fitted
     /// muscles' own curves recalibrated (not effects, not in the answer).
     pub structure: Vec<Effect>,
+    /// The muscle model the improved model was switched to (step 1b), if any.
+    pub muscle_model: Option<ContractionModel>,
+    /// Every other muscle model's baseline against the model as given.
+    pub muscle_model_tests: Vec<MuscleModelTest>,
     /// The decision's settings.
     pub options: DiscoveryOptions,
     /// Baseline parameters (labels).
     pub baseline_parameters: Vec<String>,
-    /// Baseline calibration.
+    /// Baseline calibration of the model as given.
     pub baseline: CalibrationResult,
     /// Every candidate screened or tested, in order.
     pub tests: Vec<CandidateTest>,
@@ -304,13 +321,30 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
     let fitted = baseline::fitted_trials(&base_cfg, &names)?;
     progress("baseline calibration");
     let t_base = std::time::Instant::now();
-    let (baseline, error_model) = baseline::fit(model, &mut replays, &base_cfg, &fitted, options, progress)?;
+    let given = calibrate_replays(model, &replays, &base_cfg, &|_, _| {})?;
+    // 1b. The muscle model the data follow, then the error model on its residuals.
+    let choice = if options.compare_muscle_models {
+        muscle_model::choose(model, &replays, &fitted, &base_cfg, given.clone(), options, progress)?
+    } else {
+        muscle_model::Choice { model: model.clone(), unweighted: given.clone(), switched_to: None, tests: Vec::new() }
+    };
+    let (baseline, error_model) = baseline::weighted(&choice.model, &mut replays, &base_cfg, &fitted, choice.unweighted.clone(), options, progress)?;
+    // The model as given under the same weights: the report's "before".
+    let before = match choice.switched_to {
+        Some(_) if options.error_model => refit(model, &replays, &base_cfg, &given)?,
+        Some(_) => given,
+        None => baseline.clone(),
+    };
     let baseline_s = t_base.elapsed().as_secs_f64();
     // 2–4. Screening, tests and the decision, round by round; then the backward pass.
     let t_tests = std::time::Instant::now();
-    let selection = Selection::new(model, &replays, &fitted, options, base_cfg.buchanan.shape_factor);
+    let used = &choice.model;
+    let selection = Selection::new(used, &replays, &fitted, options, base_cfg.buchanan.shape_factor);
     let start = selection.current(base_cfg.clone(), baseline.clone())?;
-    let baseline_held: f64 = start.held_out.iter().sum();
+    let baseline_held: f64 = match choice.switched_to {
+        Some(_) => Selection::new(model, &replays, &fitted, options, base_cfg.buchanan.shape_factor).held(&base_cfg, &x_of(&before))?.iter().sum(),
+        None => start.held_out.iter().sum(),
+    };
     let mut forward = selection.forward(start, progress)?;
     let mut dropped = None;
     // The backward pass refits the second effect on the baseline: not when a
@@ -330,15 +364,17 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
         progress(&format!("dropped {d}: the other effect alone predicts as well"));
     }
     // 5. Before and after, per trial and per phase.
-    let (series, phase_rows) = compare_fits(model, &replays, &base_cfg, &x_of(&baseline), &current.config, &current.x)?;
+    let (series, phase_rows) = compare_fits((model, &base_cfg, &x_of(&before)), (used, &current.config, &current.x), &replays)?;
     Ok(Discovery {
         answer,
         missing: named,
         structure,
+        muscle_model: choice.switched_to,
+        muscle_model_tests: choice.tests,
         options: *options,
-        baseline_parameters: baseline.estimates.iter().map(|e| e.label.clone()).collect(),
+        baseline_parameters: before.estimates.iter().map(|e| e.label.clone()).collect(),
         held_out: (baseline_held, current.held_out.iter().sum()),
-        baseline,
+        baseline: before,
         tests,
         improved: current.result,
         phases: phase_rows,
@@ -351,9 +387,9 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
 }
 
 /// The four trials whose RMSE fell most, and the residual by phase, before and after.
-fn compare_fits(model: &Model, replays: &[ReplayTrial], cfg0: &CalibrationConfig, x0: &[f64], cfg1: &CalibrationConfig, x1: &[f64]) -> Result<(Vec<TrialSeries>, Vec<phases::PhaseRow>)> {
-    let before = simulate_all(model, replays, cfg0, x0)?;
-    let after = simulate_all(model, replays, cfg1, x1)?;
+fn compare_fits(before: (&Model, &CalibrationConfig, &[f64]), after: (&Model, &CalibrationConfig, &[f64]), replays: &[ReplayTrial]) -> Result<(Vec<TrialSeries>, Vec<phases::PhaseRow>)> {
+    let before = simulate_all(before.0, replays, before.1, before.2)?;
+    let after = simulate_all(after.0, replays, after.1, after.2)?;
     let rmse = |t: &ReplayTrial, a: &[f64]| (t.errors(a).map(|e| e * e).sum::<f64>() / t.scored().max(1) as f64).sqrt();
     let mut order: Vec<(usize, f64)> = replays.iter().enumerate().map(|(i, t)| (i, rmse(t, &before[i]) - rmse(t, &after[i]))).collect();
     order.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
