@@ -202,6 +202,30 @@ fn tendon_strain_and_force_velocity_shape_scale_thelens_curves() {
     }
 }
 
+/// `passive_strain` scales Thelen 2003 eq 2's ε₀ᴹ. Analytic: eq 2,
+/// f_PE = (exp(k_PE (l̃ − 1)/ε₀ᴹ) − 1)/(exp(k_PE) − 1), is 1 exactly at
+/// l̃ = 1 + ε₀ᴹ, so at 1 + 1.5 ε₀ᴹ once the strain is scaled by 1.5, and
+/// (e² − 1)/(e⁴ − 1) = 1/(e² + 1) halfway there at arm26's k_PE = 4.
+#[test]
+fn passive_strain_scales_thelens_passive_curve() {
+    use brachium::fitting::calibration::{Parameter, ParameterSet, ParameterSpec};
+    use brachium::muscle::contraction::thelen2003::Thelen2003;
+    let model = Model::load(root("models/arm26")).unwrap();
+    let mut config = CalibrationConfig::default_config();
+    config.parameters = vec![ParameterSpec { name: Parameter::PassiveStrain, group: "all".into(), range: [0.3, 3.0], relative: true, start: None }];
+    let ps = ParameterSet::new(&model, &config);
+    let values = ps.mtc_values(&model, &[1.5]);
+    for (m, v) in model.mtcs.iter().zip(&values) {
+        let t = Thelen2003::new(v.hill, v.thelen2003, 0.01);
+        let e0 = 1.5 * m.thelen2003.fmax_muscle_strain;
+        assert!((t.fpe(1.0 + e0) - 1.0).abs() < 1e-12, "{}: f_PE at 1 + 1.5 ε₀ᴹ = {}", m.name, t.fpe(1.0 + e0));
+        assert_eq!(m.thelen2003.kshape_passive, 4.0);
+        let half = 1.0 / (2f64.exp() + 1.0);
+        assert!((t.fpe(1.0 + 0.5 * e0) - half).abs() < 1e-12, "{}: f_PE halfway = {}, expected {half}", m.name, t.fpe(1.0 + 0.5 * e0));
+        assert_eq!(v.hill, m.hill, "{}: the passive strain leaves the Hill parameters alone", m.name);
+    }
+}
+
 /// `force_velocity_eccentric_slope` and `force_velocity_activation_dependence`
 /// scale Thelen 2003's κ (eq 7's 2 in 2 + 2/A_f) and ρ (eq 6's 0.75 in
 /// 0.25 + 0.75 a). Analytic, with arm26's A_f = 0.3, F_len = 1.8:

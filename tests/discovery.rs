@@ -82,8 +82,9 @@ fn a_session_from_other_muscles_gets_its_curves_recalibrated_not_an_effect() {
     assert_eq!(d.muscle_model, None);
     // The recalibrated curves close most of the structural misfit on the
     // never-fitted validation trials (measured 4.616 → 1.579 N m with the
-    // eccentric slope and V_max's activation dependence among them; 1.979
-    // without).
+    // eccentric slope and V_max's activation dependence among them, 1.979
+    // without; 1.806 with the passive fibre strain too, which sessions from
+    // Lloyd & Besier's muscles need, see the README).
     assert!(case.validation_rmse.1 < 0.45 * case.validation_rmse.0, "validation RMSE {:.3} → {:.3} N m", case.validation_rmse.0, case.validation_rmse.1);
 }
 

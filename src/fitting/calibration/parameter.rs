@@ -37,6 +37,11 @@ pub enum Parameter {
     /// relative, 0 = the same V_max at every activation).
     #[serde(rename = "force_velocity_activation_dependence")]
     VmaxActivationDependence,
+    /// Passive fibre strain at F_max, Thelen 2003 eq 2's ε₀ᴹ
+    /// (`fmax_muscle_strain`, 0.6; per group; usually relative): a passive
+    /// force–length curve rising earlier or later than Thelen's.
+    #[serde(rename = "passive_strain")]
+    PassiveStrain,
     /// Buchanan's electromechanical delay d (s).
     #[serde(rename = "delay")]
     Delay,
@@ -98,7 +103,7 @@ pub enum Parameter {
 
 impl Parameter {
     /// Every parameter, in a fixed order.
-    pub const ALL: [Parameter; 27] = [
+    pub const ALL: [Parameter; 28] = [
         Parameter::Strength,
         Parameter::TendonSlackLength,
         Parameter::OptimalFiberLength,
@@ -107,6 +112,7 @@ impl Parameter {
         Parameter::ForceVelocityShape,
         Parameter::EccentricSlope,
         Parameter::VmaxActivationDependence,
+        Parameter::PassiveStrain,
         Parameter::Delay,
         Parameter::Gamma1,
         Parameter::Gamma2,
@@ -140,6 +146,7 @@ impl Parameter {
             P::ForceVelocityShape => "force_velocity_shape",
             P::EccentricSlope => "force_velocity_eccentric_slope",
             P::VmaxActivationDependence => "force_velocity_activation_dependence",
+            P::PassiveStrain => "passive_strain",
             P::Delay => "delay",
             P::Gamma1 => "gamma1",
             P::Gamma2 => "gamma2",

@@ -243,9 +243,14 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
         // activation dependence of V_max: Thelen's eq 6 slows a
         // half-activated muscle's V_max to 62.5 %, De Groote's does not;
         // freed, it went to ρ ≈ 0 and the validation RMSE fell 1.90 → 1.57 N m.
+        // The passive fibre strain ε₀ᴹ: Lloyd & Besier 2003's (CEINMS's)
+        // passive curve rises from l̃ = 1 (f_P(1.3) = 0.26, Thelen's 0.12);
+        // without it a 14.4° angle offset took up the difference on the
+        // seed-1 Lloyd session; freed (→ 1.62×) the calibration RMSE after
+        // the curves fell 2.70 → 2.40 N m and the offset was not named.
         Candidate {
             effect: Effect::MuscleCurves,
-            description: "the fitted muscles' own curves unlike the data's (another simulator's or the subject's), not an effect: Thelen 2003's active force–length width γ per group, tendon strain ε₀ᵀ, force–velocity shape A_f, the eccentric slope ratio κ and how much V_max falls with activation (ρ)",
+            description: "the fitted muscles' own curves unlike the data's (another simulator's or the subject's), not an effect: Thelen 2003's active force–length width γ per group, tendon strain ε₀ᵀ, force–velocity shape A_f, the eccentric slope ratio κ, how much V_max falls with activation (ρ) and the passive fibre strain ε₀ᴹ",
             parameters: vec![
                 ParameterSpec { name: Parameter::ActiveWidth, group: "flexors".into(), range: [0.15, 2.0], relative: true, start: Some(1.0) },
                 ParameterSpec { name: Parameter::ActiveWidth, group: "extensors".into(), range: [0.15, 2.0], relative: true, start: Some(1.0) },
@@ -253,6 +258,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
                 ParameterSpec { name: Parameter::ForceVelocityShape, group: "all".into(), range: [0.4, 3.0], relative: true, start: Some(1.0) },
                 ParameterSpec { name: Parameter::EccentricSlope, group: "all".into(), range: [0.2, 3.0], relative: true, start: Some(1.0) },
                 ParameterSpec { name: Parameter::VmaxActivationDependence, group: "all".into(), range: [1e-3, 1.3], relative: true, start: Some(1.0) },
+                ParameterSpec { name: Parameter::PassiveStrain, group: "all".into(), range: [0.3, 3.0], relative: true, start: Some(1.0) },
             ],
             needs_session_time: false,
             absorbed_by: &[],
