@@ -85,7 +85,12 @@ impl Thelen2003 {
     }
 
     fn dfal(&self, lcen: f64) -> f64 {
-        -2.0 * (lcen - 1.0) / self.curves.kshape_active * self.fal(lcen)
+        self.dfal_given(lcen, self.fal(lcen))
+    }
+
+    /// dfal at `lcen` where f_L(lcen) = `fal` is already known.
+    fn dfal_given(&self, lcen: f64, fal: f64) -> f64 {
+        -2.0 * (lcen - 1.0) / self.curves.kshape_active * fal
     }
 
     /// Passive force–length multiplier (Thelen eq 2).
@@ -315,7 +320,7 @@ impl Contraction for Thelen2003 {
             return Some((dlce, 0.0));
         }
         let dfm = self.dfse(tln) * (-inv_cos / lts) * inv_cos - fse * s * s / (lce * cosphi.powi(3)) - self.dfpe(lcen) / lopt;
-        let dfal = -2.0 * (lcen - 1.0) / self.curves.kshape_active * fal / lopt;
+        let dfal = self.dfal_given(lcen, fal) / lopt;
         let ef = 1e-7 * fal.abs().max(1e-12);
         let em = 1e-7 * fm.abs().max(a * fal).max(1e-12);
         let dv_dfal = (self.dlcen(a, fal + ef, fm) - v) / ef;
