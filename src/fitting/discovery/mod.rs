@@ -194,6 +194,9 @@ pub struct CandidateTest {
     pub absorbed: Vec<(String, f64, f64)>,
     /// Pairs with an effect parameter correlated beyond |r| = 0.95.
     pub correlated: Vec<(String, String, f64)>,
+    /// An effect parameter ended on a bound of its range away from "off":
+    /// the range, not the data, set the effect's size, and it is not named.
+    pub on_limit: bool,
     /// Passes the decision's thresholds against the current model.
     pub passes: bool,
 }

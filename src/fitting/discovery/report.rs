@@ -80,7 +80,7 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
         num(super::mean_rmse(&d.improved, false), 3)
     ));
     s.push_str(&format!(
-        "Decision: an effect is named when its held-out error, trial by trial, is lower than the current model's by ≥ {:.0} % ({:.0} % once the muscles' own curves were recalibrated) with a paired z ≥ {:.1}, and the never-fitted validation trials are predicted no worse (mean RMSE within {:.0} %; trials are the exchangeable unit; samples within a trial are autocorrelated and are not counted as observations).\n\n",
+        "Decision: an effect is named when its held-out error, trial by trial, is lower than the current model's by ≥ {:.0} % ({:.0} % once the muscles' own curves were recalibrated) with a paired z ≥ {:.1}, and the never-fitted validation trials are predicted no worse (mean RMSE within {:.0} %), and no effect parameter is left on a bound of its range (the range would then set its size, not the data). Trials are the exchangeable unit; samples within a trial are autocorrelated and are not counted as observations.\n\n",
         100.0 * d.options.min_gain,
         100.0 * d.options.min_gain_after_structure,
         d.options.z_threshold,
@@ -116,7 +116,13 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
             num(t.calibration_rmse.1, 3),
             num(t.validation_rmse.0, 3),
             num(t.validation_rmse.1, 3),
-            if t.passes { "**yes**" } else { "no" }
+            if t.passes {
+                "**yes**"
+            } else if t.on_limit {
+                "no (on a bound)"
+            } else {
+                "no"
+            }
         ));
     }
     s.push_str("\n## Residual by protocol phase\n\n| phase | samples | RMS before (N m) | RMS after (N m) |\n|---|---|---|---|\n");

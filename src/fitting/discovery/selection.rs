@@ -353,7 +353,8 @@ impl<'a> Selection<'a> {
         // z 4.3, 1.352 → 1.378 N m, +1.9 %); the false positive had risen
         // 1.1 % with the generator's earlier, amplitude-adding floor.
         let validation_ok = !(mean_rmse(&r, false) > VALIDATION_TOLERANCE * mean_rmse(&current.result, false));
-        let passes = converged && !all_off && validation_ok && cmp.gain >= min_gain && cmp.z >= self.options.z_threshold;
+        let on_limit = !c.structural && on_limit(c, &r.estimates[nb..]);
+        let passes = converged && !all_off && !on_limit && validation_ok && cmp.gain >= min_gain && cmp.z >= self.options.z_threshold;
         let test = CandidateTest {
             effect: c.effect,
             round,
@@ -365,6 +366,7 @@ impl<'a> Selection<'a> {
             validation_rmse: (mean_rmse(&current.result, false), mean_rmse(&r, false)),
             absorbed,
             correlated,
+            on_limit,
             passes,
         };
         Ok(RoundTest { test, config: cfg, result: r, errors: ho.errors })
@@ -472,6 +474,53 @@ fn untested(c: &Candidate, round: usize, screen: Paired, current: &Current) -> C
         validation_rmse: (mean_rmse(&current.result, false), f64::NAN),
         absorbed: Vec::new(),
         correlated: Vec::new(),
+        on_limit: false,
         passes: false,
+    }
+}
+
+/// Whether one of effect `c`'s fitted parameters ended on a bound of its
+/// range that is not its "off" value: the range then set the effect's size,
+/// not the data, and the effect has no confidence interval. An effect is not
+/// named so: on a seed-1 session from Lloyd & Besier 2003's muscles hiding
+/// history, after the curves and history, an angle offset went to its 15°
+/// bound (held-out gain 17.6 %, z 4.7) with the extensors' tendon slack on
+/// its bound too — a misfit's signature, not a misaligned axis. The ranges
+/// are wider than what labs meet (axis misalignment within ±15°, delay
+/// ≤ 120 ms, torque offset ±10 N m).
+pub(super) fn on_limit(c: &Candidate, estimates: &[crate::fitting::calibration::Estimate]) -> bool {
+    let off = off_values(c);
+    estimates.iter().zip(&off).zip(&c.parameters).any(|((e, o), p)| {
+        let m = 1e-3 * (p.range[1] - p.range[0]);
+        e.at_bound && (e.value - o).abs() > m
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fitting::calibration::Estimate;
+
+    fn estimate(value: f64, bounds: [f64; 2], at_bound: bool) -> Estimate {
+        Estimate { label: "p".into(), value, start: 0.0, bounds, std_error: None, at_bound }
+    }
+
+    fn candidate(effect: Effect) -> Candidate {
+        super::super::candidates(-0.5).into_iter().find(|c| c.effect == effect).unwrap()
+    }
+
+    /// The candidates' own ranges: an angle offset at +15° (its bound, off
+    /// is 0°) is on a limit; a delay at 0 s (its bound and its "off") is
+    /// not; τ_deact at its lower bound is "off", τ_act inside its range.
+    #[test]
+    fn an_effect_on_a_bound_away_from_off_is_on_its_limit() {
+        assert!(on_limit(&candidate(Effect::AngleOffset), &[estimate(15.0, [-15.0, 15.0], true)]));
+        assert!(!on_limit(&candidate(Effect::AngleOffset), &[estimate(13.6, [-15.0, 15.0], false)]));
+        assert!(!on_limit(&candidate(Effect::Delay), &[estimate(0.0, [0.0, 0.12], true)]));
+        assert!(on_limit(&candidate(Effect::Delay), &[estimate(0.12, [0.0, 0.12], true)]));
+        let ad = candidate(Effect::ActivationDynamics);
+        assert!(!on_limit(&ad, &[estimate(0.017, [0.002, 0.1], false), estimate(0.005, [0.005, 0.3], true)]));
+        let torque = candidate(Effect::TorqueOffset);
+        assert!(on_limit(&torque, &[estimate(1.3, [-10.0, 10.0], false), estimate(-0.005, [-0.005, 0.005], true)]));
     }
 }
