@@ -101,6 +101,11 @@ pub struct Candidate {
     /// own curves: taken into the model like an effect when it passes the
     /// same test, never named missing (the answer stays about effects).
     pub structural: bool,
+    /// Confounded with the muscles' own curves: once the structural
+    /// candidate was taken (the data's muscles follow neither shipped
+    /// model), these trials cannot tell this effect from the shape the
+    /// recalibrated curves could not bend to, and it is not named.
+    pub confounded_with_curves: bool,
 }
 
 impl Candidate {
@@ -130,6 +135,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             needs_session_time: false,
             absorbed_by: &["gamma", "gamma1", "gamma2"],
             structural: false,
+            confounded_with_curves: false,
             discriminating_trial: "fast isometric onsets and offsets at two efforts: a delay shifts both alike, activation dynamics change their shapes",
         },
         Candidate {
@@ -139,6 +145,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             needs_session_time: false,
             absorbed_by: &[],
             structural: false,
+            confounded_with_curves: false,
             discriminating_trial: "an effort ladder (25, 50, 75, 100 %) at one angle: plateaus not proportional to the EMG",
         },
         Candidate {
@@ -148,6 +155,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             needs_session_time: false,
             absorbed_by: &["gamma", "gamma1", "gamma2"],
             structural: false,
+            confounded_with_curves: false,
             discriminating_trial: "brief (100–200 ms) isometric bursts: rise and fall times differ, which a delay cannot do",
         },
         Candidate {
@@ -157,6 +165,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             needs_session_time: false,
             absorbed_by: &[],
             structural: false,
+            confounded_with_curves: false,
             discriminating_trial: "isometric holds at five or more angles at 25 % and at 100 % effort: the submaximal torque–angle curve peaks at a longer muscle",
         },
         Candidate {
@@ -171,6 +180,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             needs_session_time: false,
             absorbed_by: &[],
             structural: false,
+            confounded_with_curves: false,
             discriminating_trial: "ramp-then-hold trials ending at an angle that also has a plain isometric hold at the same effort",
         },
         Candidate {
@@ -180,6 +190,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             needs_session_time: false,
             absorbed_by: &[],
             structural: false,
+            confounded_with_curves: false,
             discriminating_trial: "one long (20–30 s) maximal isometric hold: the torque falls while the EMG holds",
         },
         Candidate {
@@ -189,6 +200,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             needs_session_time: true,
             absorbed_by: &[],
             structural: false,
+            confounded_with_curves: false,
             discriminating_trial: "the same isometric hold at the start and at the end of the session, then again after a 10 min rest",
         },
         Candidate {
@@ -198,6 +210,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             needs_session_time: true,
             absorbed_by: &[],
             structural: false,
+            confounded_with_curves: false,
             discriminating_trial: "a submaximal hold before and seconds after a maximal contraction",
         },
         Candidate {
@@ -207,6 +220,13 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             needs_session_time: false,
             absorbed_by: &[],
             structural: false,
+            // An axis offset moves every muscle along its force–length and
+            // lever-arm curves at once. On seed-1 sessions from Lloyd &
+            // Besier 2003's muscles, after the curves were taken, it passed
+            // on six of the seven sessions it was not hidden in (held-out
+            // gain 15.3–21.1 %, z 4.5–6.5) and went to its 15° bound on the
+            // one where 6° was hidden: it takes up the curves' shape misfit.
+            confounded_with_curves: true,
             discriminating_trial: "a slow passive sweep over the whole range: the passive torque–angle curve shifts as a whole",
         },
         Candidate {
@@ -216,6 +236,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             needs_session_time: false,
             absorbed_by: &[],
             structural: false,
+            confounded_with_curves: false,
             discriminating_trial: "rest periods with relaxed muscles at several angles, early and late in the session",
         },
         Candidate {
@@ -225,6 +246,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             needs_session_time: false,
             absorbed_by: &[],
             structural: false,
+            confounded_with_curves: false,
             discriminating_trial: "a relaxed passive sweep through horizontal: the residual follows the weight torque's cosine",
         },
         // Sessions from another muscle model (De Groote 2016's narrower
@@ -263,6 +285,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             needs_session_time: false,
             absorbed_by: &[],
             structural: true,
+            confounded_with_curves: false,
             discriminating_trial: "isometric holds at six or more angles over the whole range at two efforts, and isokinetics at three speeds: the torque–angle curve's width and the torque–velocity curve's shape",
         },
     ]

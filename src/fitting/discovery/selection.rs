@@ -186,10 +186,7 @@ impl<'a> Selection<'a> {
                     continue;
                 }
                 progress(&format!("round {}: testing {}", round + 1, c.effect));
-                // Once the model's own curves had to be recalibrated, the
-                // residual carries the rest of a structural misfit: a higher bar.
-                let min_gain = if structure.is_empty() { self.options.min_gain } else { self.options.min_gain_after_structure };
-                round_tests.push(self.test(&current, c, s, round, min_gain)?);
+                round_tests.push(self.test(&current, c, s, round, !structure.is_empty())?);
             }
             // "X or Y" is an answer about the first effect (after the structural candidate, if taken first).
             let (chosen, round_ambiguous) = self.decide(&round_tests, named.is_empty());
@@ -291,8 +288,14 @@ impl<'a> Selection<'a> {
     }
 
     /// Recalibrate `current` with candidate `c` added and compare it with
-    /// `current` on the held-out trials; it passes with a held-out gain of `min_gain`.
-    fn test(&self, current: &Current, c: &Candidate, s: &Screened, round: usize, min_gain: f64) -> Result<RoundTest> {
+    /// `current` on the held-out trials; `after_structure`: the model's own
+    /// curves were recalibrated before.
+    fn test(&self, current: &Current, c: &Candidate, s: &Screened, round: usize, after_structure: bool) -> Result<RoundTest> {
+        // Once the model's own curves had to be recalibrated, the residual
+        // carries the rest of a structural misfit: a higher bar, and no
+        // effect the curves' shape confounds.
+        let min_gain = if after_structure { self.options.min_gain_after_structure } else { self.options.min_gain };
+        let confounded = after_structure && c.confounded_with_curves;
         let nb = current.x.len();
         let mut cfg = with_candidate(current, c);
         let chosen_start = self.recalibration_start(&cfg, c, &s.start);
@@ -354,7 +357,7 @@ impl<'a> Selection<'a> {
         // 1.1 % with the generator's earlier, amplitude-adding floor.
         let validation_ok = !(mean_rmse(&r, false) > VALIDATION_TOLERANCE * mean_rmse(&current.result, false));
         let on_limit = !c.structural && on_limit(c, &r.estimates[nb..]);
-        let passes = converged && !all_off && !on_limit && validation_ok && cmp.gain >= min_gain && cmp.z >= self.options.z_threshold;
+        let passes = converged && !all_off && !on_limit && !confounded && validation_ok && cmp.gain >= min_gain && cmp.z >= self.options.z_threshold;
         let test = CandidateTest {
             effect: c.effect,
             round,
@@ -367,6 +370,7 @@ impl<'a> Selection<'a> {
             absorbed,
             correlated,
             on_limit,
+            confounded,
             passes,
         };
         Ok(RoundTest { test, config: cfg, result: r, errors: ho.errors })
@@ -475,6 +479,7 @@ fn untested(c: &Candidate, round: usize, screen: Paired, current: &Current) -> C
         absorbed: Vec::new(),
         correlated: Vec::new(),
         on_limit: false,
+        confounded: false,
         passes: false,
     }
 }
