@@ -68,15 +68,21 @@ impl Thelen2003 {
         }
     }
 
-    fn dfse(&self, tln: f64) -> f64 {
+    /// f_SE and its slope df_SE/dl̃_T at `tln`, the toe's exponential evaluated once.
+    fn fse_with_slope(&self, tln: f64) -> (f64, f64) {
         let x = tln - 1.0;
         if x > self.e_toe {
-            self.k_lin
+            (self.k_lin * (x - self.e_toe) + F_TOE, self.k_lin)
         } else if x > 0.0 {
-            self.toe_scale * (K_TOE / self.e_toe) * (K_TOE * x / self.e_toe).exp()
+            let e = (K_TOE * x / self.e_toe).exp();
+            (self.toe_scale * (e - 1.0), self.toe_scale * (K_TOE / self.e_toe) * e)
         } else {
-            0.0
+            (0.0, 0.0)
         }
+    }
+
+    fn dfse(&self, tln: f64) -> f64 {
+        self.fse_with_slope(tln).1
     }
 
     /// Active force–length multiplier (Thelen eq 3).
@@ -99,9 +105,19 @@ impl Thelen2003 {
         if lcen > 1.0 { ((k * (lcen - 1.0) / e0).exp() - 1.0) / self.passive_denominator } else { 0.0 }
     }
 
-    fn dfpe(&self, lcen: f64) -> f64 {
+    /// f_PE and its slope df_PE/dl̃_CE at `lcen`, the exponential evaluated once.
+    fn fpe_with_slope(&self, lcen: f64) -> (f64, f64) {
         let (e0, k) = (self.curves.fmax_muscle_strain, self.curves.kshape_passive);
-        if lcen > 1.0 { k / e0 * (k * (lcen - 1.0) / e0).exp() / self.passive_denominator } else { 0.0 }
+        if lcen > 1.0 {
+            let e = (k * (lcen - 1.0) / e0).exp();
+            ((e - 1.0) / self.passive_denominator, k / e0 * e / self.passive_denominator)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+
+    fn dfpe(&self, lcen: f64) -> f64 {
+        self.fpe_with_slope(lcen).1
     }
 
     /// Thelen eq 6's activation scaling of V_max, (1 − ρ) + ρ a (ρ = 0.75: 0.25 + 0.75 a).
@@ -308,7 +324,7 @@ impl Contraction for Thelen2003 {
         let cosphi = (1.0 - s * s).sqrt();
         let tl = input.length - lce * cosphi;
         let (lcen, tln) = (lce / lopt, tl / lts);
-        let (fse, fpe, fal) = (self.fse(tln), self.fpe(lcen), self.fal(lcen));
+        let ((fse, dfse), (fpe, dfpe), fal) = (self.fse_with_slope(tln), self.fpe_with_slope(lcen), self.fal(lcen));
         let inv_cos = 1.0 / cosphi;
         let fm = fse / cosphi - fpe;
         let v = self.dlcen(a, fal, fm);
@@ -319,7 +335,7 @@ impl Contraction for Thelen2003 {
         if x < self.min_fiber_length {
             return Some((dlce, 0.0));
         }
-        let dfm = self.dfse(tln) * (-inv_cos / lts) * inv_cos - fse * s * s / (lce * cosphi.powi(3)) - self.dfpe(lcen) / lopt;
+        let dfm = dfse * (-inv_cos / lts) * inv_cos - fse * s * s / (lce * cosphi.powi(3)) - dfpe / lopt;
         let dfal = self.dfal_given(lcen, fal) / lopt;
         let ef = 1e-7 * fal.abs().max(1e-12);
         let em = 1e-7 * fm.abs().max(a * fal).max(1e-12);
