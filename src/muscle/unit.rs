@@ -10,7 +10,7 @@
 //! 5. `history` — the work memory advanced and F_mod added to the force.
 
 use super::activation::{ActivationDynamics, ActivationState};
-use super::contraction::{Contraction, MtcInput, MtcOutput, integrate};
+use super::contraction::{Contraction, MtcInput, MtcOutput, integrate_from};
 use super::effects::{Effects, EffectsState};
 use crate::error::Result;
 
@@ -40,6 +40,9 @@ pub struct UnitState {
     pub effects: EffectsState,
     /// Contraction state.
     pub x: f64,
+    /// ẋ of the last implicit step's final stage: the next step's first
+    /// Newton iterate (`None` before the first step, or with an explicit integrator).
+    pub x_slope: Option<f64>,
     /// Outputs at the end of the last step, F_mod included in `force`.
     pub out: MtcOutput,
     /// History force modification in `out.force` (N).
@@ -99,7 +102,7 @@ impl UnitRef<'_> {
             let x = if self.contraction.has_state() { self.contraction.equilibrium(&input)? } else { 0.0 };
             let (_, out) = self.contraction.evaluate(&input, x);
             lcen = out.fiber_length / lopt;
-            st = UnitState { excitation: u, delayed_excitation: ud, activation: act, effective_activation: a_eff, effects: fx, x, out, history_force: 0.0 };
+            st = UnitState { excitation: u, delayed_excitation: ud, activation: act, effective_activation: a_eff, effects: fx, x, x_slope: None, out, history_force: 0.0 };
         }
         Ok(st)
     }
@@ -126,7 +129,7 @@ impl UnitRef<'_> {
         // 4. contraction
         let start = MtcInput { length: l0, speed: v0, activation: a_eff0 };
         let end = MtcInput { length: l1, speed: v1, activation: a_eff1 };
-        let mut out = integrate(self.contraction, &start, &end, dt, &mut st.x);
+        let mut out = integrate_from(self.contraction, &start, &end, dt, &mut st.x, &mut st.x_slope);
         // 5. history
         let f_mod = self.effects.force(&mut st.effects, out.force * -v1, a_eff1, dt);
         out.force += f_mod;

@@ -149,6 +149,37 @@ impl Thelen2003 {
         }
     }
 
+    /// The partials (∂ṽ/∂f_L, ∂ṽ/∂f_M) of [`Self::dlcen`] at (a, f_L, f_M),
+    /// branch by branch in closed form (eqs 6–7: ṽ = g (f_M − a f_L)/b with b
+    /// linear in a f_L and f_M; OpenSim's linear extrapolations from f_M0 = 0
+    /// and f_M0 = 0.95 a f_L f_len, their value and slope moving with a f_L).
+    fn dlcen_partials(&self, a: f64, fal: f64, fm: f64) -> (f64, f64) {
+        let (af, flen, kappa) = (self.curves.af, self.curves.flen, self.curves.eccentric_slope_ratio);
+        let afl = a * fal;
+        let thresh = FV_EXTRAPOLATION_THRESHOLD;
+        let c = kappa * (1.0 + 1.0 / af) / (flen - 1.0);
+        // b and its partials (∂b/∂f_M, ∂b/∂(a f_L)) on the branch of `fm`.
+        let b_of = |fm: f64| -> (f64, f64, f64) { if fm <= afl { (afl + fm / af, 1.0 / af, 1.0) } else { (c * (afl * flen - fm), -c, c * flen) } };
+        let g = self.vmax_scale(a);
+        let (dv_dfm, dv_dafl) = if fm > 0.0 && fm < afl * flen * thresh {
+            let (b, b_fm, b_afl) = b_of(fm);
+            let n = fm - afl;
+            (g / b - g * n * b_fm / (b * b), -g / b - g * n * b_afl / (b * b))
+        } else {
+            // ṽ = d0 + s (f_M − f_M0), d0 = g n0/b0, s = g/b0 − g n0 b_fm/b0², n0 = f_M0 − a f_L.
+            let dfm0 = if fm <= 0.0 { 0.0 } else { thresh * flen };
+            let fm0 = dfm0 * afl;
+            let (b0, b_fm, b_afl) = b_of(fm0);
+            let n0 = fm0 - afl;
+            let (db0, dn0) = (b_afl + b_fm * dfm0, dfm0 - 1.0);
+            let slope = g / b0 - g * n0 * b_fm / (b0 * b0);
+            let dd0 = g * dn0 / b0 - g * n0 * db0 / (b0 * b0);
+            let dslope = -g * db0 / (b0 * b0) - g * b_fm * (dn0 / (b0 * b0) - 2.0 * n0 * db0 / (b0 * b0 * b0));
+            (slope, dd0 + dslope * (fm - fm0) - slope * dfm0)
+        };
+        (a * dv_dafl, dv_dfm)
+    }
+
     /// a·f_L·f_V that gives normalised fibre velocity `vn`: the inverse of
     /// [`Self::dlcen`] in closed form, branch by branch (each branch of
     /// Thelen eqs 6–7 is linear-fractional in f_M, each extrapolation linear).
@@ -311,7 +342,7 @@ impl Contraction for Thelen2003 {
         // `derivative` and its chain rule through eqs 1–3 and the
         // constant-width pennation: lce cos φ = √(lce² − h²), so
         // d(lce cos φ)/dlce = 1/cos φ and d(1/cos φ)/dlce = −sin²φ/(lce cos³φ).
-        // The partials of eqs 6–7 (rational, piecewise) are differenced.
+        // The partials of eqs 6–7 (rational, piecewise) by `dlcen_partials`.
         let h = &self.hill;
         let (lopt, lts) = (h.optimal_fiber_length, h.tendon_slack_length);
         let vscale = h.max_contraction_velocity * lopt;
@@ -337,10 +368,7 @@ impl Contraction for Thelen2003 {
         }
         let dfm = dfse * (-inv_cos / lts) * inv_cos - fse * s * s / (lce * cosphi.powi(3)) - dfpe / lopt;
         let dfal = self.dfal_given(lcen, fal) / lopt;
-        let ef = 1e-7 * fal.abs().max(1e-12);
-        let em = 1e-7 * fm.abs().max(a * fal).max(1e-12);
-        let dv_dfal = (self.dlcen(a, fal + ef, fm) - v) / ef;
-        let dv_dfm = (self.dlcen(a, fal, fm + em) - v) / em;
+        let (dv_dfal, dv_dfm) = self.dlcen_partials(a, fal, fm);
         Some((dlce, (dv_dfal * dfal + dv_dfm * dfm) * vscale))
     }
 
@@ -350,5 +378,41 @@ impl Contraction for Thelen2003 {
 
     fn integrator(&self) -> Integrator {
         Integrator::Sdirk2
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `dlcen_partials` against central differences of `dlcen` on every
+    /// branch of eqs 6–7 and both extrapolations (f_M from −0.2 to 2.2 a f_L),
+    /// skipping points within a difference step of a branch's edge.
+    #[test]
+    fn dlcen_partials_match_central_differences() {
+        let h = HillParameters { max_isometric_force: 624.3, optimal_fiber_length: 0.1157, tendon_slack_length: 0.2723, pennation_angle_at_optimal: 0.0, max_contraction_velocity: 10.0 };
+        let m = Thelen2003::new(h, Thelen2003Curves::arm26(), 0.01);
+        let mut checked = 0;
+        for a in [0.05, 0.4, 1.0] {
+            for fal in [0.3, 0.8, 1.0] {
+                let afl = a * fal;
+                let edges = [0.0, afl, FV_EXTRAPOLATION_THRESHOLD * afl * m.curves.flen];
+                for k in 0..=120 {
+                    let fm = afl * (-0.2 + 0.02 * k as f64);
+                    let e = 1e-6 * afl;
+                    if edges.iter().any(|&x| (fm - x).abs() < 2.0 * e) {
+                        continue;
+                    }
+                    let (dfal, dfm) = m.dlcen_partials(a, fal, fm);
+                    let ef = 1e-6 * fal;
+                    let num_fal = (m.dlcen(a, fal + ef, fm) - m.dlcen(a, fal - ef, fm)) / (2.0 * ef);
+                    let num_fm = (m.dlcen(a, fal, fm + e) - m.dlcen(a, fal, fm - e)) / (2.0 * e);
+                    assert!((dfal - num_fal).abs() <= 1e-5 * num_fal.abs().max(1.0), "a {a} f_L {fal} f_M {fm}: ∂/∂f_L {dfal} vs {num_fal}");
+                    assert!((dfm - num_fm).abs() <= 1e-5 * num_fm.abs().max(1.0), "a {a} f_L {fal} f_M {fm}: ∂/∂f_M {dfm} vs {num_fm}");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 700, "only {checked} points");
     }
 }
