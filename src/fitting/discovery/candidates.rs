@@ -104,7 +104,8 @@ pub struct Candidate {
     /// Confounded with the muscles' own curves: once the structural
     /// candidate was taken (the data's muscles follow neither shipped
     /// model), these trials cannot tell this effect from the shape the
-    /// recalibrated curves could not bend to, and it is not named.
+    /// recalibrated curves could not bend to: it is screened (the report
+    /// shows it) but neither recalibrated nor named, and takes no test slot.
     pub confounded_with_curves: bool,
 }
 

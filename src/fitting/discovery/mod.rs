@@ -197,8 +197,9 @@ pub struct CandidateTest {
     /// An effect parameter ended on a bound of its range away from "off":
     /// the range, not the data, set the effect's size, and it is not named.
     pub on_limit: bool,
-    /// Tested after the muscles' own curves were recalibrated, and an
-    /// effect those curves' shape confounds ([`Candidate::confounded_with_curves`]): not named.
+    /// Screened after the muscles' own curves were recalibrated, and an
+    /// effect those curves' shape confounds ([`Candidate::confounded_with_curves`]):
+    /// not recalibrated and not named.
     pub confounded: bool,
     /// Passes the decision's thresholds against the current model.
     pub passes: bool,

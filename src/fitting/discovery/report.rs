@@ -18,6 +18,12 @@ fn num(v: f64, digits: usize) -> String {
     if v.is_finite() { format!("{v:.digits$}") } else { "—".into() }
 }
 
+/// The candidate of an effect, for its parameter names and discriminating
+/// trial (neither depends on the A start the list is built with).
+fn candidate(effect: super::Effect) -> Option<super::Candidate> {
+    super::candidates(-0.1).into_iter().find(|c| c.effect == effect)
+}
+
 /// The round in which `effect` entered the model (the last round its test passed).
 fn entry_round(d: &Discovery, effect: super::Effect) -> Option<usize> {
     d.tests.iter().filter(|t| t.effect == effect && t.passes).map(|t| t.round).max()
@@ -70,7 +76,7 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
         ));
     }
     for e in &d.structure {
-        let c = super::candidates(-0.1).into_iter().find(|c| c.effect == *e);
+        let c = candidate(*e);
         let names: Vec<&str> = c.iter().flat_map(|c| c.parameters.iter().map(|p| p.name.name())).collect();
         let values: Vec<String> = d.improved.estimates.iter().filter(|p| names.iter().any(|n| p.label.starts_with(n))).map(|p| format!("{} = {}", p.label, num(p.value, 3))).collect();
         s.push_str(&format!(
@@ -79,7 +85,7 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
         ));
         let after = named_after(d, *e);
         if !after.is_empty() {
-            let checks: Vec<String> = after.iter().filter_map(|a| super::candidates(-0.1).into_iter().find(|c| c.effect == *a).map(|c| format!("`{a}`: {}", c.discriminating_trial))).collect();
+            let checks: Vec<String> = after.iter().filter_map(|a| candidate(*a).map(|c| format!("`{a}`: {}", c.discriminating_trial))).collect();
             s.push_str(&format!(
                 "Named after the curves, on a residual that still carries what the recalibrated curves could not bend to: {}. Check an effect named so with a trial that tells it apart — {}.\n\n",
                 after.iter().map(|a| format!("`{a}`")).collect::<Vec<_>>().join(" and "),
@@ -100,7 +106,7 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
         num(super::mean_rmse(&d.improved, false), 3)
     ));
     s.push_str(&format!(
-        "Decision: an effect is named when its held-out error, trial by trial, is lower than the current model's by ≥ {:.0} % ({:.0} % once the muscles' own curves were recalibrated, and then no effect their shape confounds, such as an angle offset) with a paired z ≥ {:.1}, and the never-fitted validation trials are predicted no worse (mean RMSE within {:.0} %), and no effect parameter is left on a bound of its range (the range would then set its size, not the data). Trials are the exchangeable unit; samples within a trial are autocorrelated and are not counted as observations.\n\n",
+        "Decision: an effect is named when its held-out error, trial by trial, is lower than the current model's by ≥ {:.0} % ({:.0} % once the muscles' own curves were recalibrated, and then no effect their shape confounds, such as an angle offset, is tested) with a paired z ≥ {:.1}, and the never-fitted validation trials are predicted no worse (mean RMSE within {:.0} %), and no effect parameter is left on a bound of its range (the range would then set its size, not the data). Trials are the exchangeable unit; samples within a trial are autocorrelated and are not counted as observations.\n\n",
         100.0 * d.options.min_gain,
         100.0 * d.options.min_gain_after_structure,
         d.options.z_threshold,
@@ -141,7 +147,7 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
             } else if t.on_limit {
                 "no (on a bound)"
             } else if t.confounded {
-                "no (confounded with the curves)"
+                "no (confounded with the curves: not tested)"
             } else {
                 "no"
             }

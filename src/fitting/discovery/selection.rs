@@ -72,20 +72,17 @@ fn with_candidate(current: &Current, c: &Candidate) -> CalibrationConfig {
     cfg
 }
 
+/// 0.1 % of a parameter's range: a value closer than this to a bound (or to
+/// its "off" value) counts as at it.
+fn margin(range: [f64; 2]) -> f64 {
+    1e-3 * (range[1] - range[0])
+}
+
 /// Indices of the parameters of `cfg` inside their bounds at `x` (by more
-/// than 0.1 % of the range): the fold refits hold the others at their
+/// than [`margin`]): the fold refits hold the others at their
 /// bound, where the linearisation would step out of the feasible range.
 fn interior(cfg: &CalibrationConfig, x: &[f64]) -> Vec<usize> {
-    cfg.parameters
-        .iter()
-        .zip(x)
-        .enumerate()
-        .filter(|(_, (p, v))| {
-            let m = 1e-3 * (p.range[1] - p.range[0]);
-            **v > p.range[0] + m && **v < p.range[1] - m
-        })
-        .map(|(i, _)| i)
-        .collect()
+    cfg.parameters.iter().zip(x).enumerate().filter(|(_, (p, v))| **v > p.range[0] + margin(p.range) && **v < p.range[1] - margin(p.range)).map(|(i, _)| i).collect()
 }
 
 /// "Off" values of a candidate's parameters for the screening linearisation.
@@ -162,8 +159,17 @@ impl<'a> Selection<'a> {
             let screened = self.screen(&current, &pool)?;
             // Tests: recalibrate the most promising.
             let mut round_tests: Vec<RoundTest> = Vec::new();
-            for (rank, s) in screened.iter().enumerate() {
+            let after_structure = !structure.is_empty();
+            // Ranks count the candidates that can be named: one the
+            // curves confound is shown, not recalibrated, and takes no slot.
+            let mut rank = 0;
+            for s in &screened {
                 let c = pool[s.index];
+                if after_structure && c.confounded_with_curves {
+                    tests.push(CandidateTest { confounded: true, ..untested(c, round, s.screen, &current) });
+                    continue;
+                }
+                rank += 1;
                 // Delay is always recalibrated: at d = 0 its linearisation sits on
                 // the bound, and a delay the filter poles absorbed looks like no gain.
                 // After the first round, a candidate whose linearised gain is
@@ -181,12 +187,12 @@ impl<'a> Selection<'a> {
                 // after the curves ranged −9 % to +32 %, and every effect
                 // that was hidden screened ≥ 3 %.)
                 let below_screen = (round > 0 || c.structural) && s.screen.gain < self.options.later_round_min_screen;
-                if (rank >= self.options.screened || below_screen) && c.effect != Effect::Delay {
+                if (rank > self.options.screened || below_screen) && c.effect != Effect::Delay {
                     tests.push(untested(c, round, s.screen, &current));
                     continue;
                 }
                 progress(&format!("round {}: testing {}", round + 1, c.effect));
-                round_tests.push(self.test(&current, c, s, round, !structure.is_empty())?);
+                round_tests.push(self.test(&current, c, s, round, after_structure)?);
             }
             // "X or Y" is an answer about the first effect (after the structural candidate, if taken first).
             let (chosen, round_ambiguous) = self.decide(&round_tests, named.is_empty());
@@ -292,10 +298,9 @@ impl<'a> Selection<'a> {
     /// curves were recalibrated before.
     fn test(&self, current: &Current, c: &Candidate, s: &Screened, round: usize, after_structure: bool) -> Result<RoundTest> {
         // Once the model's own curves had to be recalibrated, the residual
-        // carries the rest of a structural misfit: a higher bar, and no
-        // effect the curves' shape confounds.
+        // carries the rest of a structural misfit: a higher bar (and no
+        // effect the curves' shape confounds is tested, see `forward`).
         let min_gain = if after_structure { self.options.min_gain_after_structure } else { self.options.min_gain };
-        let confounded = after_structure && c.confounded_with_curves;
         let nb = current.x.len();
         let mut cfg = with_candidate(current, c);
         let chosen_start = self.recalibration_start(&cfg, c, &s.start);
@@ -337,10 +342,11 @@ impl<'a> Selection<'a> {
         // An effect whose parameters all end at "off" (or, for A, at the
         // linear end) is no effect, whatever the other parameters gained.
         let off = off_values(c);
-        let all_off = r.estimates[nb..].iter().zip(&off).zip(&c.parameters).all(|((e, o), p)| {
-            let m = 1e-3 * (p.range[1] - p.range[0]);
-            (e.value - o).abs() <= m || (p.name == Parameter::ShapeFactor && e.value >= p.range[1] - m)
-        });
+        let all_off = r.estimates[nb..]
+            .iter()
+            .zip(&off)
+            .zip(&c.parameters)
+            .all(|((e, o), p)| (e.value - o).abs() <= margin(p.range) || (p.name == Parameter::ShapeFactor && e.value >= p.range[1] - margin(p.range)));
         // The validation trials were never fitted: an effect that predicts
         // them worse is not named, whatever the folds say (the seed-2
         // wrong-strength control named a gravity-correction error with
@@ -357,7 +363,7 @@ impl<'a> Selection<'a> {
         // 1.1 % with the generator's earlier, amplitude-adding floor.
         let validation_ok = !(mean_rmse(&r, false) > VALIDATION_TOLERANCE * mean_rmse(&current.result, false));
         let on_limit = !c.structural && on_limit(c, &r.estimates[nb..]);
-        let passes = converged && !all_off && !on_limit && !confounded && validation_ok && cmp.gain >= min_gain && cmp.z >= self.options.z_threshold;
+        let passes = converged && !all_off && !on_limit && validation_ok && cmp.gain >= min_gain && cmp.z >= self.options.z_threshold;
         let test = CandidateTest {
             effect: c.effect,
             round,
@@ -370,7 +376,7 @@ impl<'a> Selection<'a> {
             absorbed,
             correlated,
             on_limit,
-            confounded,
+            confounded: false,
             passes,
         };
         Ok(RoundTest { test, config: cfg, result: r, errors: ho.errors })
@@ -495,10 +501,7 @@ fn untested(c: &Candidate, round: usize, screen: Paired, current: &Current) -> C
 /// ≤ 120 ms, torque offset ±10 N m).
 pub(super) fn on_limit(c: &Candidate, estimates: &[crate::fitting::calibration::Estimate]) -> bool {
     let off = off_values(c);
-    estimates.iter().zip(&off).zip(&c.parameters).any(|((e, o), p)| {
-        let m = 1e-3 * (p.range[1] - p.range[0]);
-        e.at_bound && (e.value - o).abs() > m
-    })
+    estimates.iter().zip(&off).zip(&c.parameters).any(|((e, o), p)| e.at_bound && (e.value - o).abs() > margin(p.range))
 }
 
 #[cfg(test)]
