@@ -226,6 +226,33 @@ fn passive_strain_scales_thelens_passive_curve() {
     }
 }
 
+/// `passive_onset` shifts Thelen 2003 eq 2's passive curve as a whole.
+/// Analytic: with the onset l̃₀ scaled by 0.9 (Haeufle et al. 2014 eq A.4's
+/// L_PEE,0 = 0.9), f_PE = (exp(k_PE (l̃ − l̃₀)/ε₀ᴹ) − 1)/(exp(k_PE) − 1) is 0 up
+/// to 0.9, 1 exactly at 0.9 + ε₀ᴹ and 1/(e² + 1) halfway there (k_PE = 4);
+/// at the default onset it is 0 below l̃ = 1, as OpenSim's.
+#[test]
+fn passive_onset_shifts_thelens_passive_curve() {
+    use brachium::fitting::calibration::{Parameter, ParameterSet, ParameterSpec};
+    use brachium::muscle::contraction::thelen2003::Thelen2003;
+    let model = Model::load(root("models/arm26")).unwrap();
+    let mut config = CalibrationConfig::default_config();
+    config.parameters = vec![ParameterSpec { name: Parameter::PassiveOnset, group: "all".into(), range: [0.8, 1.2], relative: true, start: None }];
+    let ps = ParameterSet::new(&model, &config);
+    let values = ps.mtc_values(&model, &[0.9]);
+    for (m, v) in model.mtcs.iter().zip(&values) {
+        let (shifted, plain) = (Thelen2003::new(v.hill, v.thelen2003, 0.01), Thelen2003::new(m.hill, m.thelen2003, 0.01));
+        let e0 = m.thelen2003.fmax_muscle_strain;
+        assert_eq!(shifted.fpe(0.9), 0.0, "{}", m.name);
+        assert!((shifted.fpe(0.9 + e0) - 1.0).abs() < 1e-12, "{}: f_PE at 0.9 + ε₀ᴹ = {}", m.name, shifted.fpe(0.9 + e0));
+        let half = 1.0 / (2f64.exp() + 1.0);
+        assert!((shifted.fpe(0.9 + 0.5 * e0) - half).abs() < 1e-12, "{}: f_PE halfway = {}, expected {half}", m.name, shifted.fpe(0.9 + 0.5 * e0));
+        assert_eq!(plain.fpe(0.99), 0.0, "{}: Thelen's curve starts at l̃ = 1", m.name);
+        assert!(shifted.fpe(0.99) > 0.0, "{}", m.name);
+        assert_eq!(v.hill, m.hill, "{}: the passive onset leaves the Hill parameters alone", m.name);
+    }
+}
+
 /// `force_velocity_eccentric_slope` and `force_velocity_activation_dependence`
 /// scale Thelen 2003's κ (eq 7's 2 in 2 + 2/A_f) and ρ (eq 6's 0.75 in
 /// 0.25 + 0.75 a). Analytic, with arm26's A_f = 0.3, F_len = 1.8:

@@ -88,6 +88,32 @@ fn a_session_from_other_muscles_gets_its_curves_recalibrated_not_an_effect() {
     assert!(case.validation_rmse.1 < 0.45 * case.validation_rmse.0, "validation RMSE {:.3} → {:.3} N m", case.validation_rmse.0, case.validation_rmse.1);
 }
 
+/// A clean session from a third muscle model, one neither shipped family
+/// can follow: Haeufle et al. 2014's MTC (the model of the demoa simulator:
+/// a bell-shaped f_L with its own exponents, a PEE that sets in at 0.9 l_opt
+/// and is far stiffer than Thelen's, a nonlinear-then-linear SEE, a serial
+/// damper). Step 1b keeps Thelen (De Groote fits it worse), the recalibrated
+/// curves take up the misfit, and nothing dynamometer-side is named: before
+/// the passive curve was freed per group with its onset, a
+/// gravity-correction error (held-out gain 23 %) or a torque offset (21 %)
+/// took up the net passive torque, answered "X or Y". About 80 s.
+#[test]
+fn a_clean_session_from_haeufle_muscles_needs_no_effect() {
+    use brachium::fitting::discovery::Effect;
+    use brachium::model::ContractionModel;
+    let model = Model::load(root("models/arm26")).unwrap();
+    let h = hidden_effects(&["none"]).remove(0);
+    let dir = std::env::temp_dir().join(format!("brachium_discovery_{}_haeufle_none", std::process::id()));
+    let (case, d) = run_case(&model, &h, 1, &dir, &DiscoveryOptions::default(), Some(ContractionModel::Haeufle2014)).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    println!("Haeufle control: {} ({:.1} s); validation RMSE {:.3} → {:.3} N m", case.answer, case.seconds, case.validation_rmse.0, case.validation_rmse.1);
+    assert_eq!(d.answer, Answer::NoMissingEffect, "Haeufle control answered {}", case.answer);
+    assert_eq!(d.structure, vec![Effect::MuscleCurves]);
+    // Measured 4.350 → 1.526 N m; the true subject on its own EMG predicts
+    // the validation trials to 1.119 N m (the oracle floor).
+    assert!(case.validation_rmse.1 < 0.4 * case.validation_rmse.0, "validation RMSE {:.3} → {:.3} N m", case.validation_rmse.0, case.validation_rmse.1);
+}
+
 /// History hidden in a session from De Groote muscles, discovered with the
 /// default options: step 1b finds that the data's muscles follow De Groote
 /// 2016 better than the model's Thelen 2003 and switches the model (measured:

@@ -45,6 +45,8 @@ fn impossible_model_values_are_refused_by_field() {
     assert!(e.contains("thelen2003.vmax_activation_dependence") && e.contains("0–1"), "{e}");
     let e = model_error("toml", "flen = 1.8", "flen = 1.8\neccentric_slope_ratio = 0.0");
     assert!(e.contains("thelen2003.eccentric_slope_ratio") && e.contains("not positive"), "{e}");
+    let e = model_error("toml", "flen = 1.8", "flen = 1.8\npassive_onset = -0.9");
+    assert!(e.contains("thelen2003.passive_onset") && e.contains("not positive"), "{e}");
     // `1,5` typed for 1.5 makes a location of four numbers: toml would drop the fourth silently.
     let e = model_error("toml", "location = [-0.039235, ", "location = [-0.039235, 1,5, ");
     assert!(e.contains("expected 3 numbers, found 5") && e.contains("line 300"), "{e}");

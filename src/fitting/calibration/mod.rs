@@ -185,6 +185,7 @@ impl ParameterSet {
                         Parameter::EccentricSlope => v.thelen2003.eccentric_slope_ratio = scale(m.thelen2003.eccentric_slope_ratio),
                         Parameter::VmaxActivationDependence => v.thelen2003.vmax_activation_dependence = scale(m.thelen2003.vmax_activation_dependence),
                         Parameter::PassiveStrain => v.thelen2003.fmax_muscle_strain = scale(m.thelen2003.fmax_muscle_strain),
+                        Parameter::PassiveOnset => v.thelen2003.passive_onset = scale(m.thelen2003.passive_onset),
                         Parameter::HistoryShortening | Parameter::HistoryStretch => {
                             let h = v.effects.history.get_or_insert(HistoryParams {
                                 k_shortening: 0.0,

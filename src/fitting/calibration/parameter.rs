@@ -42,6 +42,11 @@ pub enum Parameter {
     /// force–length curve rising earlier or later than Thelen's.
     #[serde(rename = "passive_strain")]
     PassiveStrain,
+    /// Normalised fibre length at which the passive fibre force sets in
+    /// (`passive_onset`, Thelen 2003 eq 2's 1; Haeufle et al. 2014 eq A.4's
+    /// 0.9; per group; usually relative): the whole passive curve shifted.
+    #[serde(rename = "passive_onset")]
+    PassiveOnset,
     /// Buchanan's electromechanical delay d (s).
     #[serde(rename = "delay")]
     Delay,
@@ -103,7 +108,7 @@ pub enum Parameter {
 
 impl Parameter {
     /// Every parameter, in a fixed order.
-    pub const ALL: [Parameter; 28] = [
+    pub const ALL: [Parameter; 29] = [
         Parameter::Strength,
         Parameter::TendonSlackLength,
         Parameter::OptimalFiberLength,
@@ -113,6 +118,7 @@ impl Parameter {
         Parameter::EccentricSlope,
         Parameter::VmaxActivationDependence,
         Parameter::PassiveStrain,
+        Parameter::PassiveOnset,
         Parameter::Delay,
         Parameter::Gamma1,
         Parameter::Gamma2,
@@ -147,6 +153,7 @@ impl Parameter {
             P::EccentricSlope => "force_velocity_eccentric_slope",
             P::VmaxActivationDependence => "force_velocity_activation_dependence",
             P::PassiveStrain => "passive_strain",
+            P::PassiveOnset => "passive_onset",
             P::Delay => "delay",
             P::Gamma1 => "gamma1",
             P::Gamma2 => "gamma2",

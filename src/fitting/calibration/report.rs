@@ -186,7 +186,10 @@ pub fn write_osim(model: &Model, r: &CalibrationResult, osim: &Path, out: &Path,
     if let Some(m) = model.mtcs.iter().zip(&r.mtc_values).find(|(m, v)| m.thelen2003 != v.thelen2003).map(|(m, _)| m) {
         return Err(Error::invalid(
             osim.display().to_string(),
-            format!("{}: active_force_length_width / tendon_strain / force_velocity_shape / force_velocity_eccentric_slope / force_velocity_activation_dependence / passive_strain", m.name),
+            format!(
+                "{}: active_force_length_width / tendon_strain / force_velocity_shape / force_velocity_eccentric_slope / force_velocity_activation_dependence / passive_strain / passive_onset",
+                m.name
+            ),
             "the calibration changed a Thelen curve parameter, which the .osim write-back does not carry (it writes F_max, l_opt and l_ts)",
             "use the calibrated model.toml, or calibrate without the Thelen curve parameters to export to OpenSim",
         ));

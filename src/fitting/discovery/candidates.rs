@@ -271,9 +271,21 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
         // without it a 14.4° angle offset took up the difference on the
         // seed-1 Lloyd session; freed (→ 1.62×) the calibration RMSE after
         // the curves fell 2.70 → 2.40 N m and the offset was not named.
+        // The passive curve per group, and its onset l̃₀: Haeufle et al.
+        // 2014's PEE (eq A.4) sets in at 0.9 l_opt and is far stiffer
+        // (f_P(1.2) ≈ 0.44 against Thelen's 0.03), and flexors and
+        // extensors pull against each other, so one strain for all could
+        // not bend the net passive torque: on the seed-1 clean session
+        // from Haeufle muscles a gravity-correction error (0.78 of the
+        // weight torque) or a 2.6 N m torque offset took up the rest
+        // (held-out gains 21–23 %, over the 15 % bar) and the answer was
+        // "gravity_correction_error or torque_offset". The strain per group
+        // answered "none" (validation 1.577 N m, the best effect after it
+        // 8.1 %), the onset per group as well and fitted better (1.526 N m,
+        // ≤ 6.9 %).
         Candidate {
             effect: Effect::MuscleCurves,
-            description: "the fitted muscles' own curves unlike the data's (another simulator's or the subject's), not an effect: Thelen 2003's active force–length width γ per group, tendon strain ε₀ᵀ, force–velocity shape A_f, the eccentric slope ratio κ, how much V_max falls with activation (ρ) and the passive fibre strain ε₀ᴹ",
+            description: "the fitted muscles' own curves unlike the data's (another simulator's or the subject's), not an effect: Thelen 2003's active force–length width γ per group, tendon strain ε₀ᵀ, force–velocity shape A_f, the eccentric slope ratio κ, how much V_max falls with activation (ρ), and per group the passive fibre strain ε₀ᴹ and the passive curve's onset l̃₀",
             parameters: vec![
                 ParameterSpec { name: Parameter::ActiveWidth, group: "flexors".into(), range: [0.15, 2.0], relative: true, start: Some(1.0) },
                 ParameterSpec { name: Parameter::ActiveWidth, group: "extensors".into(), range: [0.15, 2.0], relative: true, start: Some(1.0) },
@@ -281,7 +293,10 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
                 ParameterSpec { name: Parameter::ForceVelocityShape, group: "all".into(), range: [0.4, 3.0], relative: true, start: Some(1.0) },
                 ParameterSpec { name: Parameter::EccentricSlope, group: "all".into(), range: [0.2, 3.0], relative: true, start: Some(1.0) },
                 ParameterSpec { name: Parameter::VmaxActivationDependence, group: "all".into(), range: [1e-3, 1.3], relative: true, start: Some(1.0) },
-                ParameterSpec { name: Parameter::PassiveStrain, group: "all".into(), range: [0.3, 3.0], relative: true, start: Some(1.0) },
+                ParameterSpec { name: Parameter::PassiveStrain, group: "flexors".into(), range: [0.3, 3.0], relative: true, start: Some(1.0) },
+                ParameterSpec { name: Parameter::PassiveStrain, group: "extensors".into(), range: [0.3, 3.0], relative: true, start: Some(1.0) },
+                ParameterSpec { name: Parameter::PassiveOnset, group: "flexors".into(), range: [0.8, 1.2], relative: true, start: Some(1.0) },
+                ParameterSpec { name: Parameter::PassiveOnset, group: "extensors".into(), range: [0.8, 1.2], relative: true, start: Some(1.0) },
             ],
             needs_session_time: false,
             absorbed_by: &[],

@@ -92,7 +92,13 @@ fn off_values(c: &Candidate) -> Vec<f64> {
         .map(|p| match p.name {
             Parameter::ShapeFactor => p.start.unwrap_or(-0.1),
             // Relative to the model's own curve: "off" is the scale 1.
-            Parameter::ActiveWidth | Parameter::TendonStrain | Parameter::ForceVelocityShape | Parameter::EccentricSlope | Parameter::VmaxActivationDependence | Parameter::PassiveStrain => 1.0,
+            Parameter::ActiveWidth
+            | Parameter::TendonStrain
+            | Parameter::ForceVelocityShape
+            | Parameter::EccentricSlope
+            | Parameter::VmaxActivationDependence
+            | Parameter::PassiveStrain
+            | Parameter::PassiveOnset => 1.0,
             Parameter::TauAct | Parameter::TauDeact => p.range[0],
             _ => 0.0f64.clamp(p.range[0], p.range[1]),
         })

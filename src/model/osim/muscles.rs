@@ -111,6 +111,7 @@ fn thelen<'a>(ctx: &Ctx<'a>, f: Node<'a, 'a>) -> Result<(Thelen2003Curves, First
         flen: ctx.f64_or(f, "Flen", d.flen)?,
         eccentric_slope_ratio: d.eccentric_slope_ratio,
         vmax_activation_dependence: d.vmax_activation_dependence,
+        passive_onset: d.passive_onset,
     };
     let a = FirstOrderActivation {
         tau_act: ctx.f64_or(f, "activation_time_constant", 0.015)?,

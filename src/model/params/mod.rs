@@ -128,6 +128,7 @@ pub fn check_blocks(p: &ContractionParams, thelen: &Option<Thelen2003Curves>, mi
                 ("af", t.af),
                 ("flen", t.flen - 1.0),
                 ("eccentric_slope_ratio", t.eccentric_slope_ratio),
+                ("passive_onset", t.passive_onset),
             ],
         )?;
         let rho = t.vmax_activation_dependence;
@@ -216,6 +217,24 @@ pub struct Thelen2003Curves {
     /// V_max at every activation, as in De Groote 2016). Thelen's 0.75 unless set.
     #[serde(default = "thelen_vmax_activation_dependence", skip_serializing_if = "is_thelen_vmax_activation_dependence")]
     pub vmax_activation_dependence: f64,
+    /// Normalised fibre length l̃₀ at which the passive fibre force sets in:
+    /// Thelen 2003 eq 2's 1 (the passive element slack at the optimal fibre
+    /// length); Haeufle et al. 2014 eq A.4 put it at L_PEE,0 = 0.9 (passive
+    /// force below the optimum). Thelen's 1 unless the file (or a calibration)
+    /// sets it; OpenSim has no such property.
+    #[serde(default = "thelen_passive_onset", skip_serializing_if = "is_thelen_passive_onset")]
+    pub passive_onset: f64,
+}
+
+/// Thelen 2003 eq 2's passive onset l̃₀ = 1.
+pub const THELEN_PASSIVE_ONSET: f64 = 1.0;
+
+fn thelen_passive_onset() -> f64 {
+    THELEN_PASSIVE_ONSET
+}
+
+fn is_thelen_passive_onset(l: &f64) -> bool {
+    *l == THELEN_PASSIVE_ONSET
 }
 
 /// Thelen 2003 eq 6's ρ = 0.75.
@@ -252,6 +271,7 @@ impl Default for Thelen2003Curves {
             flen: 1.4,
             eccentric_slope_ratio: THELEN_ECCENTRIC_SLOPE_RATIO,
             vmax_activation_dependence: THELEN_VMAX_ACTIVATION_DEPENDENCE,
+            passive_onset: THELEN_PASSIVE_ONSET,
         }
     }
 }

@@ -99,17 +99,18 @@ impl Thelen2003 {
         -2.0 * (lcen - 1.0) / self.curves.kshape_active * fal
     }
 
-    /// Passive force–length multiplier (Thelen eq 2).
+    /// Passive force–length multiplier (Thelen eq 2, from the onset l̃₀,
+    /// eq 2's 1 unless `passive_onset` moves it).
     pub fn fpe(&self, lcen: f64) -> f64 {
-        let (e0, k) = (self.curves.fmax_muscle_strain, self.curves.kshape_passive);
-        if lcen > 1.0 { ((k * (lcen - 1.0) / e0).exp() - 1.0) / self.passive_denominator } else { 0.0 }
+        let (e0, k, l0) = (self.curves.fmax_muscle_strain, self.curves.kshape_passive, self.curves.passive_onset);
+        if lcen > l0 { ((k * (lcen - l0) / e0).exp() - 1.0) / self.passive_denominator } else { 0.0 }
     }
 
     /// f_PE and its slope df_PE/dl̃_CE at `lcen`, the exponential evaluated once.
     fn fpe_with_slope(&self, lcen: f64) -> (f64, f64) {
-        let (e0, k) = (self.curves.fmax_muscle_strain, self.curves.kshape_passive);
-        if lcen > 1.0 {
-            let e = (k * (lcen - 1.0) / e0).exp();
+        let (e0, k, l0) = (self.curves.fmax_muscle_strain, self.curves.kshape_passive, self.curves.passive_onset);
+        if lcen > l0 {
+            let e = (k * (lcen - l0) / e0).exp();
             ((e - 1.0) / self.passive_denominator, k / e0 * e / self.passive_denominator)
         } else {
             (0.0, 0.0)
