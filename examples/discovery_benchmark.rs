@@ -49,11 +49,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             let _ = std::fs::remove_dir_all(&dir);
             println!(
-                "{:>28} seed {seed}: answer {:<40} {} param {:?} val RMSE {:.3} → {:.3} N m, {:.1} s",
+                "{:>28} seed {seed}: answer {:<40} {} param {:?}{} val RMSE {:.3} → {:.3} N m, {:.1} s",
                 h.name,
                 case.answer,
                 if case.right { "right" } else { "WRONG" },
                 case.parameter,
+                case.intrinsic.as_ref().map(|(n, v, t)| format!(" (the true muscles' own {n}: {v:.3} → {t})")).unwrap_or_default(),
                 case.validation_rmse.0,
                 case.validation_rmse.1,
                 case.seconds

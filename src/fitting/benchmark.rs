@@ -33,6 +33,10 @@ pub struct Case {
     pub parameter: Option<(String, f64, f64)>,
     /// Whether that parameter is within tolerance (15 %, delay 10 ms, offsets 1° / 0.3 N m).
     pub parameter_ok: Option<bool>,
+    /// An effect the true muscles carry themselves ([`intrinsic_effects`]),
+    /// named: (effect, fitted, true); it counts as right only within the
+    /// effect's tolerance.
+    pub intrinsic: Option<(String, f64, f64)>,
     /// Mean validation RMSE of the baseline and of the improved model (N m).
     pub validation_rmse: (f64, f64),
     /// Discovery time (s).
@@ -63,11 +67,44 @@ pub fn main_parameter(effect: &str) -> Option<(&'static str, Tolerance)> {
     })
 }
 
-/// Score discovery `d` of a session hiding `hidden` at `value`.
-pub fn score(hidden: &HiddenEffect, value: f64, seed: u64, d: &Discovery) -> Case {
+/// Effects the true muscles carry themselves, whatever the session hides:
+/// (effect, true value of its main parameter). Lloyd & Besier 2003's
+/// muscles shift l_opt with activation, l_opt(a) = l_opt (γ (1 − a) + 1)
+/// (CEINMS's `percentageChange` γ, 0.15) — the `length_dependent_activation`
+/// candidate with λ = γ — so every session from them has it, and a model
+/// without it lacks it.
+pub fn intrinsic_effects(model: &Model, truth: Option<ContractionModel>) -> Vec<(&'static str, f64)> {
+    match truth {
+        Some(ContractionModel::Lloyd2003 | ContractionModel::Lloyd2003Integrated | ContractionModel::Lloyd2003Stiff) => {
+            let default = crate::model::Lloyd2003Params::default().percentage_change;
+            let gamma = model.mtcs.first().and_then(|m| m.contraction_params.lloyd2003.as_ref()).map_or(default, |p| p.percentage_change);
+            if gamma > 0.0 { vec![("length_dependent_activation", gamma)] } else { Vec::new() }
+        }
+        _ => Vec::new(),
+    }
+}
+
+/// The fitted main parameter of `effect` in the improved model: (label, value).
+fn fitted_main_parameter(effect: &str, d: &Discovery) -> Option<(String, f64)> {
+    let (label, _) = main_parameter(effect)?;
+    d.improved.estimates.iter().find(|e| e.label == label || e.label == format!("{label}[all]")).map(|e| (e.label.clone(), e.value))
+}
+
+/// Score discovery `d` of a session hiding `hidden` at `value`. `intrinsic`:
+/// what the true muscles carry themselves ([`intrinsic_effects`]); the right
+/// answer is the hidden effect ("none" for a control) with or without them,
+/// each of them named only with its parameter within tolerance.
+pub fn score(hidden: &HiddenEffect, value: f64, seed: u64, intrinsic: &[(&str, f64)], d: &Discovery) -> Case {
+    let intrinsic_named: Option<(String, f64, f64)> =
+        intrinsic.iter().find(|(name, _)| d.missing.iter().any(|m| m.name() == *name)).and_then(|(name, truth)| fitted_main_parameter(name, d).map(|(_, v)| (name.to_string(), v, *truth)));
+    let intrinsic_ok = |name: &str| intrinsic_named.as_ref().is_some_and(|(n, v, t)| n == name && main_parameter(name).is_some_and(|(_, tol)| (v - t).abs() <= tol(*t)));
     let right = match &d.answer {
         Answer::NoMissingEffect => hidden.control,
-        Answer::Missing { effects } => !hidden.control && effects.len() == 1 && effects[0].name() == hidden.name,
+        Answer::Missing { effects } => {
+            let rest: Vec<&str> = effects.iter().map(|e| e.name()).filter(|n| !intrinsic.iter().any(|(i, _)| i == n)).collect();
+            let intrinsic_right = effects.iter().filter(|e| intrinsic.iter().any(|(i, _)| *i == e.name())).all(|e| intrinsic_ok(e.name()));
+            intrinsic_right && if hidden.control { rest.is_empty() } else { rest == [hidden.name] }
+        }
         Answer::Ambiguous { .. } => false,
     };
     let parameter = main_parameter(hidden.name)
@@ -82,6 +119,7 @@ pub fn score(hidden: &HiddenEffect, value: f64, seed: u64, d: &Discovery) -> Cas
         right,
         parameter,
         parameter_ok,
+        intrinsic: intrinsic_named,
         validation_rmse: (mean_rmse(&d.baseline, false), mean_rmse(&d.improved, false)),
         seconds: d.timings.total_s,
     }
@@ -97,7 +135,7 @@ pub fn run_case(model: &Model, hidden: &HiddenEffect, seed: u64, dir: &Path, opt
     let paths = write_session(model, &subject, &discovery_session(model, seed), dir, true)?;
     let trials: Vec<Trial> = paths.iter().map(|p| Trial::load(p, model)).collect::<Result<_>>()?;
     let d = discover(model, &trials, &CalibrationConfig::default_config(), options, &|_| {})?;
-    Ok((score(hidden, value, seed, &d), d))
+    Ok((score(hidden, value, seed, &intrinsic_effects(model, truth), &d), d))
 }
 
 /// The hidden effects by name (all when `names` is empty).
@@ -161,4 +199,22 @@ pub fn oracle_rmse(model: &Model, hidden: &HiddenEffect, seed: u64, dir: &Path, 
     cfg.refine.enabled = false;
     let r = calibrate(&truth, &trials, &cfg, &|_, _| {})?;
     Ok((mean_rmse(&r, true), mean_rmse(&r, false)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Lloyd & Besier 2003's muscles carry l_opt(a) with CEINMS's γ = 0.15
+    /// (`Lloyd2003Params::default`); Thelen's and De Groote's carry nothing.
+    #[test]
+    fn lloyd_muscles_carry_length_dependent_activation() {
+        let model = Model::load(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/arm26")).unwrap();
+        for m in [ContractionModel::Lloyd2003, ContractionModel::Lloyd2003Integrated, ContractionModel::Lloyd2003Stiff] {
+            assert_eq!(intrinsic_effects(&model, Some(m)), vec![("length_dependent_activation", 0.15)]);
+        }
+        for m in [None, Some(ContractionModel::Thelen2003), Some(ContractionModel::DeGroote2016), Some(ContractionModel::Haeufle2014)] {
+            assert!(intrinsic_effects(&model, m).is_empty());
+        }
+    }
 }
