@@ -166,7 +166,14 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             needs_session_time: false,
             absorbed_by: &[],
             structural: false,
-            confounded_with_curves: false,
+            // l_opt(a) reshapes the torque–angle curve with effort, which the
+            // recalibrated curves' widths and l_opt per group trade with.
+            // Lloyd & Besier 2003's muscles carry it at 0.15 themselves; once
+            // the passive curve was free per group, it passed after the
+            // curves on the seed-1 clean and tendon-slack sessions from them
+            // (gain 19–21 %, z 4.5–4.6) at λ = 0.415 and 0.472: named at three
+            // times its size, the curves' misfit, as the angle offset was.
+            confounded_with_curves: true,
             discriminating_trial: "isometric holds at five or more angles at 25 % and at 100 % effort: the submaximal torque–angle curve peaks at a longer muscle",
         },
         Candidate {
