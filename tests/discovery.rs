@@ -90,7 +90,7 @@ fn a_session_from_other_muscles_gets_its_curves_recalibrated_not_an_effect() {
 
 /// A clean session from a third muscle model, one neither shipped family
 /// can follow: Haeufle et al. 2014's MTC (the model of the demoa simulator:
-/// a bell-shaped f_L with its own exponents, a PEE that sets in at 0.9 l_opt
+/// a bell-shaped f_L with its own exponents, a PEE that sets in at 0.95 l_opt
 /// and is far stiffer than Thelen's, a nonlinear-then-linear SEE, a serial
 /// damper). Step 1b keeps Thelen (De Groote fits it worse), the recalibrated
 /// curves take up the misfit, and nothing dynamometer-side is named: before

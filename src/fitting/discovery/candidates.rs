@@ -279,8 +279,9 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
         // seed-1 Lloyd session; freed (→ 1.62×) the calibration RMSE after
         // the curves fell 2.70 → 2.40 N m and the offset was not named.
         // The passive curve per group, and its onset l̃₀: Haeufle et al.
-        // 2014's PEE (eq A.4) sets in at 0.9 l_opt and is far stiffer
-        // (f_P(1.2) ≈ 0.44 against Thelen's 0.03), and flexors and
+        // 2014's PEE (eq A.4; the demoa standard set the sessions use, L_PEE,0
+        // 0.95, ΔW_des 0.45) sets in below l_opt and is far stiffer
+        // (f_P(1.2) ≈ 0.35 against Thelen's 0.052), and flexors and
         // extensors pull against each other, so one strain for all could
         // not bend the net passive torque: on the seed-1 clean session
         // from Haeufle muscles a gravity-correction error (0.78 of the
