@@ -107,9 +107,7 @@ pub fn score(hidden: &HiddenEffect, value: f64, seed: u64, intrinsic: &[(&str, f
         }
         Answer::Ambiguous { .. } => false,
     };
-    let parameter = main_parameter(hidden.name)
-        .filter(|_| d.missing.iter().any(|m| m.name() == hidden.name))
-        .and_then(|(label, _)| d.improved.estimates.iter().find(|e| e.label == label || e.label == format!("{label}[all]")).map(|e| (e.label.clone(), e.value, value)));
+    let parameter = if d.missing.iter().any(|m| m.name() == hidden.name) { fitted_main_parameter(hidden.name, d).map(|(label, v)| (label, v, value)) } else { None };
     let parameter_ok = parameter.as_ref().and_then(|(_, v, t)| main_parameter(hidden.name).map(|(_, tol)| (v - t).abs() <= tol(*t)));
     Case {
         hidden: hidden.name.into(),
