@@ -153,19 +153,26 @@ fn bad_sessions_are_refused_by_name(model: &Model, dir: &std::path::Path, paths:
     assert!(e.contains("flipped") && e.contains("sign"), "{e}");
 }
 
+/// arm26 and its per-MTC values with each `(parameter, group, range)`, as a
+/// relative scale, set to the matching entry of `x`.
+fn arm26_values_at(parameters: &[(brachium::fitting::calibration::Parameter, &str, [f64; 2])], x: &[f64]) -> (Model, Vec<brachium::fitting::calibration::MtcValues>) {
+    use brachium::fitting::calibration::{ParameterSet, ParameterSpec};
+    let model = Model::load(root("models/arm26")).unwrap();
+    let mut config = CalibrationConfig::default_config();
+    config.parameters = parameters.iter().map(|&(name, group, range)| ParameterSpec { name, group: group.into(), range, relative: true, start: None }).collect();
+    let values = ParameterSet::new(&model, &config).mtc_values(&model, x);
+    (model, values)
+}
+
 /// `active_force_length_width` scales Thelen 2003's γ (f_L = exp(−(l̃ − 1)²/γ),
 /// γ = 0.45 in the paper, 0.5 in OpenSim's arm26) in the calibrated group
 /// only: at width 0.5 an arm26 flexor's f_L(0.6) is exp(−0.16/0.25) = 0.5273
 /// (analytic), the extensors keep their model value.
 #[test]
 fn active_width_scales_thelens_curve_in_its_group() {
-    use brachium::fitting::calibration::{Parameter, ParameterSet, ParameterSpec};
+    use brachium::fitting::calibration::Parameter;
     use brachium::muscle::contraction::thelen2003::Thelen2003;
-    let model = Model::load(root("models/arm26")).unwrap();
-    let mut config = CalibrationConfig::default_config();
-    config.parameters = vec![ParameterSpec { name: Parameter::ActiveWidth, group: "flexors".into(), range: [0.15, 2.0], relative: true, start: None }];
-    let ps = ParameterSet::new(&model, &config);
-    let values = ps.mtc_values(&model, &[0.5]);
+    let (model, values) = arm26_values_at(&[(Parameter::ActiveWidth, "flexors", [0.15, 2.0])], &[0.5]);
     for (m, v) in model.mtcs.iter().zip(&values) {
         let flexor = m.groups.iter().any(|g| g == "flexors");
         let fal = Thelen2003::new(v.hill, v.thelen2003, 0.01).fal(0.6);
@@ -183,14 +190,9 @@ fn active_width_scales_thelens_curve_in_its_group() {
 /// and f_M = ½ gives ṽ = −1/(2 + 1/A_f), −0.2727… at A_f = 2 × 0.3.
 #[test]
 fn tendon_strain_and_force_velocity_shape_scale_thelens_curves() {
-    use brachium::fitting::calibration::{Parameter, ParameterSet, ParameterSpec};
+    use brachium::fitting::calibration::Parameter;
     use brachium::muscle::contraction::thelen2003::Thelen2003;
-    let model = Model::load(root("models/arm26")).unwrap();
-    let mut config = CalibrationConfig::default_config();
-    let spec = |name| ParameterSpec { name, group: "all".into(), range: [0.4, 3.0], relative: true, start: None };
-    config.parameters = vec![spec(Parameter::TendonStrain), spec(Parameter::ForceVelocityShape)];
-    let ps = ParameterSet::new(&model, &config);
-    let values = ps.mtc_values(&model, &[1.5, 2.0]);
+    let (model, values) = arm26_values_at(&[(Parameter::TendonStrain, "all", [0.4, 3.0]), (Parameter::ForceVelocityShape, "all", [0.4, 3.0])], &[1.5, 2.0]);
     for (m, v) in model.mtcs.iter().zip(&values) {
         let t = Thelen2003::new(v.hill, v.thelen2003, 0.01);
         let fse = t.fse(1.0 + 1.5 * m.thelen2003.fmax_tendon_strain);
@@ -208,13 +210,9 @@ fn tendon_strain_and_force_velocity_shape_scale_thelens_curves() {
 /// (e² − 1)/(e⁴ − 1) = 1/(e² + 1) halfway there at arm26's k_PE = 4.
 #[test]
 fn passive_strain_scales_thelens_passive_curve() {
-    use brachium::fitting::calibration::{Parameter, ParameterSet, ParameterSpec};
+    use brachium::fitting::calibration::Parameter;
     use brachium::muscle::contraction::thelen2003::Thelen2003;
-    let model = Model::load(root("models/arm26")).unwrap();
-    let mut config = CalibrationConfig::default_config();
-    config.parameters = vec![ParameterSpec { name: Parameter::PassiveStrain, group: "all".into(), range: [0.3, 3.0], relative: true, start: None }];
-    let ps = ParameterSet::new(&model, &config);
-    let values = ps.mtc_values(&model, &[1.5]);
+    let (model, values) = arm26_values_at(&[(Parameter::PassiveStrain, "all", [0.3, 3.0])], &[1.5]);
     for (m, v) in model.mtcs.iter().zip(&values) {
         let t = Thelen2003::new(v.hill, v.thelen2003, 0.01);
         let e0 = 1.5 * m.thelen2003.fmax_muscle_strain;
@@ -233,13 +231,9 @@ fn passive_strain_scales_thelens_passive_curve() {
 /// at the default onset it is 0 below l̃ = 1, as OpenSim's.
 #[test]
 fn passive_onset_shifts_thelens_passive_curve() {
-    use brachium::fitting::calibration::{Parameter, ParameterSet, ParameterSpec};
+    use brachium::fitting::calibration::Parameter;
     use brachium::muscle::contraction::thelen2003::Thelen2003;
-    let model = Model::load(root("models/arm26")).unwrap();
-    let mut config = CalibrationConfig::default_config();
-    config.parameters = vec![ParameterSpec { name: Parameter::PassiveOnset, group: "all".into(), range: [0.8, 1.2], relative: true, start: None }];
-    let ps = ParameterSet::new(&model, &config);
-    let values = ps.mtc_values(&model, &[0.9]);
+    let (model, values) = arm26_values_at(&[(Parameter::PassiveOnset, "all", [0.8, 1.2])], &[0.9]);
     for (m, v) in model.mtcs.iter().zip(&values) {
         let (shifted, plain) = (Thelen2003::new(v.hill, v.thelen2003, 0.01), Thelen2003::new(m.hill, m.thelen2003, 0.01));
         let e0 = m.thelen2003.fmax_muscle_strain;
@@ -262,14 +256,9 @@ fn passive_onset_shifts_thelens_passive_curve() {
 /// `afalfv_for` inverts both.
 #[test]
 fn eccentric_slope_and_vmax_activation_dependence_scale_thelens_eqs_6_and_7() {
-    use brachium::fitting::calibration::{Parameter, ParameterSet, ParameterSpec};
+    use brachium::fitting::calibration::Parameter;
     use brachium::muscle::contraction::thelen2003::Thelen2003;
-    let model = Model::load(root("models/arm26")).unwrap();
-    let mut config = CalibrationConfig::default_config();
-    let spec = |name| ParameterSpec { name, group: "all".into(), range: [0.0, 3.0], relative: true, start: None };
-    config.parameters = vec![spec(Parameter::EccentricSlope), spec(Parameter::VmaxActivationDependence)];
-    let ps = ParameterSet::new(&model, &config);
-    let values = ps.mtc_values(&model, &[0.5, 0.0]);
+    let (model, values) = arm26_values_at(&[(Parameter::EccentricSlope, "all", [0.0, 3.0]), (Parameter::VmaxActivationDependence, "all", [0.0, 3.0])], &[0.5, 0.0]);
     for (m, v) in model.mtcs.iter().zip(&values) {
         let (af, flen) = (m.thelen2003.af, m.thelen2003.flen);
         assert_eq!((af, flen, m.thelen2003.eccentric_slope_ratio, m.thelen2003.vmax_activation_dependence), (0.3, 1.8, 2.0, 0.75), "{}: arm26's Thelen defaults", m.name);
