@@ -57,6 +57,17 @@ fn discovery_names_hidden_effects_blind_and_nothing_on_controls() {
     }
 }
 
+/// Discover blind the seed-1 session hiding `hidden` whose true muscles
+/// follow `truth` (in a scratch directory named by `tag`, removed after).
+fn run_session_from(truth: brachium::model::ContractionModel, hidden: &str, tag: &str, options: &DiscoveryOptions) -> (Case, brachium::fitting::discovery::Discovery) {
+    let model = Model::load(root("models/arm26")).unwrap();
+    let h = hidden_effects(&[hidden]).remove(0);
+    let dir = std::env::temp_dir().join(format!("brachium_discovery_{}_{tag}", std::process::id()));
+    let result = run_case(&model, &h, 1, &dir, options, Some(truth)).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}
+
 /// A session from another muscle model: the true subject has De Groote
 /// 2016's muscles (a narrower active force–length curve, another
 /// force–velocity curve, a more compliant tendon), the workflow fits Thelen
@@ -70,12 +81,8 @@ fn discovery_names_hidden_effects_blind_and_nothing_on_controls() {
 fn a_session_from_other_muscles_gets_its_curves_recalibrated_not_an_effect() {
     use brachium::fitting::discovery::Effect;
     use brachium::model::ContractionModel;
-    let model = Model::load(root("models/arm26")).unwrap();
-    let h = hidden_effects(&["none"]).remove(0);
-    let dir = std::env::temp_dir().join(format!("brachium_discovery_{}_degroote_none", std::process::id()));
     let options = DiscoveryOptions { compare_muscle_models: false, ..Default::default() };
-    let (case, d) = run_case(&model, &h, 1, &dir, &options, Some(ContractionModel::DeGroote2016)).unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
+    let (case, d) = run_session_from(ContractionModel::DeGroote2016, "none", "degroote_none", &options);
     println!("De Groote control: {} ({:.1} s); validation RMSE {:.3} → {:.3} N m", case.answer, case.seconds, case.validation_rmse.0, case.validation_rmse.1);
     assert_eq!(d.answer, Answer::NoMissingEffect, "De Groote control answered {}", case.answer);
     assert_eq!(d.structure, vec![Effect::MuscleCurves]);
@@ -101,11 +108,7 @@ fn a_session_from_other_muscles_gets_its_curves_recalibrated_not_an_effect() {
 fn a_clean_session_from_haeufle_muscles_needs_no_effect() {
     use brachium::fitting::discovery::Effect;
     use brachium::model::ContractionModel;
-    let model = Model::load(root("models/arm26")).unwrap();
-    let h = hidden_effects(&["none"]).remove(0);
-    let dir = std::env::temp_dir().join(format!("brachium_discovery_{}_haeufle_none", std::process::id()));
-    let (case, d) = run_case(&model, &h, 1, &dir, &DiscoveryOptions::default(), Some(ContractionModel::Haeufle2014)).unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
+    let (case, d) = run_session_from(ContractionModel::Haeufle2014, "none", "haeufle_none", &DiscoveryOptions::default());
     println!("Haeufle control: {} ({:.1} s); validation RMSE {:.3} → {:.3} N m", case.answer, case.seconds, case.validation_rmse.0, case.validation_rmse.1);
     assert_eq!(d.answer, Answer::NoMissingEffect, "Haeufle control answered {}", case.answer);
     assert_eq!(d.structure, vec![Effect::MuscleCurves]);
@@ -124,11 +127,7 @@ fn a_clean_session_from_haeufle_muscles_needs_no_effect() {
 #[test]
 fn history_in_a_session_from_other_muscles_is_named_in_the_muscle_model_the_data_follow() {
     use brachium::model::ContractionModel;
-    let model = Model::load(root("models/arm26")).unwrap();
-    let h = hidden_effects(&["history"]).remove(0);
-    let dir = std::env::temp_dir().join(format!("brachium_discovery_{}_degroote_history", std::process::id()));
-    let (case, d) = run_case(&model, &h, 1, &dir, &DiscoveryOptions::default(), Some(ContractionModel::DeGroote2016)).unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
+    let (case, d) = run_session_from(ContractionModel::DeGroote2016, "history", "degroote_history", &DiscoveryOptions::default());
     println!("De Groote history: {} ({:.1} s); validation RMSE {:.3} → {:.3} N m; parameter {:?}", case.answer, case.seconds, case.validation_rmse.0, case.validation_rmse.1, case.parameter);
     assert_eq!(d.muscle_model, Some(ContractionModel::DeGroote2016));
     assert!(d.structure.is_empty(), "structure {:?}", d.structure);
