@@ -22,7 +22,7 @@ fn main() -> brachium::Result<()> {
     config.validate = vec![];
     config.parameters = ["flexors", "extensors"]
         .iter()
-        .map(|g| ParameterSpec { name: brachium::fitting::calibration::Parameter::Strength, group: g.to_string(), range: [0.5, 2.5], relative: true, start: None })
+        .map(|g| ParameterSpec { name: brachium::fitting::calibration::Parameter::Strength, group: g.to_string(), range: [0.5, 2.5], relative: true, start: None, fixed: false })
         .collect();
     config.annealing.max_evals = 60;
     let r = calibrate(&m, &trials, &config, &|_, _| {})?;

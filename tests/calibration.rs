@@ -64,8 +64,35 @@ fn calibration_recovers_the_true_subject() {
     let worst_val = r.trials.iter().filter(|t| !t.calibration).map(|t| t.rmse).fold(0.0, f64::max);
     assert!(worst_val < 1.2 * subject.torque_noise_nm, "validation RMSE {worst_val} vs noise {}", subject.torque_noise_nm);
     assert!(r.trials.iter().filter(|t| !t.calibration).count() == 4);
+    a_fixed_parameter_is_held_and_changes_no_other_estimate(&model, &trials);
     bad_sessions_are_refused_by_name(&model, &dir, &paths);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A parameter marked `fixed` keeps its start, has no standard error, and
+/// leaves every other estimate as the same calibration without it gives
+/// (expected values: that calibration; ×1 reproduces the model's value
+/// exactly, so the two must agree bit for bit).
+fn a_fixed_parameter_is_held_and_changes_no_other_estimate(model: &Model, trials: &[Trial]) {
+    use brachium::fitting::calibration::{Parameter, ParameterSpec};
+    let mut without = CalibrationConfig::default_config();
+    without.annealing.max_evals = 1;
+    without.refine.max_evals = 60;
+    let mut with = without.clone();
+    with.parameters.insert(2, ParameterSpec { name: Parameter::OptimalFiberLength, group: "flexors".into(), range: [0.8, 1.2], relative: true, start: Some(1.0), fixed: true });
+    let (a, b) = (calibrate(model, trials, &without, &|_, _| {}).unwrap(), calibrate(model, trials, &with, &|_, _| {}).unwrap());
+    let held = &b.estimates[2];
+    assert_eq!((held.label.as_str(), held.value, held.std_error, held.at_bound, held.fixed), ("optimal_fiber_length[flexors]", 1.0, None, false, true));
+    let others: Vec<_> = b.estimates.iter().enumerate().filter(|(i, _)| *i != 2).map(|(_, e)| e.clone()).collect();
+    assert_eq!(others, a.estimates);
+    assert_eq!((a.objective, a.evaluations), (b.objective, b.evaluations));
+    assert!(b.correlation.as_ref().unwrap()[2].iter().all(|v| v.is_nan()));
+    // Fixing every parameter leaves nothing to fit: refused by field.
+    for p in &mut with.parameters {
+        p.fixed = true;
+    }
+    let e = with.check("calib.toml", model).unwrap_err().to_string();
+    assert!(e.contains("calib.toml") && e.contains("parameters") && e.contains("fixed"), "{e}");
 }
 
 /// Bad sessions (no EMG mapped, flipped torque, a rate that disagrees) get errors naming the trial and the problem.
@@ -159,7 +186,7 @@ fn arm26_values_at(parameters: &[(brachium::fitting::calibration::Parameter, &st
     use brachium::fitting::calibration::{ParameterSet, ParameterSpec};
     let model = Model::load(root("models/arm26")).unwrap();
     let mut config = CalibrationConfig::default_config();
-    config.parameters = parameters.iter().map(|&(name, group, range)| ParameterSpec { name, group: group.into(), range, relative: true, start: None }).collect();
+    config.parameters = parameters.iter().map(|&(name, group, range)| ParameterSpec { name, group: group.into(), range, relative: true, start: None, fixed: false }).collect();
     let values = ParameterSet::new(&model, &config).mtc_values(&model, x);
     (model, values)
 }

@@ -192,7 +192,7 @@ pub fn oracle_rmse(model: &Model, hidden: &HiddenEffect, seed: u64, dir: &Path, 
     cfg.replay_dt_s = options.replay_dt_s;
     cfg.buchanan = subject.buchanan;
     // One parameter without effect at its only value: the replay at the truth.
-    cfg.parameters = vec![ParameterSpec { name: crate::fitting::calibration::Parameter::TorqueOffset, group: "all".into(), range: [-1e-9, 1e-9], relative: false, start: Some(0.0) }];
+    cfg.parameters = vec![ParameterSpec { name: crate::fitting::calibration::Parameter::TorqueOffset, group: "all".into(), range: [-1e-9, 1e-9], relative: false, start: Some(0.0), fixed: false }];
     cfg.annealing.max_evals = 1;
     cfg.refine.enabled = false;
     let r = calibrate(&truth, &trials, &cfg, &|_, _| {})?;

@@ -36,6 +36,10 @@ pub struct ParameterSpec {
     /// Start value (default: the model's value, 1 for relative parameters).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start: Option<f64>,
+    /// Held at `start` (or the model's value) and not fitted: the parameter
+    /// keeps its row in the results, without a standard error.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub fixed: bool,
 }
 
 fn all() -> String {
@@ -189,7 +193,7 @@ impl CalibrationConfig {
     /// [−0.95, −0.05], A in [−2.999, −0.001].
     pub fn default_parameters() -> Vec<ParameterSpec> {
         use Parameter as P;
-        let p = |name: Parameter, group: &str, range: [f64; 2], relative: bool| ParameterSpec { name, group: group.into(), range, relative, start: None };
+        let p = |name: Parameter, group: &str, range: [f64; 2], relative: bool| ParameterSpec { name, group: group.into(), range, relative, start: None, fixed: false };
         vec![
             p(P::Strength, "flexors", [0.5, 2.5], true),
             p(P::Strength, "extensors", [0.5, 2.5], true),
@@ -286,6 +290,9 @@ impl CalibrationConfig {
             if !p.name.is_shared() && model.members(&p.group).iter().all(|m| !*m) {
                 return Err(Error::invalid(label, format!("{field}.group"), format!("no MTC in `{}`", p.group), "use all, a group of the model (flexors, extensors, …) or an MTC name"));
             }
+        }
+        if self.parameters.iter().all(|p| p.fixed) {
+            return Err(Error::invalid(label, "parameters", "every parameter is fixed: nothing would be fitted", "set fixed = false on at least one parameter"));
         }
         Ok(())
     }

@@ -71,6 +71,8 @@ pub struct FreeParameter {
     pub relative: bool,
     /// Start value.
     pub start: f64,
+    /// Held at `start`, not fitted.
+    pub fixed: bool,
 }
 
 /// The parameter vector's meaning for one model and configuration.
@@ -111,6 +113,7 @@ impl ParameterSet {
                 bounds: p.range,
                 relative: p.relative,
                 start: start.clamp(p.range[0], p.range[1]),
+                fixed: p.fixed,
             });
             masks.push(model.members(&p.group));
         }
@@ -140,6 +143,11 @@ impl ParameterSet {
     /// Bounds.
     pub fn bounds(&self) -> Vec<[f64; 2]> {
         self.free.iter().map(|p| p.bounds).collect()
+    }
+
+    /// Indices of the parameters that are fitted (not `fixed`).
+    pub fn fitted(&self) -> Vec<usize> {
+        (0..self.free.len()).filter(|&i| !self.free[i].fixed).collect()
     }
 
     /// Buchanan parameters at `x`.
@@ -425,6 +433,9 @@ pub struct Estimate {
     pub std_error: Option<f64>,
     /// At (within 0.1 % of the range of) a bound: signals wrong bounds or inconsistent data (CEINMS advice).
     pub at_bound: bool,
+    /// Held at its start by the calibration file (`fixed = true`), not fitted.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub fixed: bool,
 }
 
 /// Result of a calibration.
@@ -432,7 +443,7 @@ pub struct Estimate {
 pub struct CalibrationResult {
     /// Estimates.
     pub estimates: Vec<Estimate>,
-    /// Correlation matrix of the estimates (p × p), if available.
+    /// Correlation matrix of the estimates (p × p, NaN for fixed parameters), if available.
     pub correlation: Option<Vec<Vec<f64>>>,
     /// Parameters whose standard error exceeds a quarter of their range (or
     /// is undefined): not identifiable from these trials.
@@ -551,21 +562,32 @@ pub fn calibrate_replays(model: &Model, replays: &[ReplayTrial], config: &Calibr
     let params = ParameterSet::new(model, config);
     let objective = Objective::new(model, &params, &cal, config.normalise_by_variance, config.fiber_length_penalty);
     let x0 = params.start();
-    let bounds = params.bounds();
+    // The search runs over the fitted parameters only; fixed ones stay at their start.
+    let fit = params.fitted();
+    let full = |xf: &[f64]| {
+        let mut x = x0.clone();
+        fit.iter().zip(xf).for_each(|(&i, v)| x[i] = *v);
+        x
+    };
+    let xf0: Vec<f64> = fit.iter().map(|&i| x0[i]).collect();
+    let bounds: Vec<[f64; 2]> = fit.iter().map(|&i| params.free[i].bounds).collect();
     let f0 = objective.value(&x0);
-    let f = |x: &[f64]| objective.value(x);
-    let sa = annealing::anneal(&f, &x0, &bounds, &config.annealing, config.seed, progress);
-    let (x, refine_evals, refine_termination) = if config.refine.enabled {
-        let res = |x: &[f64]| objective.residuals(x);
+    let f = |xf: &[f64]| objective.value(&full(xf));
+    let sa = annealing::anneal(&f, &xf0, &bounds, &config.annealing, config.seed, progress);
+    let (xf, refine_evals, refine_termination) = if config.refine.enabled {
+        let res = |xf: &[f64]| objective.residuals(&full(xf));
         let (xr, n, why) = refine::refine(&res, &sa.x, &bounds, config.refine.max_evals, config.refine.tolerance);
-        let fr = objective.value(&xr);
+        let fr = f(&xr);
         if fr <= sa.f { (xr, n, why) } else { (sa.x.clone(), n, format!("{why}; kept the annealing's point ({fr} > {})", sa.f)) }
     } else {
         (sa.x.clone(), 0, "not run".to_string())
     };
+    let x = full(&xf);
     let f1 = objective.value(&x);
-    let raw = |x: &[f64]| objective.raw_residuals(x);
-    let unc = refine::uncertainty(&raw, &x, &bounds);
+    let raw = |xf: &[f64]| objective.raw_residuals(&full(xf));
+    let unc = refine::uncertainty(&raw, &xf, &bounds);
+    // Position of parameter i among the fitted ones.
+    let slot = |i: usize| fit.iter().position(|&j| j == i);
     let estimates: Vec<Estimate> = params
         .free
         .iter()
@@ -575,27 +597,29 @@ pub fn calibrate_replays(model: &Model, replays: &[ReplayTrial], config: &Calibr
             value: x[i],
             start: p.start,
             bounds: p.bounds,
-            std_error: unc.as_ref().map(|u| u.std_error[i]).filter(|s| s.is_finite()),
-            at_bound: (x[i] - p.bounds[0]).abs() < 1e-3 * (p.bounds[1] - p.bounds[0]) || (x[i] - p.bounds[1]).abs() < 1e-3 * (p.bounds[1] - p.bounds[0]),
+            std_error: slot(i).and_then(|s| unc.as_ref().map(|u| u.std_error[s])).filter(|s| s.is_finite()),
+            at_bound: !p.fixed && ((x[i] - p.bounds[0]).abs() < 1e-3 * (p.bounds[1] - p.bounds[0]) || (x[i] - p.bounds[1]).abs() < 1e-3 * (p.bounds[1] - p.bounds[0])),
+            fixed: p.fixed,
         })
         .collect();
     let mut not_identifiable = Vec::new();
     let mut correlated_pairs = Vec::new();
+    let label = |s: usize| params.free[fit[s]].label.clone();
     match &unc {
         Some(u) => {
-            for i in 0..x.len() {
-                let range = bounds[i][1] - bounds[i][0];
-                if !(u.std_error[i].is_finite() && u.std_error[i] <= 0.25 * range) {
-                    not_identifiable.push(params.free[i].label.clone());
+            for s in 0..fit.len() {
+                let range = bounds[s][1] - bounds[s][0];
+                if !(u.std_error[s].is_finite() && u.std_error[s] <= 0.25 * range) {
+                    not_identifiable.push(label(s));
                 }
-                for k in i + 1..x.len() {
-                    if u.correlation[i][k].abs() > 0.95 {
-                        correlated_pairs.push((params.free[i].label.clone(), params.free[k].label.clone(), u.correlation[i][k]));
+                for k in s + 1..fit.len() {
+                    if u.correlation[s][k].abs() > 0.95 {
+                        correlated_pairs.push((label(s), label(k), u.correlation[s][k]));
                     }
                 }
             }
         }
-        None => not_identifiable = params.free.iter().map(|p| p.label.clone()).collect(),
+        None => not_identifiable = (0..fit.len()).map(label).collect(),
     }
     // Metrics on calibration and validation trials.
     let mut metrics = Vec::new();
@@ -609,7 +633,8 @@ pub fn calibrate_replays(model: &Model, replays: &[ReplayTrial], config: &Calibr
     }
     Ok(CalibrationResult {
         estimates,
-        correlation: unc.as_ref().map(|u| u.correlation.clone()),
+        // Rows and columns of fixed parameters are NaN (not estimated).
+        correlation: unc.as_ref().map(|u| (0..x.len()).map(|i| (0..x.len()).map(|k| slot(i).zip(slot(k)).map(|(a, b)| u.correlation[a][b]).unwrap_or(f64::NAN)).collect()).collect()),
         not_identifiable,
         correlated_pairs,
         residual_sd: unc.as_ref().map(|u| u.sigma),

@@ -88,6 +88,9 @@ pub fn markdown(r: &CalibrationResult, plots: &[(String, String)]) -> String {
             None => ("—".into(), "—".into()),
         };
         let mut note = Vec::new();
+        if e.fixed {
+            note.push("fixed by the calibration file");
+        }
         if e.at_bound {
             note.push("at a bound: check the bounds or the data");
         }
@@ -115,7 +118,7 @@ pub fn markdown(r: &CalibrationResult, plots: &[(String, String)]) -> String {
         for (i, e) in r.estimates.iter().enumerate() {
             s.push_str(&format!("| {} |", e.label));
             for v in &c[i] {
-                s.push_str(&format!(" {v:+.2} |"));
+                s.push_str(&if v.is_finite() { format!(" {v:+.2} |") } else { " fixed |".to_string() });
             }
             s.push('\n');
         }

@@ -20,13 +20,13 @@ pub fn baseline_config(config: &CalibrationConfig, names: &[String]) -> Calibrat
     // −1) and lets the fit wander into slow-pole optima: discovery's baseline
     // has one double pole γ; the asymmetric shapes are a candidate's.
     if let Some(i) = c.parameters.iter().position(|p| p.name == Parameter::Gamma1) {
-        let range = c.parameters[i].range;
+        let (range, fixed) = (c.parameters[i].range, c.parameters[i].fixed);
         c.parameters.retain(|p| p.name != Parameter::Gamma1 && p.name != Parameter::Gamma2);
-        c.parameters.insert(i.min(c.parameters.len()), ParameterSpec { name: Parameter::Gamma, group: "all".into(), range, relative: false, start: None });
+        c.parameters.insert(i.min(c.parameters.len()), ParameterSpec { name: Parameter::Gamma, group: "all".into(), range, relative: false, start: None, fixed });
     }
     if defaults {
         for g in ["flexors", "extensors"] {
-            c.parameters.insert(4, ParameterSpec { name: Parameter::OptimalFiberLength, group: g.into(), range: [0.8, 1.25], relative: true, start: None });
+            c.parameters.insert(4, ParameterSpec { name: Parameter::OptimalFiberLength, group: g.into(), range: [0.8, 1.25], relative: true, start: None, fixed: false });
         }
         // The EMG floor (`emg_floor.level`) stays out of the baseline: an
         // independent noise floor adds in power and changes a 2 % rest by

@@ -122,7 +122,7 @@ impl Candidate {
 }
 
 fn spec(name: Parameter, group: &str, range: [f64; 2], start: f64) -> ParameterSpec {
-    ParameterSpec { name, group: group.into(), range, relative: false, start: Some(start) }
+    ParameterSpec { name, group: group.into(), range, relative: false, start: Some(start), fixed: false }
 }
 
 /// Every candidate, in a fixed order; `shape_factor` starts from the
@@ -295,16 +295,16 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
             effect: Effect::MuscleCurves,
             description: "the fitted muscles' own curves unlike the data's (another simulator's or the subject's), not an effect: Thelen 2003's active force–length width γ per group, tendon strain ε₀ᵀ, force–velocity shape A_f, the eccentric slope ratio κ, how much V_max falls with activation (ρ), and per group the passive fibre strain ε₀ᴹ and the passive curve's onset l̃₀",
             parameters: vec![
-                ParameterSpec { name: Parameter::ActiveWidth, group: "flexors".into(), range: [0.15, 2.0], relative: true, start: Some(1.0) },
-                ParameterSpec { name: Parameter::ActiveWidth, group: "extensors".into(), range: [0.15, 2.0], relative: true, start: Some(1.0) },
-                ParameterSpec { name: Parameter::TendonStrain, group: "all".into(), range: [0.5, 3.0], relative: true, start: Some(1.0) },
-                ParameterSpec { name: Parameter::ForceVelocityShape, group: "all".into(), range: [0.4, 3.0], relative: true, start: Some(1.0) },
-                ParameterSpec { name: Parameter::EccentricSlope, group: "all".into(), range: [0.2, 3.0], relative: true, start: Some(1.0) },
-                ParameterSpec { name: Parameter::VmaxActivationDependence, group: "all".into(), range: [1e-3, 1.3], relative: true, start: Some(1.0) },
-                ParameterSpec { name: Parameter::PassiveStrain, group: "flexors".into(), range: [0.3, 3.0], relative: true, start: Some(1.0) },
-                ParameterSpec { name: Parameter::PassiveStrain, group: "extensors".into(), range: [0.3, 3.0], relative: true, start: Some(1.0) },
-                ParameterSpec { name: Parameter::PassiveOnset, group: "flexors".into(), range: [0.8, 1.2], relative: true, start: Some(1.0) },
-                ParameterSpec { name: Parameter::PassiveOnset, group: "extensors".into(), range: [0.8, 1.2], relative: true, start: Some(1.0) },
+                ParameterSpec { name: Parameter::ActiveWidth, group: "flexors".into(), range: [0.15, 2.0], relative: true, start: Some(1.0), fixed: false },
+                ParameterSpec { name: Parameter::ActiveWidth, group: "extensors".into(), range: [0.15, 2.0], relative: true, start: Some(1.0), fixed: false },
+                ParameterSpec { name: Parameter::TendonStrain, group: "all".into(), range: [0.5, 3.0], relative: true, start: Some(1.0), fixed: false },
+                ParameterSpec { name: Parameter::ForceVelocityShape, group: "all".into(), range: [0.4, 3.0], relative: true, start: Some(1.0), fixed: false },
+                ParameterSpec { name: Parameter::EccentricSlope, group: "all".into(), range: [0.2, 3.0], relative: true, start: Some(1.0), fixed: false },
+                ParameterSpec { name: Parameter::VmaxActivationDependence, group: "all".into(), range: [1e-3, 1.3], relative: true, start: Some(1.0), fixed: false },
+                ParameterSpec { name: Parameter::PassiveStrain, group: "flexors".into(), range: [0.3, 3.0], relative: true, start: Some(1.0), fixed: false },
+                ParameterSpec { name: Parameter::PassiveStrain, group: "extensors".into(), range: [0.3, 3.0], relative: true, start: Some(1.0), fixed: false },
+                ParameterSpec { name: Parameter::PassiveOnset, group: "flexors".into(), range: [0.8, 1.2], relative: true, start: Some(1.0), fixed: false },
+                ParameterSpec { name: Parameter::PassiveOnset, group: "extensors".into(), range: [0.8, 1.2], relative: true, start: Some(1.0), fixed: false },
             ],
             needs_session_time: false,
             absorbed_by: &[],

@@ -72,13 +72,19 @@ pub struct Linearisation {
 }
 
 /// Residuals and Jacobian of `trials` at `x` (forward differences of 1e-4 of
-/// each parameter's range, stepping inwards at an upper bound).
+/// each parameter's range, stepping inwards at an upper bound; zero columns
+/// for fixed parameters).
 pub fn linearise(model: &Model, params: &ParameterSet, trials: &[ReplayTrial], x: &[f64]) -> Option<Linearisation> {
     let objective = Objective::new(model, params, trials, true, false);
     let r0 = blocks(&objective, x)?;
     let bounds = params.bounds();
     let mut columns = Vec::with_capacity(x.len());
     for c in 0..x.len() {
+        // A fixed parameter is never refitted: its column is not needed.
+        if params.free[c].fixed {
+            columns.push(r0.iter().map(|b| vec![0.0; b.len()]).collect());
+            continue;
+        }
         let h = 1e-4 * (bounds[c][1] - bounds[c][0]);
         let h = if x[c] + h > bounds[c][1] { -h } else { h };
         let mut xp = x.to_vec();

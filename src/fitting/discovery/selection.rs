@@ -78,11 +78,12 @@ fn margin(range: [f64; 2]) -> f64 {
     1e-3 * (range[1] - range[0])
 }
 
-/// Indices of the parameters of `cfg` inside their bounds at `x` (by more
-/// than [`margin`]): the fold refits hold the others at their
-/// bound, where the linearisation would step out of the feasible range.
+/// Indices of the fitted parameters of `cfg` inside their bounds at `x` (by
+/// more than [`margin`]): the fold refits hold the others at their
+/// bound, where the linearisation would step out of the feasible range, and
+/// the fixed ones where they are.
 fn interior(cfg: &CalibrationConfig, x: &[f64]) -> Vec<usize> {
-    cfg.parameters.iter().zip(x).enumerate().filter(|(_, (p, v))| **v > p.range[0] + margin(p.range) && **v < p.range[1] - margin(p.range)).map(|(i, _)| i).collect()
+    cfg.parameters.iter().zip(x).enumerate().filter(|(_, (p, v))| !p.fixed && **v > p.range[0] + margin(p.range) && **v < p.range[1] - margin(p.range)).map(|(i, _)| i).collect()
 }
 
 /// "Off" values of a candidate's parameters for the screening linearisation.
@@ -516,7 +517,7 @@ mod tests {
     use crate::fitting::calibration::Estimate;
 
     fn estimate(value: f64, bounds: [f64; 2], at_bound: bool) -> Estimate {
-        Estimate { label: "p".into(), value, start: 0.0, bounds, std_error: None, at_bound }
+        Estimate { label: "p".into(), value, start: 0.0, bounds, std_error: None, at_bound, fixed: false }
     }
 
     fn candidate(effect: Effect) -> Candidate {
