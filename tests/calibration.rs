@@ -87,6 +87,16 @@ fn a_fixed_parameter_is_held_and_changes_no_other_estimate(model: &Model, trials
     assert_eq!(others, a.estimates);
     assert_eq!((a.objective, a.evaluations), (b.objective, b.evaluations));
     assert!(b.correlation.as_ref().unwrap()[2].iter().all(|v| v.is_nan()));
+    // Discovery's baseline folds γ₁, γ₂ into one double pole γ: fixed poles stay
+    // fixed, at the mean of their starts (−0.6 and −0.4 → −0.5).
+    let mut poles = CalibrationConfig::default_config();
+    for p in poles.parameters.iter_mut().filter(|p| matches!(p.name, Parameter::Gamma1 | Parameter::Gamma2)) {
+        p.fixed = true;
+        p.start = Some(if p.name == Parameter::Gamma1 { -0.6 } else { -0.4 });
+    }
+    let base = brachium::fitting::discovery::baseline_config(&poles, &[]);
+    let gamma = base.parameters.iter().find(|p| p.name == Parameter::Gamma).unwrap();
+    assert_eq!((gamma.fixed, gamma.start), (true, Some(-0.5)));
     // Fixing every parameter leaves nothing to fit: refused by field.
     for p in &mut with.parameters {
         p.fixed = true;

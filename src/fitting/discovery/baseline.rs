@@ -21,8 +21,11 @@ pub fn baseline_config(config: &CalibrationConfig, names: &[String]) -> Calibrat
     // has one double pole γ; the asymmetric shapes are a candidate's.
     if let Some(i) = c.parameters.iter().position(|p| p.name == Parameter::Gamma1) {
         let (range, fixed) = (c.parameters[i].range, c.parameters[i].fixed);
+        // A pole the file fixes stays fixed, at the mean of the starts it gives.
+        let starts: Vec<f64> = c.parameters.iter().filter(|p| p.name.is_gamma()).filter_map(|p| p.start).collect();
+        let start = (fixed && !starts.is_empty()).then(|| starts.iter().sum::<f64>() / starts.len() as f64);
         c.parameters.retain(|p| p.name != Parameter::Gamma1 && p.name != Parameter::Gamma2);
-        c.parameters.insert(i.min(c.parameters.len()), ParameterSpec { name: Parameter::Gamma, group: "all".into(), range, relative: false, start: None, fixed });
+        c.parameters.insert(i.min(c.parameters.len()), ParameterSpec { name: Parameter::Gamma, group: "all".into(), range, relative: false, start, fixed });
     }
     if defaults {
         for g in ["flexors", "extensors"] {
