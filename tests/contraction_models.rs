@@ -301,3 +301,38 @@ fn thelen_closed_form_slope_matches_differences_of_the_derivative() {
     println!("{checked} points checked");
     assert!(checked > 1000, "only {checked} smooth points");
 }
+
+#[test]
+fn mujoco_muscle_matches_mujoco() {
+    // Expected values: MuJoCo 4.2's own mju_muscleGain / mju_muscleBias on a
+    // grid of lengths (0.3–2.1 L₀) and speeds (−1.2 to 0.8 vmax), two sets of
+    // curve parameters (tools/mujoco/muscle_curves.py → tests/fixtures/mujoco_muscle_curves.csv),
+    // lengthrange = l_ts + range · l_opt so that MuJoCo's L₀ is l_opt.
+    use brachium::model::MujocoMuscleParams;
+    use brachium::muscle::contraction::mujoco::Mujoco;
+    let model = |case: &str| match case {
+        "defaults" => Mujoco::new(hill(624.3, 0.1157, 0.2723, 0.0), MujocoMuscleParams::default()),
+        "custom" => Mujoco::new(hill(1000.0, 0.09, 0.15, 0.0), MujocoMuscleParams { lmin: 0.4, lmax: 1.8, vmax: Some(1.5), fpmax: 0.8, fvmax: 1.5 }),
+        c => panic!("unknown case {c}"),
+    };
+    let text = std::fs::read_to_string(root("tests/fixtures/mujoco_muscle_curves.csv")).unwrap();
+    let mut rows = 0;
+    let mut active_rows = 0;
+    for line in text.lines().filter(|l| !l.starts_with('#')).skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let m = model(f[0]);
+        let num = |i: usize| f[i].parse::<f64>().unwrap();
+        let (length, speed, gain, bias) = (num(1), num(2), num(3), num(4));
+        let passive = m.evaluate(&MtcInput { length, speed, activation: 0.0 }, 0.0).1.force;
+        let full = m.evaluate(&MtcInput { length, speed, activation: 1.0 }, 0.0).1.force;
+        let half = m.evaluate(&MtcInput { length, speed, activation: 0.5 }, 0.0).1.force;
+        // MuJoCo's force is gain · act + bias, negative when pulling.
+        assert!((passive + bias).abs() <= 1e-9 * m.hill.max_isometric_force, "{line}: passive {passive}");
+        assert!((full - passive + gain).abs() <= 1e-9 * m.hill.max_isometric_force, "{line}: active {}", full - passive);
+        assert!((half - passive + 0.5 * gain).abs() <= 1e-9 * m.hill.max_isometric_force, "{line}");
+        rows += 1;
+        active_rows += usize::from(gain != 0.0);
+    }
+    assert_eq!(rows, 2 * 37 * 8);
+    assert!(active_rows > 250, "the grid must cover the active curve ({active_rows} rows)");
+}

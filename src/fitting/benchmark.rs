@@ -211,7 +211,7 @@ mod tests {
         for m in [ContractionModel::Lloyd2003, ContractionModel::Lloyd2003Integrated, ContractionModel::Lloyd2003Stiff] {
             assert_eq!(intrinsic_effects(&model, Some(m)), vec![("length_dependent_activation", 0.15)]);
         }
-        for m in [None, Some(ContractionModel::Thelen2003), Some(ContractionModel::DeGroote2016), Some(ContractionModel::Haeufle2014)] {
+        for m in [None, Some(ContractionModel::Thelen2003), Some(ContractionModel::DeGroote2016), Some(ContractionModel::Haeufle2014), Some(ContractionModel::Mujoco)] {
             assert!(intrinsic_effects(&model, m).is_empty());
         }
     }

@@ -26,8 +26,8 @@ pub use file::{MODEL_FORMAT, ModelFile, WrapShape};
 pub use params::{
     ActivationDynamicsParams, ActivationModel, ActivationSpec, Arrangement, BuchananParams, CalciumRelation, ContractionModel, ContractionParams, CurveTable, DeGroote2016Params, DelayParams,
     EffectsConfig, EmgFloorForm, EmgFloorParams, FatigueParams, FirstOrderActivation, Haeufle2014Params, HatzeCalciumParams, HatzeGammaParams, HillParameters, HistoryParams, Hof1981Params,
-    HofActiveStateParams, LengthDependenceForm, LengthDependentActivationParams, Lloyd2003Params, MeasurementParams, Millard2012Params, PassiveModel, PotentiationParams, Siebert2008Params,
-    Thelen2003Curves, VanSoest1993Params,
+    HofActiveStateParams, LengthDependenceForm, LengthDependentActivationParams, Lloyd2003Params, MeasurementParams, Millard2012Params, MujocoMuscleParams, PassiveModel, PotentiationParams,
+    Siebert2008Params, Thelen2003Curves, VanSoest1993Params,
 };
 
 /// Name of the model file inside a model directory.

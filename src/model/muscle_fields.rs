@@ -51,6 +51,9 @@ macro_rules! muscle_file_struct {
             /// Siebert et al. 2008 parameters (`siebert2008*`).
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub siebert2008: Option<$crate::model::params::Siebert2008Params>,
+            /// MuJoCo's muscle actuator parameters (`mujoco`).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub mujoco: Option<$crate::model::params::MujocoMuscleParams>,
             /// Excitation → activation: OpenSim's first-order constants (a_min is used by every model).
             #[serde(default)]
             pub activation: $crate::model::params::FirstOrderActivation,
@@ -81,6 +84,7 @@ macro_rules! muscle_file_struct {
                     vansoest1993: self.vansoest1993,
                     hof1981: self.hof1981,
                     siebert2008: self.siebert2008,
+                    mujoco: self.mujoco,
                 }
             }
         }

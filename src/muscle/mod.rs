@@ -60,8 +60,8 @@ pub fn build_contraction_from(mtc: &MuscleSpec<'_>, name: ContractionModel, file
     let a_min = mtc.a_min;
     // Audit defect D9: Haeufle 2014's closed-form CE velocity and Siebert 2008's elements are in line;
     // a pennated MTC runs without its pennation there, and the run's report says so.
-    if hill.pennation_angle_at_optimal > 0.0 && matches!(name, M::Haeufle2014 | M::Siebert2008 | M::Siebert2008Cese | M::Siebert2008Linear) {
-        crate::numerics::fallbacks::note("haeufle2014/siebert2008 have no pennation: pennated MTCs run in line (tendon force up to 1 − cos α₀ high)");
+    if hill.pennation_angle_at_optimal > 0.0 && matches!(name, M::Haeufle2014 | M::Siebert2008 | M::Siebert2008Cese | M::Siebert2008Linear | M::Mujoco) {
+        crate::numerics::fallbacks::note("haeufle2014/siebert2008/mujoco have no pennation: pennated MTCs run in line (tendon force up to 1 − cos α₀ high)");
     }
     Ok(match name {
         M::Thelen2003 => Box::new(contraction::thelen2003::Thelen2003::new(hill, mtc.thelen2003, a_min)),
@@ -126,6 +126,7 @@ pub fn build_contraction_from(mtc: &MuscleSpec<'_>, name: ContractionModel, file
             }
             Box::new(contraction::hof1981::Hof1981::new(hill, params))
         }
+        M::Mujoco => Box::new(contraction::mujoco::Mujoco::new(hill, p.mujoco.unwrap_or_default())),
     })
 }
 

@@ -89,6 +89,7 @@ fn read_muscle<'a>(ctx: &Ctx<'a>, f: Node<'a, 'a>, mc: &MuscleContext, warnings:
         vansoest1993: None,
         hof1981: None,
         siebert2008: None,
+        mujoco: None,
         activation,
         activation_dynamics: None,
         effects: None,

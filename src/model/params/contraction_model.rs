@@ -39,11 +39,14 @@ pub enum ContractionModel {
     /// Hof & van den Berg 1981's joint-level model.
     #[serde(rename = "hof1981")]
     Hof1981,
+    /// MuJoCo's muscle actuator (rigid tendon, piecewise-quadratic curves).
+    #[serde(rename = "mujoco")]
+    Mujoco,
 }
 
 impl ContractionModel {
     /// Every model, in a fixed order.
-    pub const ALL: [ContractionModel; 11] = [
+    pub const ALL: [ContractionModel; 12] = [
         ContractionModel::Thelen2003,
         ContractionModel::DeGroote2016,
         ContractionModel::Lloyd2003,
@@ -55,6 +58,7 @@ impl ContractionModel {
         ContractionModel::Siebert2008Cese,
         ContractionModel::Siebert2008Linear,
         ContractionModel::Hof1981,
+        ContractionModel::Mujoco,
     ];
 
     /// The name files use.
@@ -71,6 +75,7 @@ impl ContractionModel {
             ContractionModel::Siebert2008Cese => "siebert2008_cese",
             ContractionModel::Siebert2008Linear => "siebert2008_linear",
             ContractionModel::Hof1981 => "hof1981",
+            ContractionModel::Mujoco => "mujoco",
         }
     }
 

@@ -16,6 +16,7 @@ pub mod haeufle2014;
 pub mod hof1981;
 pub mod lloyd2003;
 pub mod measurement;
+pub mod mujoco;
 pub mod siebert2008;
 pub mod vansoest1993;
 
@@ -29,6 +30,7 @@ pub use haeufle2014::Haeufle2014Params;
 pub use hof1981::Hof1981Params;
 pub use lloyd2003::{CurveTable, Lloyd2003Params};
 pub use measurement::MeasurementParams;
+pub use mujoco::MujocoMuscleParams;
 pub use siebert2008::{Arrangement, PassiveModel, Siebert2008Params};
 pub use vansoest1993::VanSoest1993Params;
 
@@ -168,6 +170,21 @@ pub fn check_blocks(p: &ContractionParams, thelen: &Option<Thelen2003Curves>, mi
         )?;
         if !(h.d_se >= 0.0 && h.d_pe >= 0.0) {
             return Err(Error::invalid(file, format!("{prefix}.haeufle2014.d_se"), "damping must not be negative", "give d_se, d_pe ≥ 0"));
+        }
+    }
+    if let Some(m) = &p.mujoco {
+        check_numbers(m, file, &format!("{prefix}.mujoco"))?;
+        positive("mujoco", &[("fpmax", m.fpmax), ("vmax", m.vmax.unwrap_or(1.0))])?;
+        if !(m.lmin < 1.0 && 1.0 < m.lmax) {
+            return Err(Error::invalid(
+                file,
+                format!("{prefix}.mujoco.lmin"),
+                format!("lmin {} and lmax {} do not bracket 1", m.lmin, m.lmax),
+                "give lmin < 1 < lmax (MuJoCo's 0.5 and 1.6): the curve peaks at L = 1",
+            ));
+        }
+        if !(m.fvmax > 1.0) {
+            return Err(Error::invalid(file, format!("{prefix}.mujoco.fvmax"), format!("{} is not above 1", m.fvmax), "give fvmax > 1 (MuJoCo's 1.2): the lengthening force plateau"));
         }
     }
     if let Some(b) = &p.degroote2016 {
@@ -354,4 +371,6 @@ pub struct ContractionParams {
     pub hof1981: Option<Hof1981Params>,
     /// `siebert2008*`.
     pub siebert2008: Option<Siebert2008Params>,
+    /// `mujoco`.
+    pub mujoco: Option<MujocoMuscleParams>,
 }

@@ -8,6 +8,7 @@ pub mod degroote2016;
 pub mod haeufle2014;
 pub mod hof1981;
 pub mod lloyd2003;
+pub mod mujoco;
 pub mod siebert2008;
 pub mod thelen2003;
 pub mod vansoest1993;
