@@ -45,6 +45,13 @@ fn impossible_model_values_are_refused_by_field() {
     assert!(e.contains("thelen2003.vmax_activation_dependence") && e.contains("0–1"), "{e}");
     let e = model_error("toml", "flen = 1.8", "flen = 1.8\neccentric_slope_ratio = 0.0");
     assert!(e.contains("thelen2003.eccentric_slope_ratio") && e.contains("not positive"), "{e}");
+    // MuJoCo's force–length curve must peak inside (lmin, lmax), its lengthening plateau be above 1.
+    let e = model_error("toml", "flen = 1.8\n", "flen = 1.8\n\n[mtcs.mujoco]\nlmin = 1.2\nlmax = 1.6\nfpmax = 1.3\nfvmax = 1.2\n");
+    assert!(e.contains("mtcs[TRIlong].mujoco.lmin") && e.contains("bracket 1"), "{e}");
+    let e = model_error("toml", "flen = 1.8\n", "flen = 1.8\n\n[mtcs.mujoco]\nlmin = 0.5\nlmax = 1.6\nfpmax = 1.3\nfvmax = 0.9\n");
+    assert!(e.contains("mujoco.fvmax") && e.contains("not above 1"), "{e}");
+    let e = model_error("toml", "flen = 1.8\n", "flen = 1.8\n\n[mtcs.degroote2016]\npassive_onset = 0.1\n");
+    assert!(e.contains("degroote2016.passive_onset") && e.contains("(0.2, 2)"), "{e}");
     let e = model_error("toml", "flen = 1.8", "flen = 1.8\npassive_onset = -0.9");
     assert!(e.contains("thelen2003.passive_onset") && e.contains("not positive"), "{e}");
     // `1,5` typed for 1.5 makes a location of four numbers: toml would drop the fourth silently.

@@ -177,12 +177,30 @@ impl ParameterSet {
             .iter()
             .enumerate()
             .map(|(k, m)| {
-                let mut v = MtcValues { hill: m.hill, thelen2003: m.thelen2003, effects: m.effects };
+                let degroote = m.contraction == crate::model::ContractionModel::DeGroote2016;
+                let mut v = MtcValues { hill: m.hill, thelen2003: m.thelen2003, degroote2016: degroote.then(|| m.contraction_params.degroote2016.unwrap_or_default()), effects: m.effects };
                 for ((p, mask), val) in self.free.iter().zip(&self.masks).zip(x) {
                     if !mask[k] {
                         continue;
                     }
                     let scale = |base: f64| if p.relative { base * val } else { *val };
+                    // A De Groote 2016 MTC has its own curve constants: the
+                    // active width, the tendon strain, the passive strain and
+                    // onset scale them (as a ratio to the Thelen value when absolute).
+                    if let Some(d) = v.degroote2016.as_mut() {
+                        let base = m.contraction_params.degroote2016.unwrap_or_default();
+                        let ratio = |thelen: f64| if p.relative { *val } else { val / thelen };
+                        match p.name {
+                            Parameter::ActiveWidth => d.active_force_width_scale = base.active_force_width_scale * ratio(m.thelen2003.kshape_active),
+                            Parameter::TendonStrain => d.tendon_strain_at_one_norm_force = base.tendon_strain_at_one_norm_force * ratio(m.thelen2003.fmax_tendon_strain),
+                            Parameter::PassiveStrain => d.passive_fiber_strain_at_one_norm_force = base.passive_fiber_strain_at_one_norm_force * ratio(m.thelen2003.fmax_muscle_strain),
+                            Parameter::PassiveOnset => d.passive_onset = base.passive_onset * ratio(m.thelen2003.passive_onset),
+                            _ => {}
+                        }
+                        if matches!(p.name, Parameter::ActiveWidth | Parameter::TendonStrain | Parameter::PassiveStrain | Parameter::PassiveOnset) {
+                            continue;
+                        }
+                    }
                     match p.name {
                         Parameter::Strength => v.hill.max_isometric_force = scale(m.hill.max_isometric_force),
                         Parameter::TendonSlackLength => v.hill.tendon_slack_length = scale(m.hill.tendon_slack_length),
@@ -243,7 +261,8 @@ impl ParameterSet {
             .iter()
             .zip(values)
             .map(|(m, v)| {
-                let spec = MuscleSpec { hill: v.hill, thelen2003: v.thelen2003, ..MuscleSpec::of_mtc(m) };
+                let params = crate::model::params::ContractionParams { degroote2016: v.degroote2016.or(m.contraction_params.degroote2016), ..m.contraction_params.clone() };
+                let spec = MuscleSpec { hill: v.hill, thelen2003: v.thelen2003, params: &params, ..MuscleSpec::of_mtc(m) };
                 let activation = build_activation(&ActivationModel::Buchanan(buchanan), &m.activation, dt, "calibration", "buchanan")?;
                 let effects = Effects::new(v.effects, activation.steady_state(0.0));
                 Ok(MtcUnit { contraction: build_contraction_from(&spec, m.contraction, "calibration")?, activation, effects })
@@ -259,6 +278,8 @@ pub struct MtcValues {
     pub hill: crate::model::HillParameters,
     /// Thelen 2003's curve parameters (the active force–length width).
     pub thelen2003: crate::model::params::Thelen2003Curves,
+    /// A De Groote 2016 MTC's curve constants (`None` for other models).
+    pub degroote2016: Option<crate::model::DeGroote2016Params>,
     /// Effects.
     pub effects: EffectsConfig,
 }

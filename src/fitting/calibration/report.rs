@@ -155,6 +155,9 @@ pub fn write_model(model: &Model, r: &CalibrationResult, out: &Path, force: bool
         if m.thelen2003.is_some() || v.thelen2003 != Default::default() {
             m.thelen2003 = Some(v.thelen2003);
         }
+        if m.degroote2016.is_some() || v.degroote2016.is_some_and(|d| d != Default::default()) {
+            m.degroote2016 = v.degroote2016.or(m.degroote2016);
+        }
         m.activation_dynamics = Some(ActivationModel::Buchanan(r.buchanan));
         if v.effects != Default::default() {
             m.effects = Some(v.effects);
@@ -186,7 +189,9 @@ pub fn check_osim_output(osim: &Path, out: &Path, force: bool) -> Result<std::pa
 /// [`crate::model::osim::write_back`]): returns the path and the calibrated
 /// MTCs the `.osim` has no muscle for.
 pub fn write_osim(model: &Model, r: &CalibrationResult, osim: &Path, out: &Path, force: bool) -> Result<(std::path::PathBuf, Vec<String>)> {
-    if let Some(m) = model.mtcs.iter().zip(&r.mtc_values).find(|(m, v)| m.thelen2003 != v.thelen2003).map(|(m, _)| m) {
+    if let Some(m) =
+        model.mtcs.iter().zip(&r.mtc_values).find(|(m, v)| m.thelen2003 != v.thelen2003 || v.degroote2016.is_some_and(|d| d != m.contraction_params.degroote2016.unwrap_or_default())).map(|(m, _)| m)
+    {
         return Err(Error::invalid(
             osim.display().to_string(),
             format!(

@@ -315,6 +315,28 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
     ]
 }
 
+/// The structural candidate for `model`'s muscles: Thelen 2003's curve
+/// constants when any MTC is a Thelen one; for a model all in De Groote 2016
+/// (after step 1b switched to it) the constants that model has — the active
+/// width, the tendon strain, the passive strain and onset per group (its
+/// force–velocity curve has no shape constant). On the
+/// seed-1 clean session from MuJoCo's muscles (`BRACHIUM_TRUTH_MUSCLE=mujoco`)
+/// step 1b switched to De Groote (validation 8.62 → 5.34 N m, the oracle's
+/// 1.12) and, with no curves to recalibrate there, a torque offset took up
+/// the misfit (held-out gain 74 %) and was named. `None` for other models.
+pub fn muscle_curves_for(mut c: Candidate, model: &crate::model::Model) -> Option<Candidate> {
+    use crate::model::ContractionModel as M;
+    if model.mtcs.iter().any(|m| m.contraction == M::Thelen2003) {
+        return Some(c);
+    }
+    if model.mtcs.is_empty() || !model.mtcs.iter().all(|m| m.contraction == M::DeGroote2016) {
+        return None;
+    }
+    c.parameters.retain(|p| matches!(p.name, Parameter::ActiveWidth | Parameter::TendonStrain | Parameter::PassiveStrain | Parameter::PassiveOnset));
+    c.description = "the fitted muscles' own curves unlike the data's (another simulator's or the subject's), not an effect: De Groote 2016's active force–length width per group, tendon strain ε₀, and per group the passive fibre strain e₀ and the passive curve's onset l̃₀";
+    Some(c)
+}
+
 /// Parameters a candidate owns: discovery removes them from the baseline set.
 pub fn owned_parameters() -> Vec<Parameter> {
     let mut v: Vec<Parameter> = candidates(-0.1).into_iter().flat_map(|c| c.parameters.into_iter().map(|p| p.name)).collect();

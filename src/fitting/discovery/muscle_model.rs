@@ -153,6 +153,42 @@ mod tests {
         assert_eq!(alternatives(&s), vec![ContractionModel::Thelen2003]);
     }
 
+    /// Switched to De Groote, the structural candidate frees that model's
+    /// own curve constants, and they act on its curves: a passive-strain
+    /// scale of 1.5 for the flexors gives their e₀ 0.9 (OpenSim's 0.6 × 1.5),
+    /// leaves the extensors' at 0.6 and the Thelen constants as they were.
+    #[test]
+    fn de_groote_muscles_get_their_own_curves_as_the_structural_candidate() {
+        use crate::fitting::calibration::{CalibrationConfig, Parameter, ParameterSet};
+        use crate::fitting::discovery::candidates::{Effect, candidates, muscle_curves_for};
+        let m = switched(&arm26(), ContractionModel::DeGroote2016);
+        let curves = candidates(-0.1).into_iter().find(|c| c.effect == Effect::MuscleCurves).unwrap();
+        let thelen_count = curves.parameters.len();
+        let c = muscle_curves_for(curves, &m).unwrap();
+        let names: Vec<Parameter> = c.parameters.iter().map(|p| p.name).collect();
+        assert_eq!(
+            names,
+            [Parameter::ActiveWidth, Parameter::ActiveWidth, Parameter::TendonStrain, Parameter::PassiveStrain, Parameter::PassiveStrain, Parameter::PassiveOnset, Parameter::PassiveOnset]
+        );
+        assert_eq!(thelen_count, 10);
+        let mut cfg = CalibrationConfig::default_config();
+        cfg.parameters = c.parameters.clone();
+        let ps = ParameterSet::new(&m, &cfg);
+        let x: Vec<f64> = c.parameters.iter().map(|p| if p.name == Parameter::PassiveStrain && p.group == "flexors" { 1.5 } else { 1.0 }).collect();
+        let values = ps.mtc_values(&m, &x);
+        let groups = m.members("flexors");
+        for ((mtc, v), flexor) in m.mtcs.iter().zip(&values).zip(&groups) {
+            let e0 = v.degroote2016.unwrap().passive_fiber_strain_at_one_norm_force;
+            assert!((e0 - if *flexor { 0.9 } else { 0.6 }).abs() < 1e-12, "{}: e0 {e0}", mtc.name);
+            assert_eq!(v.thelen2003, mtc.thelen2003);
+        }
+        // A Hof 1981 MTC has neither family's curves: no structural candidate.
+        let mut hof = switched(&arm26(), ContractionModel::DeGroote2016);
+        hof.mtcs[0].contraction = ContractionModel::Hof1981;
+        let curves = candidates(-0.1).into_iter().find(|c| c.effect == Effect::MuscleCurves).unwrap();
+        assert!(muscle_curves_for(curves, &hof).is_none());
+    }
+
     /// An MTC in a model outside the two (Hof 1981's joint-level model here)
     /// is never switched, nor is the rest of the model.
     #[test]

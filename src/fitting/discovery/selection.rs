@@ -119,10 +119,7 @@ impl<'a> Selection<'a> {
     pub fn new(model: &'a Model, replays: &'a [ReplayTrial], fitted: &'a [bool], options: &'a DiscoveryOptions, a0: f64) -> Self {
         let cal_replays = replays.iter().zip(fitted).filter(|(_, f)| **f).map(|(t, _)| t.clone()).collect();
         let has_session_time = replays.iter().any(|t| t.session_time_s.is_some());
-        // The structural candidate frees Thelen 2003's curve constants: only
-        // for a model with Thelen MTCs.
-        let thelen = model.mtcs.iter().any(|m| m.contraction == crate::model::ContractionModel::Thelen2003);
-        let all = super::candidates(a0).into_iter().filter(|c| thelen || c.effect != Effect::MuscleCurves).collect();
+        let all = super::candidates(a0).into_iter().filter_map(|c| if c.effect == Effect::MuscleCurves { super::candidates::muscle_curves_for(c, model) } else { Some(c) }).collect();
         Selection { model, replays, fitted, options, all, cal_replays, has_session_time }
     }
 

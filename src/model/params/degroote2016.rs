@@ -19,6 +19,11 @@ pub struct DeGroote2016Params {
     /// Width scale of the active force–length curve (default 1).
     #[serde(default = "one")]
     pub active_force_width_scale: f64,
+    /// Normalised fibre length l̃₀ the passive curve is measured from: eq S3's
+    /// 1, the curve shifted by l̃₀ − 1 (default 1, the paper's curve;
+    /// discovery's structural candidate frees it per group, as Thelen's).
+    #[serde(default = "one")]
+    pub passive_onset: f64,
 }
 
 fn tendon_strain() -> f64 {
@@ -34,6 +39,6 @@ fn one() -> f64 {
 impl Default for DeGroote2016Params {
     /// OpenSim 4 defaults (`DeGrooteFregly2016Muscle.h`).
     fn default() -> Self {
-        Self { tendon_strain_at_one_norm_force: 0.049, passive_fiber_strain_at_one_norm_force: 0.6, fiber_damping: 0.0, active_force_width_scale: 1.0 }
+        Self { tendon_strain_at_one_norm_force: 0.049, passive_fiber_strain_at_one_norm_force: 0.6, fiber_damping: 0.0, active_force_width_scale: 1.0, passive_onset: 1.0 }
     }
 }

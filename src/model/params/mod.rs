@@ -189,6 +189,14 @@ pub fn check_blocks(p: &ContractionParams, thelen: &Option<Thelen2003Curves>, mi
     }
     if let Some(b) = &p.degroote2016 {
         check_numbers(b, file, &format!("{prefix}.degroote2016"))?;
+        if !(b.passive_onset > 0.2 && b.passive_onset < 2.0) {
+            return Err(Error::invalid(
+                file,
+                format!("{prefix}.degroote2016.passive_onset"),
+                format!("{} is outside (0.2, 2)", b.passive_onset),
+                "give the normalised fibre length the passive curve starts from (De Groote 2016 eq S3's 1) above the curve's 0.2 minimum",
+            ));
+        }
     }
     if let Some(b) = &p.lloyd2003 {
         check_numbers(b, file, &format!("{prefix}.lloyd2003"))?;

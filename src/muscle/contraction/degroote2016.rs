@@ -84,11 +84,13 @@ impl DeGroote2016 {
         (((fv - D4) / D1).sinh() - D3) / D2
     }
 
-    /// Passive force–length multiplier f_P(l̃) (eq S3).
+    /// Passive force–length multiplier f_P(l̃) (eq S3, measured from the
+    /// onset l̃₀: 1 in the paper).
     pub fn passive_force_length(&self, lcen: f64) -> f64 {
         let e0 = self.params.passive_fiber_strain_at_one_norm_force;
-        let off = (KPE * (0.2 - 1.0) / e0).exp();
-        ((KPE * (lcen - 1.0) / e0).exp() - off) / (KPE.exp() - off)
+        let onset = self.params.passive_onset;
+        let off = (KPE * (0.2 - onset) / e0).exp();
+        ((KPE * (lcen - onset) / e0).exp() - off) / (KPE.exp() - off)
     }
 
     /// Normalised tendon force f_T(l̃_T) (eq S1).
