@@ -261,8 +261,16 @@ impl ParameterSet {
             .iter()
             .zip(values)
             .map(|(m, v)| {
-                let params = crate::model::params::ContractionParams { degroote2016: v.degroote2016.or(m.contraction_params.degroote2016), ..m.contraction_params.clone() };
-                let spec = MuscleSpec { hill: v.hill, thelen2003: v.thelen2003, params: &params, ..MuscleSpec::of_mtc(m) };
+                // The model's own parameter blocks unless the fit moved a De Groote constant.
+                let moved;
+                let params = match v.degroote2016 {
+                    Some(d) if d != m.contraction_params.degroote2016.unwrap_or_default() => {
+                        moved = crate::model::params::ContractionParams { degroote2016: Some(d), ..m.contraction_params.clone() };
+                        &moved
+                    }
+                    _ => &m.contraction_params,
+                };
+                let spec = MuscleSpec { hill: v.hill, thelen2003: v.thelen2003, params, ..MuscleSpec::of_mtc(m) };
                 let activation = build_activation(&ActivationModel::Buchanan(buchanan), &m.activation, dt, "calibration", "buchanan")?;
                 let effects = Effects::new(v.effects, activation.steady_state(0.0));
                 Ok(MtcUnit { contraction: build_contraction_from(&spec, m.contraction, "calibration")?, activation, effects })
