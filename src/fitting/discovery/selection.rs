@@ -110,6 +110,13 @@ fn off_values(c: &Candidate) -> Vec<f64> {
 /// never-fitted validation trials.
 pub(super) const VALIDATION_TOLERANCE: f64 = 1.03;
 
+/// Relative gain of the objective under which a refit of the structural
+/// fit counts as converged.
+const CONVERGED: f64 = 1e-3;
+
+/// Refits at most, of [`DiscoveryOptions::refine_evals`] each, to converge the structural fit.
+const CONVERGE_REFITS: usize = 3;
+
 fn numerical(message: String) -> Error {
     Error::Numerical { context: "discovery".into(), message }
 }
@@ -207,13 +214,14 @@ impl<'a> Selection<'a> {
             match chosen {
                 Some(i) => {
                     let t = round_tests.swap_remove(i);
+                    current = Current { x: x_of(&t.result), config: t.config, result: t.result, held_out: t.errors };
                     if self.candidate(t.test.effect).structural {
                         progress(&format!("round {}: {} recalibrated (structural, not an effect)", round + 1, t.test.effect));
                         structure.push(t.test.effect);
+                        current = self.converge(current, progress)?;
                     } else {
                         named.push(t.test.effect);
                     }
-                    current = Current { x: x_of(&t.result), config: t.config, result: t.result, held_out: t.errors };
                     if ambiguous.is_some() {
                         break;
                     }
@@ -222,6 +230,41 @@ impl<'a> Selection<'a> {
             }
         }
         Ok(Forward { current, named, structure, tests, ambiguous })
+    }
+
+    /// Refit `current` from its own values until the refinement stops
+    /// within its budget or gains less than [`CONVERGED`] of the objective,
+    /// at most [`CONVERGE_REFITS`] times; its held-out errors anew.
+    ///
+    /// After a structural candidate (seven to ten more constants on the same
+    /// evaluation budget) the fit is not converged, and in the next round
+    /// any candidate's refit gains from the baseline's own convergence: on
+    /// the seed-1 clean session from MuJoCo's muscles every candidate
+    /// refitted after the curves gained 55–63 % held out — the delay, whose
+    /// screen was +0.000, 59 % — and a torque offset was named.
+    fn converge(&self, mut current: Current, progress: &dyn Fn(&str)) -> Result<Current> {
+        for _ in 0..CONVERGE_REFITS {
+            if !current.result.refine_termination.starts_with("evaluation budget") {
+                break;
+            }
+            let mut cfg = current.config.clone();
+            for (p, v) in cfg.parameters.iter_mut().zip(&current.x) {
+                p.start = Some(v.clamp(p.range[0], p.range[1]));
+            }
+            cfg.annealing.max_evals = 1;
+            cfg.refine.max_evals = self.options.refine_evals;
+            let r = calibrate_replays(self.model, self.replays, &cfg, &|_, _| {})?;
+            let (before, after) = (current.result.objective.1, r.objective.1);
+            progress(&format!("converging the structural fit: objective {before:.6e} -> {after:.6e}"));
+            if !(after < before) {
+                break;
+            }
+            current = self.current(cfg, r)?;
+            if after > before * (1.0 - CONVERGED) {
+                break;
+            }
+        }
+        Ok(current)
     }
 
     /// Screening: one linearisation with every candidate's parameters at
