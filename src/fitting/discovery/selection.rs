@@ -2,7 +2,7 @@
 //! recalibrating the most promising, the decision by blocked
 //! cross-validation, forward selection over rounds and the backward pass.
 
-use super::baseline::x_of;
+use super::baseline::{refit, x_of};
 use super::candidates::{Candidate, Effect};
 use super::cross_validation::{Paired, linearise, paired};
 use super::{Answer, CandidateTest, DiscoveryOptions, EffectParameter, mean_rmse};
@@ -247,19 +247,14 @@ impl<'a> Selection<'a> {
             if !current.result.refine_termination.starts_with("evaluation budget") {
                 break;
             }
-            let mut cfg = current.config.clone();
-            for (p, v) in cfg.parameters.iter_mut().zip(&current.x) {
-                p.start = Some(v.clamp(p.range[0], p.range[1]));
-            }
-            cfg.annealing.max_evals = 1;
-            cfg.refine.max_evals = self.options.refine_evals;
-            let r = calibrate_replays(self.model, self.replays, &cfg, &|_, _| {})?;
+            // The configuration is the structural test's: its refinement budget and one annealing evaluation.
+            let r = refit(self.model, self.replays, &current.config, &current.result)?;
             let (before, after) = (current.result.objective.1, r.objective.1);
             progress(&format!("converging the structural fit: objective {before:.6e} -> {after:.6e}"));
             if !(after < before) {
                 break;
             }
-            current = self.current(cfg, r)?;
+            current = self.current(current.config.clone(), r)?;
             if after > before * (1.0 - CONVERGED) {
                 break;
             }
