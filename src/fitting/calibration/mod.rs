@@ -25,6 +25,7 @@ use serde::Serialize;
 pub use config::{CALIBRATION_FORMAT, CalibrationConfig, ParameterSpec};
 pub use error_model::ErrorModel;
 pub use parameter::Parameter;
+pub use refine::Termination;
 pub use replay::ReplayTrial;
 
 use crate::error::{Error, Result};
@@ -486,7 +487,9 @@ pub struct CalibrationResult {
     /// Evaluations: annealing, refinement.
     pub evaluations: (usize, usize),
     /// Why the refinement stopped.
-    pub refine_termination: String,
+    pub refine_termination: Termination,
+    /// The refinement ended above the annealing's objective, whose point was kept.
+    pub refine_rejected: bool,
     /// Per trial.
     pub trials: Vec<TrialMetrics>,
     /// The Buchanan activation found.
@@ -603,13 +606,12 @@ pub fn calibrate_replays(model: &Model, replays: &[ReplayTrial], config: &Calibr
     let f0 = objective.value(&x0);
     let f = |xf: &[f64]| objective.value(&full(xf));
     let sa = annealing::anneal(&f, &xf0, &bounds, &config.annealing, config.seed, progress);
-    let (xf, refine_evals, refine_termination) = if config.refine.enabled {
+    let (xf, refine_evals, refine_termination, refine_rejected) = if config.refine.enabled {
         let res = |xf: &[f64]| objective.residuals(&full(xf));
         let (xr, n, why) = refine::refine(&res, &sa.x, &bounds, config.refine.max_evals, config.refine.tolerance);
-        let fr = f(&xr);
-        if fr <= sa.f { (xr, n, why) } else { (sa.x.clone(), n, format!("{why}; kept the annealing's point ({fr} > {})", sa.f)) }
+        if f(&xr) <= sa.f { (xr, n, why, false) } else { (sa.x.clone(), n, why, true) }
     } else {
-        (sa.x.clone(), 0, "not run".to_string())
+        (sa.x.clone(), 0, Termination::NotRun, false)
     };
     let x = full(&xf);
     let f1 = objective.value(&x);
@@ -670,6 +672,7 @@ pub fn calibrate_replays(model: &Model, replays: &[ReplayTrial], config: &Calibr
         objective: (f0, f1),
         evaluations: (sa.evaluations, refine_evals),
         refine_termination,
+        refine_rejected,
         trials: metrics,
         buchanan: params.buchanan(&x),
         mtc_values: params.mtc_values(model, &x),

@@ -24,6 +24,58 @@
 //! serially correlated, so these intervals are optimistic lower bounds.
 
 use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+use std::fmt;
+
+/// Why a refinement stopped (serialised as its sentence).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(into = "String")]
+pub enum Termination {
+    /// The refinement was switched off.
+    NotRun,
+    /// The evaluation budget (the number given) ran out: not converged.
+    Budget(usize),
+    /// The residuals could not be evaluated at the start.
+    FailedAtStart,
+    /// The residuals could not be evaluated in a Jacobian column.
+    FailedInJacobian,
+    /// Converged: the projected gradient is zero.
+    ProjectedGradientZero,
+    /// Converged: the actual and predicted relative reductions are below the tolerance.
+    ReductionBelowTolerance,
+    /// Converged: the relative step is below the tolerance.
+    StepBelowTolerance,
+    /// Converged: no damping gives a reducing step.
+    DampingExhausted,
+}
+
+impl Termination {
+    /// Whether the refinement stopped on its evaluation budget rather than converging or failing.
+    pub fn out_of_budget(self) -> bool {
+        matches!(self, Termination::Budget(_))
+    }
+}
+
+impl fmt::Display for Termination {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Termination::NotRun => write!(f, "not run"),
+            Termination::Budget(n) => write!(f, "evaluation budget ({n}) reached"),
+            Termination::FailedAtStart => write!(f, "the residuals failed at the start"),
+            Termination::FailedInJacobian => write!(f, "the residuals failed in a Jacobian column"),
+            Termination::ProjectedGradientZero => write!(f, "converged: projected gradient zero"),
+            Termination::ReductionBelowTolerance => write!(f, "converged: relative reduction below tolerance"),
+            Termination::StepBelowTolerance => write!(f, "converged: step below tolerance"),
+            Termination::DampingExhausted => write!(f, "converged: no reducing step (damping exhausted)"),
+        }
+    }
+}
+
+impl From<Termination> for String {
+    fn from(t: Termination) -> String {
+        t.to_string()
+    }
+}
 
 /// Relative tolerance on the objective's reduction and on the step (MINPACK
 /// `lmder1`'s recommended √ε, Moré et al. 1980 §2): the Jacobian is by
@@ -38,10 +90,10 @@ const JACOBIAN_STEP: f64 = 1e-6;
 /// objective's relative reduction (actual and predicted) or the relative
 /// step falls below `tolerance`; returns the refined point, the evaluations
 /// used and why the iteration stopped.
-pub fn refine(residuals: &(dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync), x0: &[f64], bounds: &[[f64; 2]], max_evals: usize, tolerance: f64) -> (Vec<f64>, usize, String) {
+pub fn refine(residuals: &(dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync), x0: &[f64], bounds: &[[f64; 2]], max_evals: usize, tolerance: f64) -> (Vec<f64>, usize, Termination) {
     let p = x0.len();
     let mut x: Vec<f64> = x0.iter().zip(bounds).map(|(v, b)| v.clamp(b[0], b[1])).collect();
-    let Some(r0) = residuals(&x) else { return (x, 1, "the residuals failed at the start".into()) };
+    let Some(r0) = residuals(&x) else { return (x, 1, Termination::FailedAtStart) };
     let mut evals = 1;
     let mut r = DVector::from_vec(r0);
     let mut f = r.norm_squared();
@@ -50,7 +102,7 @@ pub fn refine(residuals: &(dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync), x0: &[f64
     let mut nu = 2.0;
     loop {
         if evals + p + 1 > max_evals {
-            return (x, evals, format!("evaluation budget ({max_evals}) reached"));
+            return (x, evals, Termination::Budget(max_evals));
         }
         // Jacobian in units of each parameter's range (columns comparable).
         let mut j = DMatrix::zeros(r.len(), p);
@@ -62,7 +114,7 @@ pub fn refine(residuals: &(dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync), x0: &[f64
             let mut xp = x.clone();
             xp[c] += h;
             evals += 1;
-            let Some(rc) = residuals(&xp) else { return (x, evals, "the residuals failed in a Jacobian column".into()) };
+            let Some(rc) = residuals(&xp) else { return (x, evals, Termination::FailedInJacobian) };
             for (i, v) in rc.iter().enumerate() {
                 j[(i, c)] = (v - r[i]) / h * range[c];
             }
@@ -73,7 +125,7 @@ pub fn refine(residuals: &(dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync), x0: &[f64
         let at_hi = |c: usize| x[c] >= bounds[c][1];
         let free: Vec<usize> = (0..p).filter(|&c| !(at_lo(c) && g[c] > 0.0) && !(at_hi(c) && g[c] < 0.0)).collect();
         if free.is_empty() || free.iter().all(|&c| g[c] == 0.0) {
-            return (x, evals, "converged: projected gradient zero".into());
+            return (x, evals, Termination::ProjectedGradientZero);
         }
         let jf = j.select_columns(free.iter());
         let a = jf.transpose() * &jf;
@@ -98,7 +150,7 @@ pub fn refine(residuals: &(dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync), x0: &[f64
             let taken = DVector::from_iterator(free.len(), free.iter().map(|&c| (xt[c] - x[c]) / range[c]));
             let predicted = -2.0 * gf.dot(&taken) - (&a * &taken).dot(&taken);
             if evals + 1 > max_evals {
-                return (x, evals, format!("evaluation budget ({max_evals}) reached"));
+                return (x, evals, Termination::Budget(max_evals));
             }
             evals += 1;
             let trial = residuals(&xt).map(DVector::from_vec);
@@ -116,17 +168,17 @@ pub fn refine(residuals: &(dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync), x0: &[f64
                 r = trial.expect("a finite trial");
                 f = ft;
                 if reduction <= tolerance && predicted_reduction <= tolerance {
-                    return (x, evals, "converged: relative reduction below tolerance".into());
+                    return (x, evals, Termination::ReductionBelowTolerance);
                 }
                 if moved <= tolerance * (size + tolerance) {
-                    return (x, evals, "converged: step below tolerance".into());
+                    return (x, evals, Termination::StepBelowTolerance);
                 }
                 break;
             }
             m *= nu;
             nu *= 2.0;
             if !m.is_finite() || m > 1e16 {
-                return (x, evals, "converged: no reducing step (damping exhausted)".into());
+                return (x, evals, Termination::DampingExhausted);
             }
         }
     }
@@ -167,4 +219,30 @@ pub fn uncertainty(residuals: &(dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync), x: &
     let se: Vec<f64> = (0..p).map(|i| cov[(i, i)].max(0.0).sqrt()).collect();
     let correlation = (0..p).map(|i| (0..p).map(|k| cov[(i, k)] / (se[i] * se[k]).max(1e-300)).collect()).collect();
     Some(Uncertainty { std_error: se, correlation, sigma: sigma2.sqrt() })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Expected values: the sentences `refine` returned as strings before the
+    // enum (calibration JSON files written then read the same).
+    #[test]
+    fn a_termination_serialises_as_its_sentence() {
+        assert_eq!(serde_json::to_string(&Termination::Budget(300)).unwrap(), "\"evaluation budget (300) reached\"");
+        assert_eq!(Termination::StepBelowTolerance.to_string(), "converged: step below tolerance");
+        assert!(Termination::Budget(1).out_of_budget() && !Termination::ReductionBelowTolerance.out_of_budget());
+    }
+
+    // Analytic: a linear least-squares problem (r = x − 2) converges to 2 in
+    // a few evaluations; with a budget of 2 it stops on the budget.
+    #[test]
+    fn refine_reports_convergence_or_the_budget() {
+        let res = |x: &[f64]| Some(vec![x[0] - 2.0]);
+        let (x, _, why) = refine(&res, &[0.0], &[[-10.0, 10.0]], 100, MINPACK_TOLERANCE);
+        assert!((x[0] - 2.0).abs() < 1e-6, "{x:?}");
+        assert!(!why.out_of_budget(), "{why}");
+        let (_, evals, why) = refine(&res, &[0.0], &[[-10.0, 10.0]], 2, MINPACK_TOLERANCE);
+        assert_eq!((evals, why), (1, Termination::Budget(2)));
+    }
 }

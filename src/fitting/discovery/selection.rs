@@ -244,7 +244,7 @@ impl<'a> Selection<'a> {
     /// screen was +0.000, 59 % — and a torque offset was named.
     fn converge(&self, mut current: Current, progress: &dyn Fn(&str)) -> Result<Current> {
         for _ in 0..CONVERGE_REFITS {
-            if !current.result.refine_termination.starts_with("evaluation budget") {
+            if !current.result.refine_termination.out_of_budget() {
                 break;
             }
             // The configuration is the structural test's: its refinement budget and one annealing evaluation.
