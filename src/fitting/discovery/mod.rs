@@ -170,6 +170,15 @@ pub struct EffectParameter {
     pub at_bound: bool,
 }
 
+/// One refit of the structural fit towards convergence, before any effect was tested.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StructuralRefit {
+    /// Objective (weighted) before and after.
+    pub objective: (f64, f64),
+    /// The refit became the current model.
+    pub kept: bool,
+}
+
 /// The recalibration with one candidate added.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CandidateTest {
@@ -296,6 +305,8 @@ pub struct Discovery {
     pub phases: Vec<phases::PhaseRow>,
     /// An effect forward selection added and the backward pass dropped again.
     pub dropped: Option<Effect>,
+    /// The refits that converged the structural fit (empty when none was taken).
+    pub structural_refits: Vec<StructuralRefit>,
     /// The torque error model the fits were weighted by (`None`: unweighted).
     pub error_model: Option<ErrorModel>,
     /// Timings.
@@ -361,7 +372,7 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
         dropped = selection.backward(&mut forward, base, progress)?;
     }
     let tests_s = t_tests.elapsed().as_secs_f64();
-    let Forward { current, named, structure, tests, ambiguous } = forward;
+    let Forward { current, named, structure, tests, ambiguous, refits } = forward;
     let answer = match (&ambiguous, named.is_empty()) {
         (Some(a), _) => a.clone(),
         (None, true) => Answer::NoMissingEffect,
@@ -386,6 +397,7 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
         improved: current.result,
         phases: phase_rows,
         dropped,
+        structural_refits: refits,
         error_model,
         timings: Timings { prepare_s, baseline_s, tests_s, total_s: t_start.elapsed().as_secs_f64() },
         improved_config: current.config,

@@ -29,6 +29,19 @@ fn entry_round(d: &Discovery, effect: super::Effect) -> Option<usize> {
     d.tests.iter().filter(|t| t.effect == effect && t.passes).map(|t| t.round).max()
 }
 
+/// The structural fit's convergence before the effects were tested, as a sentence.
+fn refits_line(refits: &[super::StructuralRefit]) -> Option<String> {
+    let first = refits.first()?;
+    let each: Vec<String> = refits.iter().map(|r| format!("{} → {}{}", num(r.objective.0, 3), num(r.objective.1, 3), if r.kept { "" } else { " (not kept)" })).collect();
+    let end = refits.iter().rev().find(|r| r.kept).map_or(first.objective.0, |r| r.objective.1);
+    Some(format!(
+        "Before any effect was tested, the structural fit was refitted from its own values until it converged (objective, weighted: {} → {}; refits: {}).\n\n",
+        num(first.objective.0, 3),
+        num(end, 3),
+        each.join("; ")
+    ))
+}
+
 /// The named effects that entered the model after the structural candidate `structure`.
 fn named_after(d: &Discovery, structure: super::Effect) -> Vec<super::Effect> {
     let Some(r) = entry_round(d, structure) else { return Vec::new() };
@@ -83,6 +96,9 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
             "The fitted muscle model's own curves did not fit these data: `{e}` was recalibrated (scales of the model file's values: {}; 1 is the contraction model's own curve). This is the model's structure, not a missing effect; the tests after it ran on the recalibrated curves.\n\n",
             values.join(", ")
         ));
+        if let Some(line) = refits_line(&d.structural_refits) {
+            s.push_str(&line);
+        }
         let after = named_after(d, *e);
         if !after.is_empty() {
             let checks: Vec<String> = after.iter().filter_map(|a| candidate(*a).map(|c| format!("`{a}`: {}", c.discriminating_trial))).collect();
@@ -201,5 +217,23 @@ pub fn write_outputs(model: &Model, d: &Discovery, out: &Path, force: bool) -> R
     match d.muscle_model {
         Some(f) => write_model(&super::muscle_model::switched(model, f), &d.improved, out, force),
         None => write_model(model, &d.improved, out, force),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::StructuralRefit;
+    use super::refits_line;
+
+    // Expected text: the objectives given, the last kept one as the end.
+    #[test]
+    fn the_structural_refits_read_as_one_sentence() {
+        let r = |a: f64, b: f64, kept: bool| StructuralRefit { objective: (a, b), kept };
+        assert_eq!(refits_line(&[]), None);
+        let line = refits_line(&[r(40.66, 39.81, true), r(39.81, 39.9, false)]).unwrap();
+        assert_eq!(
+            line,
+            "Before any effect was tested, the structural fit was refitted from its own values until it converged (objective, weighted: 40.660 → 39.810; refits: 40.660 → 39.810; 39.810 → 39.900 (not kept)).\n\n"
+        );
     }
 }
