@@ -177,6 +177,8 @@ pub struct StructuralRefit {
     pub objective: (f64, f64),
     /// The refit became the current model.
     pub kept: bool,
+    /// Why the refit's refinement stopped.
+    pub termination: crate::fitting::calibration::Termination,
 }
 
 /// The recalibration with one candidate added.

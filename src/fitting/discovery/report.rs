@@ -31,11 +31,19 @@ fn entry_round(d: &Discovery, effect: super::Effect) -> Option<usize> {
 
 /// The structural fit's convergence before the effects were tested, as a sentence.
 fn refits_line(refits: &[super::StructuralRefit]) -> Option<String> {
-    let first = refits.first()?;
+    use super::selection::{CONVERGE_REFITS, CONVERGED};
+    let (first, last) = (refits.first()?, refits.last()?);
     let each: Vec<String> = refits.iter().map(|r| format!("{} → {}{}", num(r.objective.0, 3), num(r.objective.1, 3), if r.kept { "" } else { " (not kept)" })).collect();
     let end = refits.iter().rev().find(|r| r.kept).map_or(first.objective.0, |r| r.objective.1);
+    // The refits stop on a refinement that ended inside its budget, on a gain under CONVERGED, or on the cap.
+    let still_gaining = last.kept && last.termination.out_of_budget() && last.objective.1 <= last.objective.0 * (1.0 - CONVERGED);
+    let how = if still_gaining && refits.len() >= CONVERGE_REFITS {
+        format!("{CONVERGE_REFITS} times, the most it is refitted, and it was still gaining: the effects below were tested on a fit that had not converged")
+    } else {
+        "until it converged".to_string()
+    };
     Some(format!(
-        "Before any effect was tested, the structural fit was refitted from its own values until it converged (objective, weighted: {} → {}; refits: {}).\n\n",
+        "Before any effect was tested, the structural fit was refitted from its own values {how} (objective, weighted: {} → {}; refits: {}).\n\n",
         num(first.objective.0, 3),
         num(end, 3),
         each.join("; ")
@@ -225,15 +233,19 @@ mod tests {
     use super::super::StructuralRefit;
     use super::refits_line;
 
-    // Expected text: the objectives given, the last kept one as the end.
+    // Expected text: the objectives given, the last kept one as the end; the
+    // cap named when the last of CONVERGE_REFITS refits still gained.
     #[test]
     fn the_structural_refits_read_as_one_sentence() {
-        let r = |a: f64, b: f64, kept: bool| StructuralRefit { objective: (a, b), kept };
+        use crate::fitting::calibration::Termination;
+        let r = |a: f64, b: f64, kept: bool| StructuralRefit { objective: (a, b), kept, termination: Termination::Budget(300) };
         assert_eq!(refits_line(&[]), None);
         let line = refits_line(&[r(40.66, 39.81, true), r(39.81, 39.9, false)]).unwrap();
         assert_eq!(
             line,
             "Before any effect was tested, the structural fit was refitted from its own values until it converged (objective, weighted: 40.660 → 39.810; refits: 40.660 → 39.810; 39.810 → 39.900 (not kept)).\n\n"
         );
+        let capped: Vec<StructuralRefit> = (0..super::super::selection::CONVERGE_REFITS).map(|i| r(40.0 - i as f64, 39.0 - i as f64, true)).collect();
+        assert!(refits_line(&capped).unwrap().contains("8 times, the most it is refitted, and it was still gaining"));
     }
 }

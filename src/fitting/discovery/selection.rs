@@ -114,7 +114,7 @@ pub(super) const VALIDATION_TOLERANCE: f64 = 1.03;
 
 /// Relative gain of the objective under which a refit of the structural
 /// fit counts as converged.
-const CONVERGED: f64 = 1e-3;
+pub(super) const CONVERGED: f64 = 1e-3;
 
 /// Refits at most, of [`DiscoveryOptions::refine_evals`] each, to converge
 /// the structural fit. On the seed-1 session from MuJoCo's muscles hiding
@@ -123,7 +123,7 @@ const CONVERGED: f64 = 1e-3;
 /// (→ 18.39) and the eighth gained 3.5 % more (17.75), where this cap
 /// stopped it: three refits stopped on the slope, and every effect tested
 /// after it compared with that fit. Each refit there takes about a minute.
-const CONVERGE_REFITS: usize = 8;
+pub(super) const CONVERGE_REFITS: usize = 8;
 
 fn numerical(message: String) -> Error {
     Error::Numerical { context: "discovery".into(), message }
@@ -261,7 +261,7 @@ impl<'a> Selection<'a> {
             let r = refit(self.model, self.replays, &current.config, &current.result)?;
             let (before, after) = (current.result.objective.1, r.objective.1);
             progress(&format!("converging the structural fit: objective {before:.6e} -> {after:.6e}"));
-            refits.push(StructuralRefit { objective: (before, after), kept: after < before });
+            refits.push(StructuralRefit { objective: (before, after), kept: after < before, termination: r.refine_termination });
             if !(after < before) {
                 break;
             }
