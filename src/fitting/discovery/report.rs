@@ -245,7 +245,8 @@ mod tests {
             line,
             "Before any effect was tested, the structural fit was refitted from its own values until it converged (objective, weighted: 40.660 → 39.810; refits: 40.660 → 39.810; 39.810 → 39.900 (not kept)).\n\n"
         );
-        let capped: Vec<StructuralRefit> = (0..super::super::selection::CONVERGE_REFITS).map(|i| r(40.0 - i as f64, 39.0 - i as f64, true)).collect();
-        assert!(refits_line(&capped).unwrap().contains("8 times, the most it is refitted, and it was still gaining"));
+        let cap = super::super::selection::CONVERGE_REFITS;
+        let capped: Vec<StructuralRefit> = (0..cap).map(|i| r(40.0 - i as f64, 39.0 - i as f64, true)).collect();
+        assert!(refits_line(&capped).unwrap().contains(&format!("{cap} times, the most it is refitted, and it was still gaining")));
     }
 }
