@@ -177,8 +177,16 @@ pub struct StructuralRefit {
     pub objective: (f64, f64),
     /// The refit became the current model.
     pub kept: bool,
-    /// Why the refit's refinement stopped.
-    pub termination: crate::fitting::calibration::Termination,
+}
+
+/// The structural fit's convergence before any effect was tested.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct StructuralConvergence {
+    /// Each refit, in order (none when the structural fit's refinement ended inside its budget).
+    pub refits: Vec<StructuralRefit>,
+    /// The refits stopped on convergence (a refinement inside its budget, a gain under 0.1 %, no
+    /// gain), not on the cap of refits.
+    pub converged: bool,
 }
 
 /// The recalibration with one candidate added.
@@ -307,8 +315,8 @@ pub struct Discovery {
     pub phases: Vec<phases::PhaseRow>,
     /// An effect forward selection added and the backward pass dropped again.
     pub dropped: Option<Effect>,
-    /// The refits that converged the structural fit (empty when none was taken).
-    pub structural_refits: Vec<StructuralRefit>,
+    /// The structural fit's convergence (no refits when none was taken).
+    pub structural_convergence: StructuralConvergence,
     /// The torque error model the fits were weighted by (`None`: unweighted).
     pub error_model: Option<ErrorModel>,
     /// Timings.
@@ -374,7 +382,7 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
         dropped = selection.backward(&mut forward, base, progress)?;
     }
     let tests_s = t_tests.elapsed().as_secs_f64();
-    let Forward { current, named, structure, tests, ambiguous, refits } = forward;
+    let Forward { current, named, structure, tests, ambiguous, convergence } = forward;
     let answer = match (&ambiguous, named.is_empty()) {
         (Some(a), _) => a.clone(),
         (None, true) => Answer::NoMissingEffect,
@@ -399,7 +407,7 @@ pub fn discover(model: &Model, trials: &[Trial], config: &CalibrationConfig, opt
         improved: current.result,
         phases: phase_rows,
         dropped,
-        structural_refits: refits,
+        structural_convergence: convergence,
         error_model,
         timings: Timings { prepare_s, baseline_s, tests_s, total_s: t_start.elapsed().as_secs_f64() },
         improved_config: current.config,

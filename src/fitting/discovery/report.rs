@@ -30,17 +30,14 @@ fn entry_round(d: &Discovery, effect: super::Effect) -> Option<usize> {
 }
 
 /// The structural fit's convergence before the effects were tested, as a sentence.
-fn refits_line(refits: &[super::StructuralRefit]) -> Option<String> {
-    use super::selection::{CONVERGE_REFITS, CONVERGED};
-    let (first, last) = (refits.first()?, refits.last()?);
-    let each: Vec<String> = refits.iter().map(|r| format!("{} → {}{}", num(r.objective.0, 3), num(r.objective.1, 3), if r.kept { "" } else { " (not kept)" })).collect();
-    let end = refits.iter().rev().find(|r| r.kept).map_or(first.objective.0, |r| r.objective.1);
-    // The refits stop on a refinement that ended inside its budget, on a gain under CONVERGED, or on the cap.
-    let still_gaining = last.kept && last.termination.out_of_budget() && last.objective.1 <= last.objective.0 * (1.0 - CONVERGED);
-    let how = if still_gaining && refits.len() >= CONVERGE_REFITS {
-        format!("{CONVERGE_REFITS} times, the most it is refitted, and it was still gaining: the effects below were tested on a fit that had not converged")
-    } else {
+fn refits_line(log: &super::StructuralConvergence) -> Option<String> {
+    let first = log.refits.first()?;
+    let each: Vec<String> = log.refits.iter().map(|r| format!("{} → {}{}", num(r.objective.0, 3), num(r.objective.1, 3), if r.kept { "" } else { " (not kept)" })).collect();
+    let end = log.refits.iter().rev().find(|r| r.kept).map_or(first.objective.0, |r| r.objective.1);
+    let how = if log.converged {
         "until it converged".to_string()
+    } else {
+        format!("{} times, the most it is refitted, and it was still gaining: the effects below were tested on a fit that had not converged", log.refits.len())
     };
     Some(format!(
         "Before any effect was tested, the structural fit was refitted from its own values {how} (objective, weighted: {} → {}; refits: {}).\n\n",
@@ -104,7 +101,7 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
             "The fitted muscle model's own curves did not fit these data: `{e}` was recalibrated (scales of the model file's values: {}; 1 is the contraction model's own curve). This is the model's structure, not a missing effect; the tests after it ran on the recalibrated curves.\n\n",
             values.join(", ")
         ));
-        if let Some(line) = refits_line(&d.structural_refits) {
+        if let Some(line) = refits_line(&d.structural_convergence) {
             s.push_str(&line);
         }
         let after = named_after(d, *e);
@@ -230,23 +227,22 @@ pub fn write_outputs(model: &Model, d: &Discovery, out: &Path, force: bool) -> R
 
 #[cfg(test)]
 mod tests {
-    use super::super::StructuralRefit;
+    use super::super::{StructuralConvergence, StructuralRefit};
     use super::refits_line;
 
     // Expected text: the objectives given, the last kept one as the end; the
-    // cap named when the last of CONVERGE_REFITS refits still gained.
+    // cap named when the refits did not converge.
     #[test]
     fn the_structural_refits_read_as_one_sentence() {
-        use crate::fitting::calibration::Termination;
-        let r = |a: f64, b: f64, kept: bool| StructuralRefit { objective: (a, b), kept, termination: Termination::Budget(300) };
-        assert_eq!(refits_line(&[]), None);
-        let line = refits_line(&[r(40.66, 39.81, true), r(39.81, 39.9, false)]).unwrap();
+        let r = |a: f64, b: f64, kept: bool| StructuralRefit { objective: (a, b), kept };
+        let log = |refits: Vec<StructuralRefit>, converged: bool| StructuralConvergence { refits, converged };
+        assert_eq!(refits_line(&log(Vec::new(), true)), None);
+        let line = refits_line(&log(vec![r(40.66, 39.81, true), r(39.81, 39.9, false)], true)).unwrap();
         assert_eq!(
             line,
             "Before any effect was tested, the structural fit was refitted from its own values until it converged (objective, weighted: 40.660 → 39.810; refits: 40.660 → 39.810; 39.810 → 39.900 (not kept)).\n\n"
         );
-        let cap = super::super::selection::CONVERGE_REFITS;
-        let capped: Vec<StructuralRefit> = (0..cap).map(|i| r(40.0 - i as f64, 39.0 - i as f64, true)).collect();
-        assert!(refits_line(&capped).unwrap().contains(&format!("{cap} times, the most it is refitted, and it was still gaining")));
+        let capped = log((0..8).map(|i| r(40.0 - i as f64, 39.0 - i as f64, true)).collect(), false);
+        assert!(refits_line(&capped).unwrap().contains("8 times, the most it is refitted, and it was still gaining"));
     }
 }

@@ -5,7 +5,7 @@
 use super::baseline::{refit, x_of};
 use super::candidates::{Candidate, Effect};
 use super::cross_validation::{Paired, linearise, paired};
-use super::{Answer, CandidateTest, DiscoveryOptions, EffectParameter, StructuralRefit, mean_rmse};
+use super::{Answer, CandidateTest, DiscoveryOptions, EffectParameter, StructuralConvergence, StructuralRefit, mean_rmse};
 use crate::error::{Error, Result};
 use crate::fitting::calibration::{CalibrationConfig, CalibrationResult, Objective, Parameter, ParameterSet, ReplayTrial, calibrate_replays};
 use crate::model::Model;
@@ -31,8 +31,8 @@ pub(super) struct Forward {
     pub tests: Vec<CandidateTest>,
     /// "X or Y", when the evidence cannot tell two apart.
     pub ambiguous: Option<Answer>,
-    /// The refits that converged the structural fit.
-    pub refits: Vec<StructuralRefit>,
+    /// The structural fit's convergence.
+    pub convergence: StructuralConvergence,
 }
 
 /// A screened candidate: its index in the pool, the linearised comparison and
@@ -114,7 +114,7 @@ pub(super) const VALIDATION_TOLERANCE: f64 = 1.03;
 
 /// Relative gain of the objective under which a refit of the structural
 /// fit counts as converged.
-pub(super) const CONVERGED: f64 = 1e-3;
+const CONVERGED: f64 = 1e-3;
 
 /// Refits at most, of [`DiscoveryOptions::refine_evals`] each, to converge
 /// the structural fit. On the seed-1 session from MuJoCo's muscles hiding
@@ -123,7 +123,7 @@ pub(super) const CONVERGED: f64 = 1e-3;
 /// (→ 18.39) and the eighth gained 3.5 % more (17.75), where this cap
 /// stopped it: three refits stopped on the slope, and every effect tested
 /// after it compared with that fit. Each refit there takes about a minute.
-pub(super) const CONVERGE_REFITS: usize = 8;
+const CONVERGE_REFITS: usize = 8;
 
 fn numerical(message: String) -> Error {
     Error::Numerical { context: "discovery".into(), message }
@@ -162,7 +162,7 @@ impl<'a> Selection<'a> {
         let mut named: Vec<Effect> = Vec::new();
         let mut structure: Vec<Effect> = Vec::new();
         let mut ambiguous: Option<Answer> = None;
-        let mut refits: Vec<StructuralRefit> = Vec::new();
+        let mut convergence = StructuralConvergence::default();
         // A structural candidate taken is a round that names no effect.
         let structural = self.all.iter().filter(|c| c.structural).count();
         for round in 0..self.options.max_effects + structural {
@@ -227,7 +227,7 @@ impl<'a> Selection<'a> {
                     if self.candidate(t.test.effect).structural {
                         progress(&format!("round {}: {} recalibrated (structural, not an effect)", round + 1, t.test.effect));
                         structure.push(t.test.effect);
-                        current = self.converge(current, &mut refits, progress)?;
+                        current = self.converge(current, &mut convergence, progress)?;
                     } else {
                         named.push(t.test.effect);
                     }
@@ -238,13 +238,13 @@ impl<'a> Selection<'a> {
                 None => break,
             }
         }
-        Ok(Forward { current, named, structure, tests, ambiguous, refits })
+        Ok(Forward { current, named, structure, tests, ambiguous, convergence })
     }
 
     /// Refit `current` from its own values until the refinement stops
     /// within its budget or gains less than [`CONVERGED`] of the objective,
     /// at most [`CONVERGE_REFITS`] times; its held-out errors anew, and
-    /// each refit recorded in `refits` (the report lists them).
+    /// each refit recorded in `log` (the report lists them).
     ///
     /// After a structural candidate (seven to ten more constants on the same
     /// evaluation budget) the fit is not converged, and in the next round
@@ -252,21 +252,28 @@ impl<'a> Selection<'a> {
     /// the seed-1 clean session from MuJoCo's muscles every candidate
     /// refitted after the curves gained 55–63 % held out — the delay, whose
     /// screen was +0.000, 59 % — and a torque offset was named.
-    fn converge(&self, mut current: Current, refits: &mut Vec<StructuralRefit>, progress: &dyn Fn(&str)) -> Result<Current> {
-        for _ in 0..CONVERGE_REFITS {
+    fn converge(&self, mut current: Current, log: &mut StructuralConvergence, progress: &dyn Fn(&str)) -> Result<Current> {
+        log.converged = false;
+        for n in 0..=CONVERGE_REFITS {
             if !current.result.refine_termination.out_of_budget() {
+                log.converged = true;
+                break;
+            }
+            if n == CONVERGE_REFITS {
                 break;
             }
             // The configuration is the structural test's: its refinement budget and one annealing evaluation.
             let r = refit(self.model, self.replays, &current.config, &current.result)?;
             let (before, after) = (current.result.objective.1, r.objective.1);
             progress(&format!("converging the structural fit: objective {before:.6e} -> {after:.6e}"));
-            refits.push(StructuralRefit { objective: (before, after), kept: after < before, termination: r.refine_termination });
+            log.refits.push(StructuralRefit { objective: (before, after), kept: after < before });
             if !(after < before) {
+                log.converged = true;
                 break;
             }
             current = self.current(current.config.clone(), r)?;
             if after > before * (1.0 - CONVERGED) {
+                log.converged = true;
                 break;
             }
         }
