@@ -208,6 +208,9 @@ pub struct CandidateTest {
     pub calibration_rmse: (f64, f64),
     /// Mean validation RMSE of the current model and with the effect (N m).
     pub validation_rmse: (f64, f64),
+    /// Each validation trial's RMSE, current model and with the effect (N m;
+    /// empty when not recalibrated): which of them the effect predicts worse.
+    pub validation_trials: Vec<(String, f64, f64)>,
     /// Baseline parameters that moved by more than a tenth of their range
     /// when the effect was added: (label, without, with) — what they had absorbed.
     pub absorbed: Vec<(String, f64, f64)>,
@@ -315,8 +318,9 @@ pub struct Discovery {
     pub phases: Vec<phases::PhaseRow>,
     /// An effect forward selection added and the backward pass dropped again.
     pub dropped: Option<Effect>,
-    /// The structural fit's convergence (no refits when none was taken).
-    pub structural_convergence: StructuralConvergence,
+    /// The structural fit's convergence (`None`, and not written, when no structural fit was taken).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub structural_convergence: Option<StructuralConvergence>,
     /// The torque error model the fits were weighted by (`None`: unweighted).
     pub error_model: Option<ErrorModel>,
     /// Timings.

@@ -47,6 +47,25 @@ fn refits_line(log: &super::StructuralConvergence) -> Option<String> {
     ))
 }
 
+/// For a recalibrated candidate that predicted the never-fitted validation
+/// trials worse than the tolerance allows: each of those trials, before → with it.
+fn validation_line(t: &super::CandidateTest) -> Option<String> {
+    let (before, after) = t.validation_rmse;
+    if !(after > super::selection::VALIDATION_TOLERANCE * before) || t.validation_trials.is_empty() {
+        return None;
+    }
+    let each: Vec<String> = t.validation_trials.iter().map(|(n, b, a)| format!("{n} {} → {}", num(*b, 3), num(*a, 3))).collect();
+    Some(format!(
+        "\nRound {}, {}: the validation trials' mean RMSE rose {} → {} N m ({:+.1} %); by trial: {}.\n",
+        t.round + 1,
+        t.effect,
+        num(before, 3),
+        num(after, 3),
+        100.0 * (after / before - 1.0),
+        each.join("; ")
+    ))
+}
+
 /// The named effects that entered the model after the structural candidate `structure`.
 fn named_after(d: &Discovery, structure: super::Effect) -> Vec<super::Effect> {
     let Some(r) = entry_round(d, structure) else { return Vec::new() };
@@ -101,7 +120,7 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
             "The fitted muscle model's own curves did not fit these data: `{e}` was recalibrated (scales of the model file's values: {}; 1 is the contraction model's own curve). This is the model's structure, not a missing effect; the tests after it ran on the recalibrated curves.\n\n",
             values.join(", ")
         ));
-        if let Some(line) = refits_line(&d.structural_convergence) {
+        if let Some(line) = d.structural_convergence.as_ref().and_then(refits_line) {
             s.push_str(&line);
         }
         let after = named_after(d, *e);
@@ -174,6 +193,9 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
             }
         ));
     }
+    for line in d.tests.iter().filter_map(validation_line) {
+        s.push_str(&line);
+    }
     s.push_str("\n## Residual by protocol phase\n\n| phase | samples | RMS before (N m) | RMS after (N m) |\n|---|---|---|---|\n");
     for p in &d.phases {
         s.push_str(&format!("| {} | {} | {} | {} |\n", p.phase, p.samples, num(p.rmse_before, 3), num(p.rmse_after, 3)));
@@ -227,8 +249,8 @@ pub fn write_outputs(model: &Model, d: &Discovery, out: &Path, force: bool) -> R
 
 #[cfg(test)]
 mod tests {
-    use super::super::{StructuralConvergence, StructuralRefit};
-    use super::refits_line;
+    use super::super::{CandidateTest, StructuralConvergence, StructuralRefit};
+    use super::{refits_line, validation_line};
 
     // Expected text: the objectives given, the last kept one as the end; the
     // cap named when the refits did not converge.
@@ -244,5 +266,34 @@ mod tests {
         );
         let capped = log((0..8).map(|i| r(40.0 - i as f64, 39.0 - i as f64, true)).collect(), false);
         assert!(refits_line(&capped).unwrap().contains("8 times, the most it is refitted, and it was still gaining"));
+    }
+
+    // Expected text: the trials and mean of the seed-1 MuJoCo history
+    // session's round-2 history test (two of its eight trials), rounded as
+    // the report rounds; no line when the mean stays inside the tolerance.
+    #[test]
+    fn a_validation_rise_is_listed_trial_by_trial() {
+        let paired = super::super::cross_validation::paired(&[1.0], &[0.5]);
+        let t = |after: f64| CandidateTest {
+            effect: crate::fitting::discovery::Effect::History,
+            round: 1,
+            screening: paired,
+            recalibrated: true,
+            held_out: Some(paired),
+            parameters: Vec::new(),
+            calibration_rmse: (1.887, 1.375),
+            validation_rmse: (1.738, after),
+            validation_trials: vec![("isokinetic_120_flexion_050".into(), 1.037, 1.745), ("isokinetic_120_extension_100".into(), 1.861, 1.348)],
+            absorbed: Vec::new(),
+            correlated: Vec::new(),
+            on_limit: false,
+            confounded: false,
+            passes: false,
+        };
+        assert_eq!(
+            validation_line(&t(1.905)).unwrap(),
+            "\nRound 2, history: the validation trials' mean RMSE rose 1.738 → 1.905 N m (+9.6 %); by trial: isokinetic_120_flexion_050 1.037 → 1.745; isokinetic_120_extension_100 1.861 → 1.348.\n"
+        );
+        assert_eq!(validation_line(&t(1.75)), None);
     }
 }

@@ -31,8 +31,8 @@ pub(super) struct Forward {
     pub tests: Vec<CandidateTest>,
     /// "X or Y", when the evidence cannot tell two apart.
     pub ambiguous: Option<Answer>,
-    /// The structural fit's convergence.
-    pub convergence: StructuralConvergence,
+    /// The structural fit's convergence (`None` when no structural candidate was taken).
+    pub convergence: Option<StructuralConvergence>,
 }
 
 /// A screened candidate: its index in the pool, the linearised comparison and
@@ -162,7 +162,7 @@ impl<'a> Selection<'a> {
         let mut named: Vec<Effect> = Vec::new();
         let mut structure: Vec<Effect> = Vec::new();
         let mut ambiguous: Option<Answer> = None;
-        let mut convergence = StructuralConvergence::default();
+        let mut convergence: Option<StructuralConvergence> = None;
         // A structural candidate taken is a round that names no effect.
         let structural = self.all.iter().filter(|c| c.structural).count();
         for round in 0..self.options.max_effects + structural {
@@ -227,7 +227,9 @@ impl<'a> Selection<'a> {
                     if self.candidate(t.test.effect).structural {
                         progress(&format!("round {}: {} recalibrated (structural, not an effect)", round + 1, t.test.effect));
                         structure.push(t.test.effect);
-                        current = self.converge(current, &mut convergence, progress)?;
+                        let mut log = StructuralConvergence::default();
+                        current = self.converge(current, &mut log, progress)?;
+                        convergence = Some(log);
                     } else {
                         named.push(t.test.effect);
                     }
@@ -433,6 +435,7 @@ impl<'a> Selection<'a> {
             parameters,
             calibration_rmse: (mean_rmse(&current.result, true), mean_rmse(&r, true)),
             validation_rmse: (mean_rmse(&current.result, false), mean_rmse(&r, false)),
+            validation_trials: validation_trials(&current.result, &r),
             absorbed,
             correlated,
             on_limit,
@@ -531,6 +534,11 @@ impl<'a> Selection<'a> {
     }
 }
 
+/// Each validation trial's RMSE in `before` and in `after` (the same trials, in order).
+fn validation_trials(before: &CalibrationResult, after: &CalibrationResult) -> Vec<(String, f64, f64)> {
+    before.trials.iter().zip(&after.trials).filter(|(b, _)| !b.calibration).map(|(b, a)| (b.name.clone(), b.rmse, a.rmse)).collect()
+}
+
 /// The report's row for a candidate screened but not recalibrated.
 fn untested(c: &Candidate, round: usize, screen: Paired, current: &Current) -> CandidateTest {
     CandidateTest {
@@ -542,6 +550,7 @@ fn untested(c: &Candidate, round: usize, screen: Paired, current: &Current) -> C
         parameters: Vec::new(),
         calibration_rmse: (mean_rmse(&current.result, true), f64::NAN),
         validation_rmse: (mean_rmse(&current.result, false), f64::NAN),
+        validation_trials: Vec::new(),
         absorbed: Vec::new(),
         correlated: Vec::new(),
         on_limit: false,
