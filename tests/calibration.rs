@@ -241,6 +241,26 @@ fn tendon_strain_and_force_velocity_shape_scale_thelens_curves() {
     }
 }
 
+/// `max_contraction_velocity` scales V_max (arm26: 10 l_opt/s) in its group
+/// only, the one Hill constant the structural candidate frees for De Groote
+/// 2016's muscles. Analytic: Thelen 2003 eq 6's fibre velocity is
+/// ṽ · V_max · l_opt: ṽ is unchanged, so the same state shortens 1.5 times as fast.
+#[test]
+fn max_contraction_velocity_scales_v_max_in_its_group() {
+    use brachium::fitting::calibration::Parameter;
+    use brachium::muscle::contraction::thelen2003::Thelen2003;
+    let (model, values) = arm26_values_at(&[(Parameter::MaxContractionVelocity, "flexors", [0.3, 3.0])], &[1.5]);
+    let flexors = model.members("flexors");
+    for ((m, v), flexor) in model.mtcs.iter().zip(&values).zip(&flexors) {
+        let scale = if *flexor { 1.5 } else { 1.0 };
+        assert_eq!(v.hill.max_contraction_velocity, scale * m.hill.max_contraction_velocity, "{}", m.name);
+        let vn = Thelen2003::new(v.hill, v.thelen2003, 0.01).dlcen(1.0, 1.0, 0.5);
+        let vn0 = Thelen2003::new(m.hill, m.thelen2003, 0.01).dlcen(1.0, 1.0, 0.5);
+        assert_eq!(vn, vn0, "{}: the normalised curve is unchanged", m.name);
+        assert_eq!((v.hill.max_isometric_force, v.hill.optimal_fiber_length, v.hill.tendon_slack_length), (m.hill.max_isometric_force, m.hill.optimal_fiber_length, m.hill.tendon_slack_length));
+    }
+}
+
 /// `passive_strain` scales Thelen 2003 eq 2's ε₀ᴹ. Analytic: eq 2,
 /// f_PE = (exp(k_PE (l̃ − 1)/ε₀ᴹ) − 1)/(exp(k_PE) − 1), is 1 exactly at
 /// l̃ = 1 + ε₀ᴹ, so at 1 + 1.5 ε₀ᴹ once the strain is scaled by 1.5, and

@@ -206,6 +206,7 @@ impl ParameterSet {
                         Parameter::Strength => v.hill.max_isometric_force = scale(m.hill.max_isometric_force),
                         Parameter::TendonSlackLength => v.hill.tendon_slack_length = scale(m.hill.tendon_slack_length),
                         Parameter::OptimalFiberLength => v.hill.optimal_fiber_length = scale(m.hill.optimal_fiber_length),
+                        Parameter::MaxContractionVelocity => v.hill.max_contraction_velocity = scale(m.hill.max_contraction_velocity),
                         Parameter::ActiveWidth => v.thelen2003.kshape_active = scale(m.thelen2003.kshape_active),
                         Parameter::TendonStrain => v.thelen2003.fmax_tendon_strain = scale(m.thelen2003.fmax_tendon_strain),
                         Parameter::ForceVelocityShape => v.thelen2003.af = scale(m.thelen2003.af),

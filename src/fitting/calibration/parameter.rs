@@ -37,6 +37,11 @@ pub enum Parameter {
     /// relative, 0 = the same V_max at every activation).
     #[serde(rename = "force_velocity_activation_dependence")]
     VmaxActivationDependence,
+    /// Maximum contraction velocity V_max (`max_contraction_velocity`, 10
+    /// l_opt/s in arm26; per group; usually relative): the force–velocity
+    /// curve stretched or compressed along the velocity axis.
+    #[serde(rename = "max_contraction_velocity")]
+    MaxContractionVelocity,
     /// Passive fibre strain at F_max, Thelen 2003 eq 2's ε₀ᴹ
     /// (`fmax_muscle_strain`, 0.6; per group; usually relative): a passive
     /// force–length curve rising earlier or later than Thelen's.
@@ -108,7 +113,7 @@ pub enum Parameter {
 
 impl Parameter {
     /// Every parameter, in a fixed order.
-    pub const ALL: [Parameter; 29] = [
+    pub const ALL: [Parameter; 30] = [
         Parameter::Strength,
         Parameter::TendonSlackLength,
         Parameter::OptimalFiberLength,
@@ -117,6 +122,7 @@ impl Parameter {
         Parameter::ForceVelocityShape,
         Parameter::EccentricSlope,
         Parameter::VmaxActivationDependence,
+        Parameter::MaxContractionVelocity,
         Parameter::PassiveStrain,
         Parameter::PassiveOnset,
         Parameter::Delay,
@@ -152,6 +158,7 @@ impl Parameter {
             P::ForceVelocityShape => "force_velocity_shape",
             P::EccentricSlope => "force_velocity_eccentric_slope",
             P::VmaxActivationDependence => "force_velocity_activation_dependence",
+            P::MaxContractionVelocity => "max_contraction_velocity",
             P::PassiveStrain => "passive_strain",
             P::PassiveOnset => "passive_onset",
             P::Delay => "delay",

@@ -189,16 +189,24 @@ pub fn check_osim_output(osim: &Path, out: &Path, force: bool) -> Result<std::pa
 /// [`crate::model::osim::write_back`]): returns the path and the calibrated
 /// MTCs the `.osim` has no muscle for.
 pub fn write_osim(model: &Model, r: &CalibrationResult, osim: &Path, out: &Path, force: bool) -> Result<(std::path::PathBuf, Vec<String>)> {
-    if let Some(m) =
-        model.mtcs.iter().zip(&r.mtc_values).find(|(m, v)| m.thelen2003 != v.thelen2003 || v.degroote2016.is_some_and(|d| d != m.contraction_params.degroote2016.unwrap_or_default())).map(|(m, _)| m)
+    if let Some(m) = model
+        .mtcs
+        .iter()
+        .zip(&r.mtc_values)
+        .find(|(m, v)| {
+            m.thelen2003 != v.thelen2003
+                || m.hill.max_contraction_velocity != v.hill.max_contraction_velocity
+                || v.degroote2016.is_some_and(|d| d != m.contraction_params.degroote2016.unwrap_or_default())
+        })
+        .map(|(m, _)| m)
     {
         return Err(Error::invalid(
             osim.display().to_string(),
             format!(
-                "{}: active_force_length_width / tendon_strain / force_velocity_shape / force_velocity_eccentric_slope / force_velocity_activation_dependence / passive_strain / passive_onset",
+                "{}: active_force_length_width / tendon_strain / force_velocity_shape / force_velocity_eccentric_slope / force_velocity_activation_dependence / max_contraction_velocity / passive_strain / passive_onset",
                 m.name
             ),
-            "the calibration changed a Thelen curve parameter, which the .osim write-back does not carry (it writes F_max, l_opt and l_ts)",
+            "the calibration changed a curve parameter (or V_max), which the .osim write-back does not carry (it writes F_max, l_opt and l_ts)",
             "use the calibrated model.toml, or calibrate without the Thelen curve parameters to export to OpenSim",
         ));
     }

@@ -301,6 +301,7 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
                 ParameterSpec { name: Parameter::ForceVelocityShape, group: "all".into(), range: [0.4, 3.0], relative: true, start: Some(1.0), fixed: false },
                 ParameterSpec { name: Parameter::EccentricSlope, group: "all".into(), range: [0.2, 3.0], relative: true, start: Some(1.0), fixed: false },
                 ParameterSpec { name: Parameter::VmaxActivationDependence, group: "all".into(), range: [1e-3, 1.3], relative: true, start: Some(1.0), fixed: false },
+                ParameterSpec { name: Parameter::MaxContractionVelocity, group: "all".into(), range: [0.3, 3.0], relative: true, start: Some(1.0), fixed: false },
                 ParameterSpec { name: Parameter::PassiveStrain, group: "flexors".into(), range: [0.3, 3.0], relative: true, start: Some(1.0), fixed: false },
                 ParameterSpec { name: Parameter::PassiveStrain, group: "extensors".into(), range: [0.3, 3.0], relative: true, start: Some(1.0), fixed: false },
                 ParameterSpec { name: Parameter::PassiveOnset, group: "flexors".into(), range: [0.8, 1.2], relative: true, start: Some(1.0), fixed: false },
@@ -318,8 +319,14 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
 /// The structural candidate for `model`'s muscles: Thelen 2003's curve
 /// constants when any MTC is a Thelen one; for a model all in De Groote 2016
 /// (after step 1b switched to it) the constants that model has — the active
-/// width, the tendon strain, the passive strain and onset per group (its
-/// force–velocity curve has no shape constant). On the
+/// width, the tendon strain, V_max (its force–velocity curve has no shape
+/// constant: V_max is the curve's one scale), the passive strain and onset
+/// per group. Without V_max, on the seed-1 session from MuJoCo's muscles
+/// hiding history, history predicted the held-out trials 60 % better but
+/// the fast validation isokinetics (flexion, 120 and 180 °/s) worse, 1.738 →
+/// 1.905 N m, and was not named; with V_max free (×1.31) it was named, k
+/// −2.65 against −3, validation 12.99 → 1.457 N m, and the clean control's
+/// validation fell 2.033 → 1.410 N m (oracle 1.12), still "none". On the
 /// seed-1 clean session from MuJoCo's muscles (`BRACHIUM_TRUTH_MUSCLE=mujoco`)
 /// step 1b switched to De Groote (validation 8.62 → 5.34 N m, the oracle's
 /// 1.12) and, with no curves to recalibrate there, a torque offset took up
@@ -327,13 +334,15 @@ pub fn candidates(a0: f64) -> Vec<Candidate> {
 pub fn muscle_curves_for(mut c: Candidate, model: &crate::model::Model) -> Option<Candidate> {
     use crate::model::ContractionModel as M;
     if model.mtcs.iter().any(|m| m.contraction == M::Thelen2003) {
+        // Thelen's curve bends with A_f and ρ; V_max would trade with them.
+        c.parameters.retain(|p| p.name != Parameter::MaxContractionVelocity);
         return Some(c);
     }
     if model.mtcs.is_empty() || !model.mtcs.iter().all(|m| m.contraction == M::DeGroote2016) {
         return None;
     }
-    c.parameters.retain(|p| matches!(p.name, Parameter::ActiveWidth | Parameter::TendonStrain | Parameter::PassiveStrain | Parameter::PassiveOnset));
-    c.description = "the fitted muscles' own curves unlike the data's (another simulator's or the subject's), not an effect: De Groote 2016's active force–length width per group, tendon strain ε₀, and per group the passive fibre strain e₀ and the passive curve's onset l̃₀";
+    c.parameters.retain(|p| matches!(p.name, Parameter::ActiveWidth | Parameter::TendonStrain | Parameter::MaxContractionVelocity | Parameter::PassiveStrain | Parameter::PassiveOnset));
+    c.description = "the fitted muscles' own curves unlike the data's (another simulator's or the subject's), not an effect: De Groote 2016's active force–length width per group, tendon strain ε₀, the maximum contraction velocity V_max (its force–velocity curve's only scale), and per group the passive fibre strain e₀ and the passive curve's onset l̃₀";
     Some(c)
 }
 

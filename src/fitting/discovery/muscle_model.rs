@@ -168,9 +168,18 @@ mod tests {
         let names: Vec<Parameter> = c.parameters.iter().map(|p| p.name).collect();
         assert_eq!(
             names,
-            [Parameter::ActiveWidth, Parameter::ActiveWidth, Parameter::TendonStrain, Parameter::PassiveStrain, Parameter::PassiveStrain, Parameter::PassiveOnset, Parameter::PassiveOnset]
+            [
+                Parameter::ActiveWidth,
+                Parameter::ActiveWidth,
+                Parameter::TendonStrain,
+                Parameter::MaxContractionVelocity,
+                Parameter::PassiveStrain,
+                Parameter::PassiveStrain,
+                Parameter::PassiveOnset,
+                Parameter::PassiveOnset
+            ]
         );
-        assert_eq!(thelen_count, 10);
+        assert_eq!(thelen_count, 11);
         let mut cfg = CalibrationConfig::default_config();
         cfg.parameters = c.parameters.clone();
         let ps = ParameterSet::new(&m, &cfg);

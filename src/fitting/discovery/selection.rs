@@ -100,6 +100,7 @@ fn off_values(c: &Candidate) -> Vec<f64> {
             | Parameter::ForceVelocityShape
             | Parameter::EccentricSlope
             | Parameter::VmaxActivationDependence
+            | Parameter::MaxContractionVelocity
             | Parameter::PassiveStrain
             | Parameter::PassiveOnset => 1.0,
             Parameter::TauAct | Parameter::TauDeact => p.range[0],
