@@ -164,6 +164,10 @@ fn bad_sessions_are_refused_by_name(model: &Model, dir: &std::path::Path, paths:
     std::fs::write(&calib, "format = \"brachium-calibration/1\"\n[[parameters]]\nname = \"strenght\"\nrange = [0.5, 2.0]\n").unwrap();
     let e = CalibrationConfig::load(&calib, model).unwrap_err().to_string();
     assert!(e.contains("misspelt_calib.toml") && e.contains("strenght") && e.contains("line 3") && e.contains("`strength`"), "{e}");
+    // A V_max range that reaches zero or below is refused, naming the field.
+    let cfg: CalibrationConfig = toml::from_str("format = \"brachium-calibration/1\"\n[[parameters]]\nname = \"max_contraction_velocity\"\ngroup = \"all\"\nrange = [-1.0, 20.0]\n").unwrap();
+    let e = cfg.check("calib.toml", model).unwrap_err().to_string();
+    assert!(e.contains("calib.toml") && e.contains("max_contraction_velocity") && e.contains("positive"), "{e}");
     let t = Trial::load(&paths[0], model).unwrap();
     let cfg = CalibrationConfig { validate: vec!["no_such_trial*".into()], ..CalibrationConfig::default_config() };
     let e = calibrate(model, &[t], &cfg, &|_, _| {}).unwrap_err().to_string();

@@ -247,6 +247,9 @@ impl CalibrationConfig {
             if p.relative && !(p.range[0] >= 1e-3 && p.range[1] <= 1e3) {
                 return Err(Error::invalid(label, format!("{field}.range"), format!("{:?}: a relative range scales the model's value, within [0.001, 1000]", p.range), "e.g. [0.85, 1.15]"));
             }
+            if p.name == Parameter::MaxContractionVelocity && !p.relative && p.range[0] <= 0.0 {
+                return Err(Error::invalid(label, format!("{field}.range"), format!("{:?}: V_max (l_opt/s) must stay positive", p.range), "e.g. [5.0, 20.0], or relative = true with [0.5, 2.0]"));
+            }
             if p.name.is_gamma() {
                 if p.range[0] <= -1.0 || p.range[1] >= 1.0 {
                     return Err(Error::invalid(
