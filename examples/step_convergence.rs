@@ -1,34 +1,47 @@
-//! Trajectory error of the closed loop against its step size: the forearm,
-//! flexors excited at 0.25 and extensors at 0.05 from rest at 60°, moves
-//! freely for 1 s; each step size's elbow angle is compared every 10 ms with
-//! a 0.05 ms reference. The coupling is explicit and partitioned (muscles,
-//! then rapier's symplectic Euler), first order: the error halves with the
-//! step. rapier substeps do not help: the muscle forces are held over the
-//! substeps (a zero-order hold), which costs accuracy (the 2 ms rows).
+//! Trajectory error of the closed loop against its step size, for both
+//! couplings of the muscles to rapier's step (`brachium::sim::Coupling`).
+//! Each movement runs freely for 1 s under constant excitations from rest;
+//! each step size's elbow angle is compared every 10 ms with a 0.05 ms
+//! leapfrog reference (every step size divides 10 ms).
+//!
+//! - `sweep`: flexors 0.2, extensors 0.12 from 30°: the arm sweeps to 111°
+//!   without touching the range stops. The trapezoidal coupling is first
+//!   order (the error halves with the step), the leapfrog second order (it
+//!   quarters) at the same cost per step.
+//! - `to the stop`: flexors 0.25, extensors 0.05 from 60°: the arm runs into
+//!   the 130° range stop at 0.37 s. The stop's switch caps both at order 1.
+//! - `co-contraction`: flexors and extensors 0.15 from 40° at 4 rad/s: a fast
+//!   start braked by the muscles.
+//!
 //! Run: `cargo run --release --example step_convergence`.
 
 use brachium::control::Constant;
 use brachium::model::Model;
-use brachium::sim::{SimOptions, Simulation, TrialResult};
+use brachium::sim::{Coupling, SimOptions, Simulation, TrialResult};
 
 fn main() -> brachium::Result<()> {
     let m = Model::load("models/arm26")?;
-    let run = |dt: f64, substeps: usize| -> brachium::Result<(TrialResult, f64)> {
-        let values: Vec<f64> = m.mtcs.iter().map(|x| if x.groups.iter().any(|g| g == "flexors") { 0.25 } else { 0.05 }).collect();
-        let mut ctl = Constant { values, as_activation: false };
-        let mut sim = Simulation::new(&m, SimOptions { dt, substeps, ..Default::default() }, None, 60f64.to_radians(), &mut ctl)?;
-        let mut res = TrialResult::new("free", m.mtcs.iter().map(|x| x.name.clone()).collect());
-        let t0 = std::time::Instant::now();
-        sim.run(1.0, &mut ctl, &mut res);
-        Ok((res, t0.elapsed().as_secs_f64()))
-    };
-    let (reference, _) = run(0.05e-3, 1)?;
-    let at = |r: &TrialResult, t: f64| r.elbow[r.time.iter().position(|x| *x >= t - 1e-12).unwrap_or(r.len() - 1)];
-    println!("step_ms,rapier_substeps,max_angle_error_deg,wall_ms_per_simulated_s");
-    for (dt, sub) in [(0.25e-3, 1), (0.5e-3, 1), (1e-3, 1), (1.25e-3, 1), (2e-3, 1), (2e-3, 2), (2e-3, 4), (4e-3, 1), (4e-3, 4)] {
-        let (r, wall) = run(dt, sub)?;
-        let worst = (1..=100).map(|k| (at(&r, k as f64 * 0.01) - at(&reference, k as f64 * 0.01)).abs().to_degrees()).fold(0.0, f64::max);
-        println!("{:.2},{sub},{worst:.4},{:.2}", dt * 1e3, wall * 1e3);
+    let movements = [("sweep", 0.2, 0.12, 30.0, 0.0), ("to the stop", 0.25, 0.05, 60.0, 0.0), ("co-contraction", 0.15, 0.15, 40.0, 4.0)];
+    println!("movement,coupling,step_ms,max_angle_error_deg,wall_ms_per_simulated_s");
+    for (name, flex, ext, start_deg, speed) in movements {
+        let run = |dt: f64, coupling: Coupling| -> brachium::Result<(TrialResult, f64)> {
+            let values: Vec<f64> = m.mtcs.iter().map(|x| if x.groups.iter().any(|g| g == "flexors") { flex } else { ext }).collect();
+            let mut ctl = Constant { values, as_activation: false };
+            let opts = SimOptions { dt, coupling, initial_speed: speed, record_every: (0.01 / dt).round() as usize, ..Default::default() };
+            let mut sim = Simulation::new(&m, opts, None, f64::to_radians(start_deg), &mut ctl)?;
+            let mut res = TrialResult::new("free", m.mtcs.iter().map(|x| x.name.clone()).collect());
+            let t0 = std::time::Instant::now();
+            sim.run(1.0, &mut ctl, &mut res);
+            Ok((res, t0.elapsed().as_secs_f64()))
+        };
+        let (reference, _) = run(0.05e-3, Coupling::Leapfrog)?;
+        for coupling in [Coupling::Trapezoidal, Coupling::Leapfrog] {
+            for dt in [0.25e-3, 0.5e-3, 1e-3, 2e-3, 2.5e-3, 5e-3, 10e-3] {
+                let (r, wall) = run(dt, coupling)?;
+                let worst = r.elbow.iter().zip(&reference.elbow).map(|(a, b)| (a - b).abs().to_degrees()).fold(0.0, f64::max);
+                println!("{name},{coupling:?},{:.2},{worst:.4},{:.2}", dt * 1e3, wall * 1e3);
+            }
+        }
     }
     Ok(())
 }

@@ -84,7 +84,7 @@ impl Stepper {
         let n = sim.mtc.len();
         let e = sim.elbow;
         out[0] = sim.plant.q()[e];
-        out[1] = sim.plant.qdot()[e];
+        out[1] = sim.qdot()[e];
         for k in 0..n {
             let u = &sim.mtc[k].unit;
             out[2 + k] = u.effective_activation;
@@ -252,7 +252,7 @@ impl PySimulation {
         let d = PyDict::new(py);
         d.set_item("time_s", sim.t)?;
         d.set_item("elbow_rad", sim.plant.q()[e])?;
-        d.set_item("elbow_speed_rad_s", sim.plant.qdot()[e])?;
+        d.set_item("elbow_speed_rad_s", sim.qdot()[e])?;
         d.set_item("excitation", array1(py, self.stepper.ctl.values.clone()))?;
         d.set_item("activation", array1(py, sim.mtc.iter().map(|m| m.unit.effective_activation).collect()))?;
         d.set_item("force_n", array1(py, sim.mtc.iter().map(|m| m.unit.out.force).collect()))?;

@@ -12,7 +12,7 @@ use brachium::protocol::files::ProtocolFile;
 use brachium::protocol::{DynamometerSettings, Mode};
 use brachium::record;
 use brachium::session;
-use brachium::sim::{SimOptions, TrialResult};
+use brachium::sim::{Coupling, SimOptions, TrialResult};
 use brachium::{Error, Result};
 
 /// `println!` that returns an error instead of panicking when stdout is
@@ -171,6 +171,10 @@ struct Common {
     /// Step (s).
     #[arg(long, default_value_t = 0.5e-3, value_parser = finite_f64, allow_hyphen_values = true)]
     dt: f64,
+    /// Coupling of the muscles to rapier's step: trapezoidal (first order) or
+    /// leapfrog (second order; within 0.1° of the converged motion at --dt 5e-3).
+    #[arg(long, value_enum, default_value = "trapezoidal")]
+    coupling: Coupling,
 }
 
 /// A number for a message: exponent form where plain digits would run on.
@@ -201,7 +205,7 @@ impl Common {
     }
 
     fn sim(&self) -> SimOptions {
-        SimOptions { dt: self.dt, shoulder: Some(self.shoulder_deg.to_radians()), muscle_model: self.muscle_model, exclude: self.exclude.clone(), ..Default::default() }
+        SimOptions { dt: self.dt, shoulder: Some(self.shoulder_deg.to_radians()), muscle_model: self.muscle_model, exclude: self.exclude.clone(), coupling: self.coupling, ..Default::default() }
     }
 }
 

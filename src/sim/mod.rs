@@ -16,10 +16,18 @@
 //! 6. [`integrate`](Simulation::integrate_stage) — one rapier step (symplectic Euler, `substeps` substeps);
 //! 7. record — [`Simulation::run`] appends a row every `record_every` steps.
 //!
-//! Coupling: explicit and partitioned (muscles first, then the rigid body),
-//! first order in the rigid body's step; the muscle's own integration is
-//! second order. brachium's stages allocate nothing (tested); rapier 0.36's
-//! step allocates a few small buffers of its own.
+//! Coupling ([`Coupling`]): [`Coupling::Trapezoidal`] runs the stages in
+//! that order, explicit and partitioned (muscles first, then the rigid body),
+//! first order in the rigid body's step. [`Coupling::Leapfrog`] reorders them
+//! into a Störmer–Verlet scheme (Hairer, Lubich & Wanner 2003, *Geometric
+//! numerical integration of the Störmer–Verlet method*, Acta Numerica 12, eq
+//! 1.5): rapier's symplectic Euler step is read as the kick–drift of the
+//! staggered scheme, its speed as the half-step speed q̇_{n+½}; the muscles'
+//! force at t_n kicks the arm at q_n, and after the drift they are advanced
+//! over [t_n, t_{n+1}] between the two poses now known, q_n and q_{n+1}. It
+//! is second order, at the same cost per step. The muscle's own integration
+//! is second order in both. brachium's stages allocate nothing (tested);
+//! rapier 0.36's step allocates a few small buffers of its own.
 
 pub mod ergometer;
 pub mod result;
@@ -57,20 +65,62 @@ pub struct SimOptions {
     pub initial_speed: f64,
     /// A prebuilt geometry table to use (must match the locked coordinates).
     pub table: Option<std::sync::Arc<crate::geometry::JointTable>>,
+    /// How the muscles and the rigid body are coupled within a step.
+    pub coupling: Coupling,
+}
+
+impl SimOptions {
+    /// The fastest set-up that keeps a free movement within 0.1° of the
+    /// converged trajectory: [`Coupling::Leapfrog`] at 5 ms steps, 0.027° and
+    /// 0.099° on the smooth movements of `examples/step_convergence.rs` (10 ms
+    /// gives 0.10 and 0.35°), 0.110° on the one that runs into the range stop
+    /// (the stop's switch caps every scheme at order 1). Otherwise as
+    /// [`SimOptions::default`].
+    pub fn fast() -> Self {
+        SimOptions { dt: 5e-3, coupling: Coupling::Leapfrog, ..Default::default() }
+    }
+}
+
+/// How the muscle stage and rapier's step are coupled (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Coupling {
+    /// Muscles advanced over [t_n, t_{n+1}] along L_n + v_n (t − t_n), their
+    /// trapezoidal mean force through rapier's step: first order in the step.
+    #[default]
+    Trapezoidal,
+    /// Störmer–Verlet staggering (Hairer, Lubich & Wanner 2003, eq 1.5): force
+    /// at (t_n, q_n), rapier's speed read as q̇_{n+½}, muscles advanced between
+    /// q_n and q_{n+1}: second order in the step.
+    Leapfrog,
 }
 
 impl Default for SimOptions {
-    /// 0.5 ms steps, 1 substep, shoulder locked at 0, gravity, every step recorded.
+    /// 0.5 ms steps, 1 substep, shoulder locked at 0, gravity, every step
+    /// recorded, trapezoidal coupling.
     fn default() -> Self {
-        SimOptions { dt: 0.5e-3, substeps: 1, shoulder: Some(0.0), gravity: true, record_every: 1, muscle_model: None, exclude: Vec::new(), initial_speed: 0.0, table: None }
+        SimOptions {
+            dt: 0.5e-3,
+            substeps: 1,
+            shoulder: Some(0.0),
+            gravity: true,
+            record_every: 1,
+            muscle_model: None,
+            exclude: Vec::new(),
+            initial_speed: 0.0,
+            table: None,
+            coupling: Coupling::Trapezoidal,
+        }
     }
 }
 
 /// Per-MTC state of the muscle stage.
 #[derive(Debug, Clone, Default)]
 pub struct MtcState {
-    /// Force applied to the plant in the last step (N): the trapezoidal mean, 0 for an excluded MTC.
+    /// Force applied to the plant in the last step (N): the trapezoidal mean,
+    /// or with [`Coupling::Leapfrog`] the force at `t` the next step applies; 0 for an excluded MTC.
     pub applied_force: f64,
+    /// MTC lengthening speed at `t` (m/s), where the leapfrog's next muscle stage starts.
+    pub speed: f64,
     /// The muscle pipeline's state (excitation, activation dynamics, effects,
     /// contraction state and outputs at the end of the last step).
     pub unit: UnitState,
@@ -124,6 +174,11 @@ pub struct Simulation<'m> {
     pub mtc_torque: f64,
     /// Gravity torque about the elbow at the start of the last step (N m).
     pub last_gravity: f64,
+    /// Coordinate speeds at `t` (rad/s): the plant's, or with
+    /// [`Coupling::Leapfrog`] extrapolated from its half-step speeds.
+    speed: Vec<f64>,
+    /// With [`Coupling::Leapfrog`], the plant's speeds before the last step, q̇_{n−½}.
+    half_speed: Vec<f64>,
 }
 
 impl<'m> Simulation<'m> {
@@ -159,14 +214,19 @@ impl<'m> Simulation<'m> {
             machine_torque: 0.0,
             mtc_torque: 0.0,
             last_gravity: 0.0,
+            speed: qdot0.clone(),
+            half_speed: qdot0.clone(),
         };
         sim.initialise(ctl)?;
+        if sim.opts.coupling == Coupling::Leapfrog {
+            sim.stagger_start();
+        }
         Ok(sim)
     }
 
     fn observation(&self) -> Observation<'_> {
         let v = &self.view;
-        Observation { t: self.t, q: self.plant.q(), qdot: self.plant.qdot(), elbow: self.elbow, activation: &v.activation, force: &v.force, mtc_length: &v.length }
+        Observation { t: self.t, q: self.plant.q(), qdot: &self.speed, elbow: self.elbow, activation: &v.activation, force: &v.force, mtc_length: &v.length }
     }
 
     /// The muscles in equilibrium with the controller's excitations at t = 0.
@@ -186,21 +246,58 @@ impl<'m> Simulation<'m> {
             let applied = if self.excluded[k] { 0.0 } else { st.out.force };
             self.view.activation[k] = st.effective_activation;
             self.view.force[k] = st.out.force;
-            self.mtc[k] = MtcState { applied_force: applied, unit: st };
+            self.mtc[k] = MtcState { applied_force: applied, speed: g.speed, unit: st };
         }
         self.mtc_torque = (0..self.mtc.len()).map(|k| self.mtc[k].applied_force * self.geometry.mtcs[k].lever_arms[self.elbow]).sum();
         self.last_gravity = self.gravity_torque();
         Ok(())
     }
 
+    /// Coordinate speeds at the current time `t` (rad/s).
+    pub fn qdot(&self) -> &[f64] {
+        &self.speed
+    }
+
     /// One step through the stages (see the module documentation).
     pub fn step(&mut self, ctl: &mut dyn Controller) {
-        self.excitation_stage(ctl);
-        self.geometry_stage();
-        self.muscle_stage();
-        self.actuation_stage();
-        self.machine_stage();
-        self.integrate_stage();
+        match self.opts.coupling {
+            Coupling::Trapezoidal => {
+                self.excitation_stage(ctl);
+                self.geometry_stage();
+                self.muscle_stage();
+                self.actuation_stage();
+                self.machine_stage();
+                self.integrate_stage();
+            }
+            Coupling::Leapfrog => {
+                self.excitation_stage(ctl);
+                self.actuation_stage();
+                if self.dyno.is_some() {
+                    self.plant.apply_joint_torque(self.elbow, self.machine_torque);
+                }
+                self.integrate_stage();
+                self.geometry_stage();
+                self.muscle_stage_between();
+                self.machine_torque_for_step();
+            }
+        }
+    }
+
+    /// Start the staggered scheme: the plant's speed becomes q̇_{−½} =
+    /// q̇_0 − ½ h q̈_0, so that the first step's kick gives q̇_{½} = q̇_0 + ½ h q̈_0
+    /// (Hairer, Lubich & Wanner 2003, eq 1.5's starting half kick). q̈_0 is rapier's
+    /// own, from a trial step under the start's loads. With a dynamometer the
+    /// machine sets the speeds, and q̇_{−½} = q̇_0.
+    fn stagger_start(&mut self) {
+        if self.dyno.is_none() {
+            let (q0, v0) = (self.plant.q().to_vec(), self.plant.qdot().to_vec());
+            self.actuation_stage();
+            self.plant.step();
+            let back: Vec<f64> = v0.iter().zip(self.plant.qdot()).map(|(v, v1)| v - 0.5 * (v1 - v)).collect();
+            self.plant.set_state(&q0, &back);
+        }
+        self.half_speed.copy_from_slice(self.plant.qdot());
+        self.machine_torque_for_step();
     }
 
     /// Stage 1: the controller's excitations from the time and state.
@@ -212,7 +309,7 @@ impl<'m> Simulation<'m> {
 
     /// Stage 2: MTC lengths, speeds, lever arms and paths at the current pose.
     fn geometry_stage(&mut self) {
-        self.geometry.update(self.model, self.plant.q(), self.plant.qdot(), &self.need);
+        self.geometry.update(self.model, self.plant.q(), &self.speed, &self.need);
     }
 
     /// Stage 3: every MTC's pipeline over the step (delay, activation,
@@ -228,6 +325,28 @@ impl<'m> Simulation<'m> {
             let f0 = unit.force_at(&st.unit, g.length, g.speed);
             let out = unit.advance(&mut st.unit, self.view.u[k], g.length, g.speed, g.length + g.speed * dt, g.speed, dt);
             st.applied_force = if self.excluded[k] { 0.0 } else { 0.5 * (f0 + out.force) };
+            mtc_torque += g.lever_arms[self.elbow] * st.applied_force;
+            self.view.activation[k] = st.unit.effective_activation;
+            self.view.force[k] = out.force;
+            self.view.length[k] = g.length;
+        }
+        self.mtc_torque = mtc_torque;
+    }
+
+    /// Stage 3 of [`Coupling::Leapfrog`], after the drift: every MTC's pipeline
+    /// over the step just taken, from the length and speed it had at t_n
+    /// (`view.length`, `MtcState::speed`) to the geometry at q_{n+1}; the force
+    /// applied in the next step is the force at its end.
+    fn muscle_stage_between(&mut self) {
+        let dt = self.opts.dt;
+        let mut mtc_torque = 0.0;
+        for k in 0..self.mtc.len() {
+            let unit = &self.units[k];
+            let st = &mut self.mtc[k];
+            let g = &self.geometry.mtcs[k];
+            let out = unit.advance(&mut st.unit, self.view.u[k], self.view.length[k], st.speed, g.length, g.speed, dt);
+            st.applied_force = if self.excluded[k] { 0.0 } else { out.force };
+            st.speed = g.speed;
             mtc_torque += g.lever_arms[self.elbow] * st.applied_force;
             self.view.activation[k] = st.unit.effective_activation;
             self.view.force[k] = out.force;
@@ -257,20 +376,42 @@ impl<'m> Simulation<'m> {
 
     /// Stage 5: the dynamometer's torque for the step, from everything else acting on the hinge.
     fn machine_stage(&mut self) {
+        self.machine_torque_for_step();
+        if self.dyno.is_some() {
+            self.plant.apply_joint_torque(self.elbow, self.machine_torque);
+        }
+    }
+
+    /// The dynamometer's torque for the step starting at `t` (0 without one),
+    /// from the pose, the plant's own speed (the dynamometer sets the speed
+    /// rapier's step ends with: q̇_{n+½} with the leapfrog coupling) and every
+    /// other torque on the hinge; with [`Coupling::Leapfrog`] it is computed
+    /// at the end of the step before, so that it is recorded with the forces
+    /// and pose it balances.
+    fn machine_torque_for_step(&mut self) {
         self.machine_torque = 0.0;
         self.last_gravity = self.gravity_torque();
         if let (Some(dyno), Some(h)) = (self.dyno.as_mut(), self.hinge.as_ref()) {
             let (q, w) = (self.plant.q()[self.elbow], self.plant.qdot()[self.elbow]);
             let other = self.last_gravity + self.mtc_torque;
-            let m = dyno.step(self.t, self.opts.dt, q, w, h.inertia, other);
-            self.machine_torque = m.torque_on_arm;
-            self.plant.apply_joint_torque(self.elbow, m.torque_on_arm);
+            self.machine_torque = dyno.step(self.t, self.opts.dt, q, w, h.inertia, other).torque_on_arm;
         }
     }
 
-    /// Stage 6: one rapier step, and the clock.
+    /// Stage 6: one rapier step, and the clock. With [`Coupling::Leapfrog`]
+    /// the speeds at t_{n+1} are extrapolated from the half-step speeds,
+    /// q̇_{n+1} ≈ (3 q̇_{n+½} − q̇_{n−½})/2 (second order).
     fn integrate_stage(&mut self) {
         self.plant.step();
+        match self.opts.coupling {
+            Coupling::Trapezoidal => self.speed.copy_from_slice(self.plant.qdot()),
+            Coupling::Leapfrog => {
+                for (c, v) in self.plant.qdot().iter().enumerate() {
+                    self.speed[c] = 1.5 * v - 0.5 * self.half_speed[c];
+                    self.half_speed[c] = *v;
+                }
+            }
+        }
         self.t = (self.steps + 1) as f64 * self.opts.dt;
         self.steps += 1;
     }

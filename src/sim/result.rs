@@ -72,7 +72,7 @@ impl TrialResult {
         self.step.push(sim.steps);
         self.time.push(sim.t);
         self.elbow.push(sim.plant.q()[e]);
-        self.elbow_velocity.push(sim.plant.qdot()[e]);
+        self.elbow_velocity.push(sim.qdot()[e]);
         self.torque.push(sim.dynamometer_torque());
         self.mtc_torque.push(sim.mtc_torque);
         for (k, st) in sim.mtc.iter().enumerate() {

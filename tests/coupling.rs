@@ -1,0 +1,97 @@
+//! The two couplings of the muscles to rapier's step (`brachium::sim::Coupling`):
+//! their convergence order on a free movement (the expected orders are the
+//! schemes' own: 1 for the explicit partitioned step, 2 for Störmer–Verlet,
+//! Hairer, Lubich & Wanner 2003), the leapfrog's error at the 5 ms step it
+//! is offered at, and dynamometer trials run with it against the trapezoidal
+//! coupling at the 0.5 ms default.
+
+mod common;
+use common::root;
+
+use brachium::control::Constant;
+use brachium::model::Model;
+use brachium::protocol::{Dynamometer, DynamometerSettings, Mode};
+use brachium::sim::{Coupling, SimOptions, Simulation, TrialResult};
+
+fn arm26() -> Model {
+    Model::load(root("models/arm26")).unwrap()
+}
+
+/// Flexors excited at `flex`, the others at `ext`.
+fn levels(m: &Model, flex: f64, ext: f64) -> Vec<f64> {
+    m.mtcs.iter().map(|x| if x.groups.iter().any(|g| g == "flexors") { flex } else { ext }).collect()
+}
+
+/// The elbow angle (rad) every 10 ms over 1 s of a free movement from 30° at
+/// rest, flexors at 0.2 and extensors at 0.12 (it sweeps 30° → 111° without
+/// touching the range stops, whose switch would cap any scheme at order 1).
+fn free_movement(m: &Model, dt: f64, coupling: Coupling) -> Vec<f64> {
+    let mut ctl = Constant { values: levels(m, 0.2, 0.12), as_activation: false };
+    let opts = SimOptions { dt, coupling, record_every: (0.01 / dt).round() as usize, ..Default::default() };
+    let mut sim = Simulation::new(m, opts, None, 30f64.to_radians(), &mut ctl).unwrap();
+    let mut res = TrialResult::new("free", m.mtcs.iter().map(|x| x.name.clone()).collect());
+    sim.run(1.0, &mut ctl, &mut res);
+    assert_eq!(res.len(), 101);
+    res.elbow
+}
+
+fn max_error_deg(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs().to_degrees()).fold(0.0, f64::max)
+}
+
+#[test]
+fn leapfrog_is_second_order_and_trapezoidal_first() {
+    let m = arm26();
+    let reference = free_movement(&m, 0.0625e-3, Coupling::Leapfrog);
+    let steps = [0.5e-3, 1e-3, 2e-3];
+    for (coupling, order) in [(Coupling::Trapezoidal, 1.0), (Coupling::Leapfrog, 2.0)] {
+        let errors: Vec<f64> = steps.iter().map(|dt| max_error_deg(&free_movement(&m, *dt, coupling), &reference)).collect();
+        let slopes: Vec<f64> = errors.windows(2).map(|e| (e[1] / e[0]).log2()).collect();
+        println!("{coupling:?}: max error {errors:.5?}° at {steps:?} s, observed orders {slopes:.3?}");
+        for s in slopes {
+            assert!((s - order).abs() < 0.15, "{coupling:?}: observed order {s:.3}, expected {order}");
+        }
+    }
+    // The step the leapfrog is offered at (`SimOptions::fast`) keeps 0.1°.
+    let fast = max_error_deg(&free_movement(&m, SimOptions::fast().dt, Coupling::Leapfrog), &reference);
+    println!("leapfrog at {} ms: {fast:.4}°", SimOptions::fast().dt * 1e3);
+    assert!(fast < 0.1, "{fast}");
+    // The same inputs give the same bytes.
+    let again = free_movement(&m, 5e-3, Coupling::Leapfrog);
+    assert_eq!(again.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), free_movement(&m, 5e-3, Coupling::Leapfrog).iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+}
+
+/// The dynamometer torque (N m) every 10 ms and the elbow angles of a trial.
+fn dynamometer_trial(m: &Model, mode: Mode, start_deg: f64, duration: f64, dt: f64, coupling: Coupling) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let mut ctl = Constant { values: levels(m, 1.0, 0.02), as_activation: false };
+    let dyno = Dynamometer::new(mode, DynamometerSettings::default(), m.coordinates[1].range);
+    let opts = SimOptions { dt, coupling, record_every: (0.01 / dt).round() as usize, ..Default::default() };
+    let mut sim = Simulation::new(m, opts, Some(dyno), start_deg.to_radians(), &mut ctl).unwrap();
+    let mut res = TrialResult::new("dyno", m.mtcs.iter().map(|x| x.name.clone()).collect());
+    sim.run(duration, &mut ctl, &mut res);
+    (res.torque, res.elbow, res.elbow_velocity)
+}
+
+#[test]
+fn leapfrog_dynamometer_trials_agree_with_the_trapezoidal_default() {
+    let m = arm26();
+    // Isometric at 70°, full excitation: the held angle exactly, the torque
+    // recorded with the forces it balances (computed at the step's end).
+    let iso = Mode::Isometric { angle_deg: 70.0 };
+    let (t_ref, _, _) = dynamometer_trial(&m, iso, 70.0, 0.6, 0.5e-3, Coupling::Trapezoidal);
+    let (t_lf, q_lf, w_lf) = dynamometer_trial(&m, iso, 70.0, 0.6, 5e-3, Coupling::Leapfrog);
+    assert!(q_lf.iter().all(|q| (q.to_degrees() - 70.0).abs() < 1e-9) && w_lf.iter().all(|w| w.abs() < 1e-9));
+    let end = |t: &[f64]| t[t.len() - 1];
+    let rel = (end(&t_lf) - end(&t_ref)).abs() / end(&t_ref).abs();
+    println!("isometric 70°: {:.4} N m (leapfrog, 5 ms) vs {:.4} N m (trapezoidal, 0.5 ms), {:.2e} relative", end(&t_lf), end(&t_ref), rel);
+    assert!(rel < 1e-3, "{rel}");
+    // Driven isokinetic 120 °/s: the set speed exactly, the torque curve close.
+    let isok = Mode::Isokinetic { from_deg: 20.0, to_deg: 120.0, velocity_dps: 120.0, ramp_s: 0.0, preactivate_s: 0.2, free_when_slower: false };
+    let (t_ref, _, _) = dynamometer_trial(&m, isok, 20.0, 1.2, 0.5e-3, Coupling::Trapezoidal);
+    let (t_lf, _, w_lf) = dynamometer_trial(&m, isok, 20.0, 1.2, 5e-3, Coupling::Leapfrog);
+    assert!(w_lf[30..90].iter().all(|w| (w.to_degrees() - 120.0).abs() < 1e-9), "speed off the set value");
+    let peak = t_ref.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    let rms = (t_ref[25..95].iter().zip(&t_lf[25..95]).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / 70.0).sqrt();
+    println!("isokinetic 120 °/s: RMS difference {rms:.4} N m over the sweep ({:.3} % of the {peak:.2} N m peak)", 100.0 * rms / peak);
+    assert!(rms / peak < 0.01, "{rms}");
+}
