@@ -2,9 +2,10 @@
 //! `cargo bench --bench simulation`; figures are reported in the README.
 //!
 //! - one simulated second of the seven-MTC arm: a free forward run and an
-//!   isokinetic trial, at the 1 ms step whose trajectory error is ≤ 0.1°
-//!   (0.077° against a 0.05 ms reference, see `examples/step_convergence.rs`)
-//!   and at the 0.5 ms default; with and without writing a rerun recording;
+//!   isokinetic trial, with the trapezoidal coupling at 1 ms (first order,
+//!   0.07–0.14° against a 0.05 ms reference, see `examples/step_convergence.rs`)
+//!   and at the 0.5 ms default, with and without writing a rerun recording;
+//!   and with the leapfrog coupling at 5 ms (second order, 0.027–0.11°);
 //! - a rerun recording alone, of a 10 s trial moving all the time;
 //! - one contraction-model evaluation per call, for every model;
 //! - one calibration objective evaluation (seven replayed trials);
@@ -69,6 +70,14 @@ fn one_second(c: &mut Criterion) {
             )
         });
     }
+    // The leapfrog coupling at the 5 ms step that keeps a smooth free
+    // movement within 0.1° (`SimOptions::fast`, `examples/step_convergence.rs`).
+    let opts = SimOptions { record_every: 1, table: table.clone(), ..SimOptions::fast() };
+    g.bench_function("free run, leapfrog, dt 5 ms", |b| b.iter_batched(|| setup(&m, &opts, None, 1.0), |(mut sim, mut ctl, mut res)| sim.run(1.0, &mut ctl, &mut res), BatchSize::LargeInput));
+    let mode = Mode::Isokinetic { from_deg: 20.0, to_deg: 120.0, velocity_dps: 120.0, ramp_s: 0.05, preactivate_s: 0.1, free_when_slower: true };
+    g.bench_function("isokinetic 120 °/s, leapfrog, dt 5 ms", |b| {
+        b.iter_batched(|| setup(&m, &opts, Some(mode), 20f64.to_radians()), |(mut sim, mut ctl, mut res)| sim.run(1.0, &mut ctl, &mut res), BatchSize::LargeInput)
+    });
     g.finish();
     // The recording alone (the trial simulated in the setup): a 10 s
     // isokinetic sweep at 10 °/s, the arm moving all the time, so every 3-D
