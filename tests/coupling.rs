@@ -8,7 +8,7 @@
 mod common;
 use common::root;
 
-use brachium::control::Constant;
+use brachium::control::{Constant, Schedule};
 use brachium::model::Model;
 use brachium::protocol::{Dynamometer, DynamometerSettings, Mode};
 use brachium::sim::{Coupling, SimOptions, Simulation, TrialResult};
@@ -26,9 +26,16 @@ fn levels(m: &Model, flex: f64, ext: f64) -> Vec<f64> {
 /// rest, flexors at 0.2 and extensors at 0.12 (it sweeps 30° → 111° without
 /// touching the range stops, whose switch would cap any scheme at order 1).
 fn free_movement(m: &Model, dt: f64, coupling: Coupling) -> Vec<f64> {
+    free_movement_on(m, dt, coupling, None)
+}
+
+/// The same movement, on a dynamometer in `mode` if given (the machine's
+/// lever and stops instead of the plant's).
+fn free_movement_on(m: &Model, dt: f64, coupling: Coupling, mode: Option<Mode>) -> Vec<f64> {
     let mut ctl = Constant { values: levels(m, 0.2, 0.12), as_activation: false };
     let opts = SimOptions { dt, coupling, record_every: (0.01 / dt).round() as usize, ..Default::default() };
-    let mut sim = Simulation::new(m, opts, None, 30f64.to_radians(), &mut ctl).unwrap();
+    let dyno = mode.map(|mode| Dynamometer::new(mode, DynamometerSettings::default(), m.coordinates[1].range));
+    let mut sim = Simulation::new(m, opts, dyno, 30f64.to_radians(), &mut ctl).unwrap();
     let mut res = TrialResult::new("free", m.mtcs.iter().map(|x| x.name.clone()).collect());
     sim.run(1.0, &mut ctl, &mut res);
     assert_eq!(res.len(), 101);
@@ -56,9 +63,49 @@ fn leapfrog_is_second_order_and_trapezoidal_first() {
     let fast = max_error_deg(&free_movement(&m, SimOptions::fast().dt, Coupling::Leapfrog), &reference);
     println!("leapfrog at {} ms: {fast:.4}°", SimOptions::fast().dt * 1e3);
     assert!(fast < 0.1, "{fast}");
+    // On a dynamometer in free mode (as the Python `Simulation` runs a free
+    // arm) the first step's half kick includes the machine's torque: still second order.
+    let on_machine = |dt: f64| free_movement_on(&m, dt, Coupling::Leapfrog, Some(Mode::Free));
+    let machine_reference = on_machine(0.0625e-3);
+    let (e1, e2) = (max_error_deg(&on_machine(1e-3), &machine_reference), max_error_deg(&on_machine(2e-3), &machine_reference));
+    println!("on the machine in free mode: {e1:.5}° at 1 ms, {e2:.5}° at 2 ms, order {:.3}", (e2 / e1).log2());
+    assert!(((e2 / e1).log2() - 2.0).abs() < 0.15);
     // The same inputs give the same bytes.
     let again = free_movement(&m, 5e-3, Coupling::Leapfrog);
     assert_eq!(again.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), free_movement(&m, 5e-3, Coupling::Leapfrog).iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+}
+
+/// The elbow angle every 10 ms over 1 s from 30°, excitations switching at
+/// 0.2 and 0.5 s (step boundaries of every step size used).
+fn switching_movement(m: &Model, dt: f64, coupling: Coupling) -> Vec<f64> {
+    let mut ctl = Schedule { times: vec![0.0, 0.2, 0.5], values: vec![levels(m, 0.25, 0.12), levels(m, 0.08, 0.12), levels(m, 0.2, 0.05)], as_activation: false };
+    let opts = SimOptions { dt, coupling, record_every: (0.01 / dt).round() as usize, ..Default::default() };
+    let mut sim = Simulation::new(m, opts, None, 30f64.to_radians(), &mut ctl).unwrap();
+    let mut res = TrialResult::new("switching", m.mtcs.iter().map(|x| x.name.clone()).collect());
+    sim.run(1.0, &mut ctl, &mut res);
+    res.elbow
+}
+
+#[test]
+fn excitations_switching_at_step_boundaries_keep_the_leapfrog_second_order() {
+    // The leapfrog holds each step's excitation over it (a zero-order hold);
+    // the trapezoidal coupling ramps it in from the last step's value over one
+    // step, which is first order whatever the coupling.
+    let m = arm26();
+    let reference = switching_movement(&m, 0.0625e-3, Coupling::Leapfrog);
+    let span = reference.iter().fold(f64::NEG_INFINITY, |a, b| a.max(*b)) - reference.iter().fold(f64::INFINITY, |a, b| a.min(*b));
+    assert!(span.to_degrees() > 30.0, "the movement spans {:.1}°", span.to_degrees());
+    for (coupling, order) in [(Coupling::Trapezoidal, 1.0), (Coupling::Leapfrog, 2.0)] {
+        let errors: Vec<f64> = [0.5e-3, 1e-3, 2e-3].iter().map(|dt| max_error_deg(&switching_movement(&m, *dt, coupling), &reference)).collect();
+        let slopes: Vec<f64> = errors.windows(2).map(|e| (e[1] / e[0]).log2()).collect();
+        println!("{coupling:?}, switching excitations: max error {errors:.5?}°, observed orders {slopes:.3?}");
+        for s in slopes {
+            assert!((s - order).abs() < 0.2, "{coupling:?}: observed order {s:.3}, expected {order}");
+        }
+    }
+    let fast = max_error_deg(&switching_movement(&m, 5e-3, Coupling::Leapfrog), &reference);
+    println!("leapfrog at 5 ms, switching excitations: {fast:.4}°");
+    assert!(fast < 0.1, "{fast}");
 }
 
 /// The dynamometer torque (N m) every 10 ms and the elbow angles of a trial.

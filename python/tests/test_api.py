@@ -125,3 +125,23 @@ def test_bad_inputs_name_the_argument_and_the_fix(arm26):
     with pytest.raises(brachium.BrachiumError, match="effect"):
         brachium.synth_session(REPO / "target" / "never-written", effect="telepathy")
     assert not (REPO / "target" / "never-written").exists()
+
+
+def test_leapfrog_coupling_keeps_a_tenth_of_a_degree_at_5_ms(arm26):
+    # Expected: the Rust convergence study (tests/coupling.rs, the README's
+    # table): the free sweep from 30° with flexors at 0.2 and extensors at
+    # 0.12 is 0.027° off the converged motion at 5 ms with the leapfrog
+    # coupling, 0.35° with the trapezoidal one. Reference: leapfrog at 0.1 ms.
+    u = np.array([0.2 if "flexors" in g else 0.12 for g in arm26.mtc_groups])
+
+    def sweep(dt_s, coupling):
+        sim = brachium.Simulation(arm26, mode="free", elbow_rad=np.radians(30), dt_s=dt_s, excitations=u, coupling=coupling)
+        return np.array([sim.step(u, n_steps=round(0.01 / dt_s))[0] for _ in range(100)])
+
+    reference = sweep(1e-4, "leapfrog")
+    leapfrog = np.degrees(np.abs(sweep(5e-3, "leapfrog") - reference)).max()
+    trapezoidal = np.degrees(np.abs(sweep(5e-3, "trapezoidal") - reference)).max()
+    assert leapfrog < 0.05, leapfrog
+    assert 0.2 < trapezoidal < 0.5, trapezoidal
+    with pytest.raises(brachium.BrachiumError, match="coupling"):
+        brachium.Simulation(arm26, coupling="verlet")

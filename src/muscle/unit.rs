@@ -81,6 +81,13 @@ impl MtcUnit {
     pub fn advance(&self, st: &mut UnitState, u1: f64, l0: f64, v0: f64, l1: f64, v1: f64, dt: f64) -> MtcOutput {
         self.view().advance(st, u1, l0, v0, l1, v1, dt)
     }
+
+    /// One step with the excitation `u` held over it (a zero-order hold, as a
+    /// controller's sample is); the MTC from (`l0`, `v0`) to (`l1`, `v1`) over `dt`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn advance_held(&self, st: &mut UnitState, u: f64, l0: f64, v0: f64, l1: f64, v1: f64, dt: f64) -> MtcOutput {
+        self.view().advance_with(st, u, true, l0, v0, l1, v1, dt)
+    }
 }
 
 impl UnitRef<'_> {
@@ -117,12 +124,20 @@ impl UnitRef<'_> {
     /// One step: excitation moves to `u1`; the MTC from (`l0`, `v0`) to (`l1`, `v1`) over `dt`.
     #[allow(clippy::too_many_arguments)]
     pub fn advance(&self, st: &mut UnitState, u1: f64, l0: f64, v0: f64, l1: f64, v1: f64, dt: f64) -> MtcOutput {
+        self.advance_with(st, u1, false, l0, v0, l1, v1, dt)
+    }
+
+    /// One step: the excitation moves linearly from the last step's to `u1`,
+    /// or with `held` is `u1` throughout; the MTC from (`l0`, `v0`) to (`l1`, `v1`) over `dt`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn advance_with(&self, st: &mut UnitState, u1: f64, held: bool, l0: f64, v0: f64, l1: f64, v1: f64, dt: f64) -> MtcOutput {
         let lopt = self.contraction.hill().optimal_fiber_length;
         let lcen = st.out.fiber_length / lopt;
         // 1. delay
         let ud1 = self.effects.excitation(&mut st.effects, u1);
         // 2. activation
-        let a1 = self.activation.advance(&mut st.activation, st.delayed_excitation, ud1, dt, lcen);
+        let ud0 = if held { ud1 } else { st.delayed_excitation };
+        let a1 = self.activation.advance(&mut st.activation, ud0, ud1, dt, lcen);
         // 3. effects on activation
         let a_eff0 = st.effective_activation;
         let a_eff1 = self.effects.activation(&mut st.effects, a1, lcen, dt);

@@ -24,8 +24,9 @@
 //! 1.5): rapier's symplectic Euler step is read as the kick–drift of the
 //! staggered scheme, its speed as the half-step speed q̇_{n+½}; the muscles'
 //! force at t_n kicks the arm at q_n, and after the drift they are advanced
-//! over [t_n, t_{n+1}] between the two poses now known, q_n and q_{n+1}. It
-//! is second order, at the same cost per step. The muscle's own integration
+//! over [t_n, t_{n+1}] between the two poses now known, q_n and q_{n+1}, the
+//! controller's excitation held over the step. It is second order, at the
+//! same cost per step. The muscle's own integration
 //! is second order in both. brachium's stages allocate nothing (tested);
 //! rapier 0.36's step allocates a few small buffers of its own.
 
@@ -285,17 +286,26 @@ impl<'m> Simulation<'m> {
 
     /// Start the staggered scheme: the plant's speed becomes q̇_{−½} =
     /// q̇_0 − ½ h q̈_0, so that the first step's kick gives q̇_{½} = q̇_0 + ½ h q̈_0
-    /// (Hairer, Lubich & Wanner 2003, eq 1.5's starting half kick). q̈_0 is rapier's
-    /// own, from a trial step under the start's loads. With a dynamometer the
-    /// machine sets the speeds, and q̇_{−½} = q̇_0.
+    /// (Hairer, Lubich & Wanner 2003, eq 1.5's starting half kick). q̈_0 is
+    /// rapier's own, from a trial step under the start's muscle forces,
+    /// gravity and stops, plus the dynamometer's torque at the start over the
+    /// elbow's inertia (from a copy of the machine, so its own state is
+    /// untouched): a held lever gets no half kick, a free or isotonic one its
+    /// own.
     fn stagger_start(&mut self) {
-        if self.dyno.is_none() {
-            let (q0, v0) = (self.plant.q().to_vec(), self.plant.qdot().to_vec());
-            self.actuation_stage();
-            self.plant.step();
-            let back: Vec<f64> = v0.iter().zip(self.plant.qdot()).map(|(v, v1)| v - 0.5 * (v1 - v)).collect();
-            self.plant.set_state(&q0, &back);
-        }
+        let (q0, v0) = (self.plant.q().to_vec(), self.plant.qdot().to_vec());
+        let machine = match (self.dyno.clone(), self.hinge.as_ref()) {
+            (Some(mut dyno), Some(h)) => {
+                let other = self.gravity_torque() + self.mtc_torque;
+                dyno.step(self.t, self.opts.dt, q0[self.elbow], v0[self.elbow], h.inertia, other).torque_on_arm / h.inertia
+            }
+            _ => 0.0,
+        };
+        self.actuation_stage();
+        self.plant.step();
+        let mut back: Vec<f64> = v0.iter().zip(self.plant.qdot()).map(|(v, v1)| v - 0.5 * (v1 - v)).collect();
+        back[self.elbow] -= 0.5 * self.opts.dt * machine;
+        self.plant.set_state(&q0, &back);
         self.half_speed.copy_from_slice(self.plant.qdot());
         self.machine_torque_for_step();
     }
@@ -335,8 +345,10 @@ impl<'m> Simulation<'m> {
 
     /// Stage 3 of [`Coupling::Leapfrog`], after the drift: every MTC's pipeline
     /// over the step just taken, from the length and speed it had at t_n
-    /// (`view.length`, `MtcState::speed`) to the geometry at q_{n+1}; the force
-    /// applied in the next step is the force at its end.
+    /// (`view.length`, `MtcState::speed`) to the geometry at q_{n+1}, the
+    /// controller's excitation u_n held over the step (so excitations that
+    /// switch at step boundaries keep the second order); the force applied in
+    /// the next step is the force at its end.
     fn muscle_stage_between(&mut self) {
         let dt = self.opts.dt;
         let mut mtc_torque = 0.0;
@@ -344,7 +356,7 @@ impl<'m> Simulation<'m> {
             let unit = &self.units[k];
             let st = &mut self.mtc[k];
             let g = &self.geometry.mtcs[k];
-            let out = unit.advance(&mut st.unit, self.view.u[k], self.view.length[k], st.speed, g.length, g.speed, dt);
+            let out = unit.advance_held(&mut st.unit, self.view.u[k], self.view.length[k], st.speed, g.length, g.speed, dt);
             st.applied_force = if self.excluded[k] { 0.0 } else { out.force };
             st.speed = g.speed;
             mtc_torque += g.lever_arms[self.elbow] * st.applied_force;
