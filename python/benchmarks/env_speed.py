@@ -1,7 +1,8 @@
 """Environment steps per second of brachium/Elbow-v0 with random actions
-(one env step = 10 ms simulated), single and vectorised, at physics steps of
-0.5, 1 and 2 ms, and the elbow-angle error of each step against a 0.1 ms
-reference over the same 2 s of random-but-smooth excitation.
+(one env step = 10 ms simulated), single and vectorised, for each coupling
+and physics step, and the elbow-angle error of each against a converged
+reference (leapfrog, 0.05 ms) over the same 2 s of excitations changing
+every 10 ms.
 
 Usage: python benchmarks/env_speed.py [--steps 5000]
 """
@@ -16,8 +17,8 @@ import brachium  # noqa: F401  (registers the environment)
 from brachium.envs import ElbowEnv, ElbowVectorEnv
 
 
-def single(dt_s, steps):
-    env = ElbowEnv(task="reach", dt_s=dt_s)
+def single(dt_s, coupling, steps):
+    env = ElbowEnv(task="reach", dt_s=dt_s, coupling=coupling)
     env.reset(seed=0)
     actions = np.random.default_rng(0).uniform(0, 1, (steps, 7)).astype(np.float32)
     t0 = time.perf_counter()
@@ -27,8 +28,8 @@ def single(dt_s, steps):
     return steps / (time.perf_counter() - t0)
 
 
-def vector(dt_s, steps, n):
-    env = ElbowVectorEnv(num_envs=n, task="reach", dt_s=dt_s)
+def vector(dt_s, coupling, steps, n):
+    env = ElbowVectorEnv(num_envs=n, task="reach", dt_s=dt_s, coupling=coupling)
     env.reset(seed=0)
     actions = np.random.default_rng(0).uniform(0, 1, (steps // n, n, 7)).astype(np.float32)
     t0 = time.perf_counter()
@@ -37,11 +38,11 @@ def vector(dt_s, steps, n):
     return (steps // n) * n / (time.perf_counter() - t0)
 
 
-def angle_error_deg(dt_s, reference=1e-4):
+def angle_error_deg(dt_s, coupling, reference=5e-5):
     arm = brachium.Model.arm26()
 
-    def run(dt):
-        sim = brachium.Simulation(arm, mode="free", elbow_rad=0.8, dt_s=dt)
+    def run(dt, coupling):
+        sim = brachium.Simulation(arm, mode="free", elbow_rad=0.8, dt_s=dt, coupling=coupling)
         n = int(round(0.01 / dt))
         q = []
         for i in range(200):
@@ -52,16 +53,16 @@ def angle_error_deg(dt_s, reference=1e-4):
             q.append(sim.step(u, n)[0])
         return np.array(q)
 
-    return float(np.degrees(np.max(np.abs(run(dt_s) - run(reference)))))
+    return float(np.degrees(np.max(np.abs(run(dt_s, coupling) - run(reference, "leapfrog")))))
 
 
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--steps", type=int, default=5000)
     a = p.parse_args()
-    print("dt_s   max_angle_error_deg  single_steps_per_s  vector32_steps_per_s")
-    for dt in (5e-4, 1e-3, 2e-3):
-        print(f"{dt:.4f} {angle_error_deg(dt):20.3f} {single(dt, a.steps):19.0f} {vector(dt, a.steps * 4, 32):21.0f}")
+    print("coupling     dt_s   max_angle_error_deg  single_steps_per_s  vector32_steps_per_s")
+    for coupling, dt in (("trapezoidal", 5e-4), ("trapezoidal", 1e-3), ("trapezoidal", 2e-3), ("leapfrog", 2e-3), ("leapfrog", 2.5e-3), ("leapfrog", 5e-3)):
+        print(f"{coupling:12} {dt:.4f} {angle_error_deg(dt, coupling):20.3f} {single(dt, coupling, a.steps):19.0f} {vector(dt, coupling, a.steps * 4, 32):21.0f}")
     _ = gym  # gymnasium is what the environment plugs into
 
 

@@ -6,10 +6,11 @@ environment step holds them for 10 ms of simulated time (``frame_s``),
 ``frame_s / dt_s`` physics steps of brachium's full pipeline (activation
 dynamics, Thelen 2003 contraction with elastic tendons, via-point and
 wrapping paths, the rapier arm, the dynamometer). The physics step
-``dt_s`` is 2 ms by default: the elbow angle then
-differs from a 0.1 ms reference by at most 0.64° over 2 s of fast
-excitation changes (1 ms: 0.28°, 0.5 ms: 0.12°; ``benchmarks/env_speed.py``);
-pass ``dt_s=1e-3`` or ``5e-4`` where that matters more than speed.
+``dt_s`` is 2.5 ms by default with the second-order ``leapfrog`` coupling:
+the elbow angle then differs from a converged reference (leapfrog, 0.05 ms)
+by at most 0.072° over 2 s of excitations changing every 10 ms (2 ms:
+0.047°, 5 ms: 0.27°; the first-order ``trapezoidal`` coupling, the default
+before: 0.67° at 2 ms, 0.15° at 0.5 ms; ``benchmarks/env_speed.py``).
 
 Observation (float32): ``[elbow_rad, elbow_speed_rad_s, activation × MTCs,
 force / F_max × MTCs, MTC length_m × MTCs, dynamometer_torque_nm,
@@ -144,7 +145,8 @@ class ElbowEnv(gym.Env):
 
     Keyword arguments (all optional): ``task`` (reach, hold, track),
     ``model`` (a :class:`brachium.Model`, default arm26), ``dt_s`` (physics
-    step, default 2 ms; see the module docs), ``frame_s`` (one env step, 10 ms), ``episode_s``,
+    step, default 2.5 ms; see the module docs), ``coupling`` (``leapfrog``,
+    default, or ``trapezoidal``), ``frame_s`` (one env step, 10 ms), ``episode_s``,
     ``load_nm``, ``speed_deg_s``, ``shoulder_rad``, ``effort_weight``.
     """
 
@@ -154,7 +156,7 @@ class ElbowEnv(gym.Env):
         self,
         task: str = "reach",
         model: _native.Model | None = None,
-        dt_s: float = 2e-3,
+        dt_s: float = 2.5e-3,
         frame_s: float = 0.01,
         episode_s: float = 2.0,
         load_nm: float = 5.0,
@@ -162,12 +164,13 @@ class ElbowEnv(gym.Env):
         shoulder_rad: float = 0.0,
         effort_weight: float = 0.1,
         render_mode: str | None = None,
+        coupling: str = "leapfrog",
     ) -> None:
         n = _configure(self, render_mode, task, model, dt_s, frame_s, episode_s, load_nm, speed_deg_s, effort_weight)
         self.action_space = spaces.Box(0.0, 1.0, shape=(n,), dtype=np.float32)
         self.observation_space = _observation_space(n)
         self._sim = _native.Simulation(
-            self.model, mode=self.task.mode, elbow_rad=1.0, load_nm=load_nm if task == "hold" else 0.0, shoulder_rad=shoulder_rad, dt_s=dt_s
+            self.model, mode=self.task.mode, elbow_rad=1.0, load_nm=load_nm if task == "hold" else 0.0, shoulder_rad=shoulder_rad, dt_s=dt_s, coupling=coupling
         )
         self._a = self._b = 1.0
         self._steps = 0
@@ -243,7 +246,7 @@ class ElbowVectorEnv(VectorEnv):
         num_envs: int = 8,
         task: str = "reach",
         model: _native.Model | None = None,
-        dt_s: float = 2e-3,
+        dt_s: float = 2.5e-3,
         frame_s: float = 0.01,
         episode_s: float = 2.0,
         load_nm: float = 5.0,
@@ -251,6 +254,7 @@ class ElbowVectorEnv(VectorEnv):
         shoulder_rad: float = 0.0,
         effort_weight: float = 0.1,
         render_mode: str | None = None,
+        coupling: str = "leapfrog",
     ) -> None:
         self.num_envs = int(num_envs)
         n = _configure(self, render_mode, task, model, dt_s, frame_s, episode_s, load_nm, speed_deg_s, effort_weight)
@@ -259,7 +263,7 @@ class ElbowVectorEnv(VectorEnv):
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, self.num_envs)
         self._batch = _native.SimulationBatch(
-            self.model, self.num_envs, mode=self.task.mode, elbow_rad=1.0, load_nm=load_nm if task == "hold" else 0.0, shoulder_rad=shoulder_rad, dt_s=dt_s
+            self.model, self.num_envs, mode=self.task.mode, elbow_rad=1.0, load_nm=load_nm if task == "hold" else 0.0, shoulder_rad=shoulder_rad, dt_s=dt_s, coupling=coupling
         )
         self._a = np.ones(self.num_envs)
         self._b = np.ones(self.num_envs)
