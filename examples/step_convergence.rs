@@ -12,21 +12,37 @@
 //!   the 130° range stop at 0.37 s. The stop's switch caps both at order 1.
 //! - `co-contraction`: flexors and extensors 0.15 from 40° at 4 rad/s: a fast
 //!   start braked by the muscles.
+//! - `changing every 10 ms`: from 0.8 rad, flexors at 0.1 + 0.1 sin 2πt and
+//!   extensors at 0.05 + 0.05 cos 1.4πt, held for 10 ms at a time (as the
+//!   Gymnasium env's actions are; `python/benchmarks/env_speed.py`).
 //!
 //! Run: `cargo run --release --example step_convergence`.
 
-use brachium::control::Constant;
+use brachium::control::Schedule;
 use brachium::model::Model;
 use brachium::sim::{Coupling, SimOptions, Simulation, TrialResult};
 
 fn main() -> brachium::Result<()> {
     let m = Model::load("models/arm26")?;
-    let movements = [("sweep", 0.2, 0.12, 30.0, 0.0), ("to the stop", 0.25, 0.05, 60.0, 0.0), ("co-contraction", 0.15, 0.15, 40.0, 4.0)];
+    let flexor: Vec<bool> = m.mtcs.iter().map(|x| x.groups.iter().any(|g| g == "flexors")).collect();
+    let levels = |flex: f64, ext: f64| -> Vec<f64> { flexor.iter().map(|f| if *f { flex } else { ext }).collect() };
+    let constant = |flex: f64, ext: f64| Schedule { times: vec![0.0], values: vec![levels(flex, ext)], as_activation: false };
+    let t = |i: usize| i as f64 * 0.01;
+    let changing = Schedule {
+        times: (0..100).map(t).collect(),
+        values: (0..100).map(|i| levels(0.1 + 0.1 * (2.0 * std::f64::consts::PI * t(i)).sin(), 0.05 + 0.05 * (1.4 * std::f64::consts::PI * t(i)).cos())).collect(),
+        as_activation: false,
+    };
+    let movements = [
+        ("sweep", constant(0.2, 0.12), 30.0, 0.0),
+        ("to the stop", constant(0.25, 0.05), 60.0, 0.0),
+        ("co-contraction", constant(0.15, 0.15), 40.0, 4.0),
+        ("changing every 10 ms", changing, 0.8f64.to_degrees(), 0.0),
+    ];
     println!("movement,coupling,step_ms,max_angle_error_deg,wall_ms_per_simulated_s");
-    for (name, flex, ext, start_deg, speed) in movements {
+    for (name, schedule, start_deg, speed) in movements {
         let run = |dt: f64, coupling: Coupling| -> brachium::Result<(TrialResult, f64)> {
-            let values: Vec<f64> = m.mtcs.iter().map(|x| if x.groups.iter().any(|g| g == "flexors") { flex } else { ext }).collect();
-            let mut ctl = Constant { values, as_activation: false };
+            let mut ctl = schedule.clone();
             let opts = SimOptions { dt, coupling, initial_speed: speed, record_every: (0.01 / dt).round() as usize, ..Default::default() };
             let mut sim = Simulation::new(&m, opts, None, f64::to_radians(start_deg), &mut ctl)?;
             let mut res = TrialResult::new("free", m.mtcs.iter().map(|x| x.name.clone()).collect());
