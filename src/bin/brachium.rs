@@ -172,7 +172,8 @@ struct Common {
     #[arg(long, default_value_t = 0.5e-3, value_parser = finite_f64, allow_hyphen_values = true)]
     dt: f64,
     /// Coupling of the muscles to rapier's step: trapezoidal (first order) or
-    /// leapfrog (second order; within 0.1° of the converged motion at --dt 5e-3).
+    /// leapfrog (second order; a free movement under steady excitations within
+    /// 0.1° of the converged motion at --dt 5e-3, 2.5e-3 when they change every 10 ms).
     #[arg(long, value_enum, default_value = "trapezoidal")]
     coupling: Coupling,
 }

@@ -71,12 +71,13 @@ pub struct SimOptions {
 }
 
 impl SimOptions {
-    /// The fastest set-up that keeps a free movement within 0.1° of the
-    /// converged trajectory: [`Coupling::Leapfrog`] at 5 ms steps, 0.027° and
-    /// 0.099° on the smooth movements of `examples/step_convergence.rs` (10 ms
-    /// gives 0.10 and 0.35°), 0.110° on the one that runs into the range stop
-    /// (the stop's switch caps every scheme at order 1). Otherwise as
-    /// [`SimOptions::default`].
+    /// The fastest set-up that keeps a free movement under steady excitations
+    /// within 0.1° of the converged trajectory: [`Coupling::Leapfrog`] at 5 ms
+    /// steps, 0.027° and 0.099° on the smooth movements of
+    /// `examples/step_convergence.rs` (10 ms gives 0.10 and 0.35°), 0.110° on
+    /// the one that runs into the range stop (the stop's switch caps every
+    /// scheme at order 1). Excitations changing every 10 ms need 2.5 ms for
+    /// 0.1° (0.068°; 0.253° at 5 ms). Otherwise as [`SimOptions::default`].
     pub fn fast() -> Self {
         SimOptions { dt: 5e-3, coupling: Coupling::Leapfrog, ..Default::default() }
     }
