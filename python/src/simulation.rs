@@ -110,6 +110,7 @@ fn setup(
     gravity_correction: bool,
     muscle_model: Option<&str>,
     coupling: &str,
+    exclude: Vec<String>,
 ) -> PyResult<Setup> {
     model.check_shoulder(shoulder_rad)?;
     model.check_elbow(&[elbow_rad], "elbow_rad")?;
@@ -142,7 +143,7 @@ fn setup(
         "leapfrog" => Coupling::Leapfrog,
         other => return Err(invalid("coupling", format!("unknown coupling `{other}`"), "use trapezoidal (first order) or leapfrog (second order; within 0.1° at dt_s = 5e-3 on smooth movements)")),
     };
-    let opts = SimOptions { dt: dt_s, shoulder: Some(shoulder_rad), gravity, muscle_model, table: Some(model.table(shoulder_rad)?), coupling, ..Default::default() };
+    let opts = SimOptions { dt: dt_s, shoulder: Some(shoulder_rad), gravity, muscle_model, table: Some(model.table(shoulder_rad)?), coupling, exclude, ..Default::default() };
     Ok(Setup { mode, settings, opts })
 }
 
@@ -175,7 +176,8 @@ fn check_steps(n_steps: usize) -> PyResult<()> {
 /// resisting beyond `speed_rad_s` from `elbow_rad` to `to_rad`, Biodex
 /// style). The shoulder is locked at `shoulder_rad`; `dt_s` is the step;
 /// `coupling` is `trapezoidal` (first order) or `leapfrog` (second order:
-/// within 0.1° of the converged motion at `dt_s = 5e-3` on smooth movements).
+/// within 0.1° of the converged motion at `dt_s = 5e-3` on smooth movements);
+/// `exclude` names MTCs that exert no force.
 /// The observation vector (`observe()`, returned by `step`) is
 /// `[elbow_rad, elbow_speed_rad_s, activation × MTCs, force / F_max × MTCs,
 /// length_m × MTCs, dynamometer_torque_nm]`.
@@ -188,7 +190,7 @@ pub struct PySimulation {
 #[pymethods]
 impl PySimulation {
     #[new]
-    #[pyo3(signature = (model, mode = "free", elbow_rad = 1.0, to_rad = None, speed_rad_s = 0.0, load_nm = 0.0, shoulder_rad = 0.0, dt_s = 5e-4, gravity = true, gravity_correction = true, muscle_model = None, excitations = None, coupling = "trapezoidal"))]
+    #[pyo3(signature = (model, mode = "free", elbow_rad = 1.0, to_rad = None, speed_rad_s = 0.0, load_nm = 0.0, shoulder_rad = 0.0, dt_s = 5e-4, gravity = true, gravity_correction = true, muscle_model = None, excitations = None, coupling = "trapezoidal", exclude = Vec::new()))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         model: &PyModel,
@@ -204,8 +206,9 @@ impl PySimulation {
         muscle_model: Option<&str>,
         excitations: Option<PyReadonlyArray1<'_, f64>>,
         coupling: &str,
+        exclude: Vec<String>,
     ) -> PyResult<Self> {
-        let s = setup(model, mode, elbow_rad, to_rad, speed_rad_s, load_nm, shoulder_rad, dt_s, gravity, gravity_correction, muscle_model, coupling)?;
+        let s = setup(model, mode, elbow_rad, to_rad, speed_rad_s, load_nm, shoulder_rad, dt_s, gravity, gravity_correction, muscle_model, coupling, exclude)?;
         let u = excitations_or_zero(&model.inner, excitations, "excitations")?;
         let initial_speed = if matches!(s.mode, Mode::Free) { speed_rad_s } else { 0.0 };
         let stepper = Stepper::new(&model.inner, &s, elbow_rad, initial_speed, u).map_err(err)?;
@@ -319,7 +322,7 @@ pub struct PySimulationBatch {
 #[pymethods]
 impl PySimulationBatch {
     #[new]
-    #[pyo3(signature = (model, num_envs, mode = "free", elbow_rad = 1.0, to_rad = None, speed_rad_s = 0.0, load_nm = 0.0, shoulder_rad = 0.0, dt_s = 5e-4, gravity = true, gravity_correction = true, muscle_model = None, coupling = "trapezoidal"))]
+    #[pyo3(signature = (model, num_envs, mode = "free", elbow_rad = 1.0, to_rad = None, speed_rad_s = 0.0, load_nm = 0.0, shoulder_rad = 0.0, dt_s = 5e-4, gravity = true, gravity_correction = true, muscle_model = None, coupling = "trapezoidal", exclude = Vec::new()))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -336,11 +339,12 @@ impl PySimulationBatch {
         gravity_correction: bool,
         muscle_model: Option<&str>,
         coupling: &str,
+        exclude: Vec<String>,
     ) -> PyResult<Self> {
         if num_envs == 0 || num_envs > 100_000 {
             return Err(invalid("num_envs", num_envs, "run 1 to 100000 simulations in a batch"));
         }
-        let s = setup(model, mode, elbow_rad, to_rad, speed_rad_s, load_nm, shoulder_rad, dt_s, gravity, gravity_correction, muscle_model, coupling)?;
+        let s = setup(model, mode, elbow_rad, to_rad, speed_rad_s, load_nm, shoulder_rad, dt_s, gravity, gravity_correction, muscle_model, coupling, exclude)?;
         let m = model.inner.clone();
         let n = m.mtcs.len();
         let steppers = py.detach(|| (0..num_envs).into_par_iter().map(|_| Stepper::new(&m, &s, elbow_rad, 0.0, vec![0.0; n])).collect::<brachium::Result<Vec<_>>>()).map_err(err)?;

@@ -145,3 +145,5 @@ def test_leapfrog_coupling_keeps_a_tenth_of_a_degree_at_5_ms(arm26):
     assert 0.2 < trapezoidal < 0.5, trapezoidal
     with pytest.raises(brachium.BrachiumError, match="coupling"):
         brachium.Simulation(arm26, coupling="verlet")
+    with pytest.raises(brachium.BrachiumError, match="exclude"):
+        brachium.Simulation(arm26, exclude=["BRX"])
