@@ -142,3 +142,23 @@ fn leapfrog_dynamometer_trials_agree_with_the_trapezoidal_default() {
     println!("isokinetic 120 °/s: RMS difference {rms:.4} N m over the sweep ({:.3} % of the {peak:.2} N m peak)", 100.0 * rms / peak);
     assert!(rms / peak < 0.01, "{rms}");
 }
+
+#[test]
+fn a_protocol_file_chooses_the_coupling_and_a_wrong_name_is_refused() {
+    use brachium::protocol::files::ProtocolFile;
+    let text = std::fs::read_to_string(root("models/protocols/biodex_modes.toml")).unwrap().replace("model = \"../arm26\"", &format!("model = {:?}", root("models/arm26").display().to_string()));
+    let dir = std::env::temp_dir().join(format!("brachium_coupling_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (default, leapfrog, wrong) = (dir.join("default.toml"), dir.join("leapfrog.toml"), dir.join("wrong.toml"));
+    std::fs::write(&default, &text).unwrap();
+    std::fs::write(&leapfrog, text.replace("# coupling = \"leapfrog\"", "coupling = \"leapfrog\"")).unwrap();
+    std::fs::write(&wrong, text.replace("# coupling = \"leapfrog\"", "coupling = \"verlet\"")).unwrap();
+    let p = ProtocolFile::load(&default).unwrap();
+    assert_eq!(brachium::session::sim_options(&p.sim, 0.0).coupling, Coupling::Trapezoidal);
+    let p = ProtocolFile::load(&leapfrog).unwrap();
+    assert_eq!(brachium::session::sim_options(&p.sim, 0.0).coupling, Coupling::Leapfrog);
+    let e = ProtocolFile::load(&wrong).unwrap_err().to_string();
+    println!("{e}");
+    assert!(e.contains("wrong.toml") && e.contains("coupling") && e.contains("leapfrog"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

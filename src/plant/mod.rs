@@ -11,6 +11,7 @@
 
 pub mod actuation;
 pub mod convert;
+pub mod coupling;
 pub mod mass;
 
 use nalgebra::{Isometry3, Unit, UnitQuaternion, Vector3};
@@ -22,6 +23,7 @@ use crate::error::{Error, Result};
 use crate::geometry::kinematics::{LinkPoses, joint_transform};
 use crate::model::{JointKind, Model};
 use convert::{mat_to_glam, pose_from_rapier, pose_to_rapier, to_glam};
+pub use coupling::Coupling;
 pub use mass::{HingeDynamics, MassProps};
 
 /// Stiff, damped stops at the ends of each free coordinate's range.

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::dynamometer::{DynamometerSettings, Mode};
 use crate::error::{Error, Result, read_to_string};
+use crate::plant::Coupling;
 
 /// Version tag of protocol files.
 pub const PROTOCOL_FORMAT: &str = "brachium-protocol/1";
@@ -118,6 +119,10 @@ pub struct SimSection {
     /// Rows recorded per second in results.
     #[serde(default = "record_hz")]
     pub record_hz: f64,
+    /// Coupling of the muscles to rapier's step: `trapezoidal` (default,
+    /// first order) or `leapfrog` (second order).
+    #[serde(default, skip_serializing_if = "Coupling::is_default")]
+    pub coupling: Coupling,
 }
 
 fn dt() -> f64 {
@@ -129,7 +134,7 @@ fn record_hz() -> f64 {
 
 impl Default for SimSection {
     fn default() -> Self {
-        SimSection { dt_s: dt(), muscle_model: None, exclude: Vec::new(), record_hz: record_hz() }
+        SimSection { dt_s: dt(), muscle_model: None, exclude: Vec::new(), record_hz: record_hz(), coupling: Coupling::Trapezoidal }
     }
 }
 

@@ -69,7 +69,7 @@ pub fn builtin_session(model: &Model, seed: u64) -> ProtocolFile {
         format: PROTOCOL_FORMAT.into(),
         name: "seed003_biodex".into(),
         model: None,
-        sim: SimSection { dt_s: 0.5e-3, muscle_model: None, exclude: Vec::new(), record_hz: 500.0 },
+        sim: SimSection { dt_s: 0.5e-3, muscle_model: None, exclude: Vec::new(), record_hz: 500.0, ..Default::default() },
         dynamometer: DynamometerSettings::default(),
         trials,
     }

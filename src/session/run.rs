@@ -23,7 +23,7 @@ use crate::sim::{SimOptions, Simulation, TrialResult};
 /// Simulation options from a protocol's settings.
 pub fn sim_options(s: &SimSection, shoulder: f64) -> SimOptions {
     let record_every = ((1.0 / s.record_hz) / s.dt_s).round().max(1.0) as usize;
-    SimOptions { dt: s.dt_s, shoulder: Some(shoulder), record_every, muscle_model: s.muscle_model, exclude: s.exclude.clone(), ..Default::default() }
+    SimOptions { dt: s.dt_s, shoulder: Some(shoulder), record_every, muscle_model: s.muscle_model, exclude: s.exclude.clone(), coupling: s.coupling, ..Default::default() }
 }
 
 /// One steady isometric result.

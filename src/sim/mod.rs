@@ -44,6 +44,7 @@ use crate::plant::{HingeDynamics, MassProps, Plant, PlantOptions, RangeStops};
 use crate::protocol::{Dynamometer, DynamometerSettings};
 
 pub use crate::geometry::table::TABLE_STEP;
+pub use crate::plant::Coupling;
 
 /// How a simulation is set up.
 #[derive(Debug, Clone)]
@@ -81,19 +82,6 @@ impl SimOptions {
     pub fn fast() -> Self {
         SimOptions { dt: 5e-3, coupling: Coupling::Leapfrog, ..Default::default() }
     }
-}
-
-/// How the muscle stage and rapier's step are coupled (see the module documentation).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
-pub enum Coupling {
-    /// Muscles advanced over [t_n, t_{n+1}] along L_n + v_n (t − t_n), their
-    /// trapezoidal mean force through rapier's step: first order in the step.
-    #[default]
-    Trapezoidal,
-    /// Störmer–Verlet staggering (Hairer, Lubich & Wanner 2003, eq 1.5): force
-    /// at (t_n, q_n), rapier's speed read as q̇_{n+½}, muscles advanced between
-    /// q_n and q_{n+1}: second order in the step.
-    Leapfrog,
 }
 
 impl Default for SimOptions {
