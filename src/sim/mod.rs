@@ -25,10 +25,12 @@
 //! staggered scheme, its speed as the half-step speed q̇_{n+½}; the muscles'
 //! force at t_n kicks the arm at q_n, and after the drift they are advanced
 //! over [t_n, t_{n+1}] between the two poses now known, q_n and q_{n+1}, the
-//! controller's excitation held over the step. It is second order, at the
-//! same cost per step. The muscle's own integration
-//! is second order in both. brachium's stages allocate nothing (tested);
-//! rapier 0.36's step allocates a few small buffers of its own.
+//! controller's excitation held over the step: excitation → actuation →
+//! machine (computed at the end of the step before) → integrate → geometry
+//! → muscles → machine for the next step. It is second order, at the same
+//! cost per step. The muscle's own integration is second order in both.
+//! brachium's stages allocate nothing (tested); rapier 0.36's step
+//! allocates a few small buffers of its own.
 
 pub mod ergometer;
 pub mod result;
@@ -162,7 +164,8 @@ pub struct Simulation<'m> {
     pub machine_torque: f64,
     /// Net MTC torque about the elbow in the last step (N m).
     pub mtc_torque: f64,
-    /// Gravity torque about the elbow at the start of the last step (N m).
+    /// Gravity torque about the elbow (N m) at the pose the machine torque was
+    /// computed for: the last step's start, or with [`Coupling::Leapfrog`] `t`.
     pub last_gravity: f64,
     /// Coordinate speeds at `t` (rad/s): the plant's, or with
     /// [`Coupling::Leapfrog`] extrapolated from its half-step speeds.
@@ -262,9 +265,7 @@ impl<'m> Simulation<'m> {
             Coupling::Leapfrog => {
                 self.excitation_stage(ctl);
                 self.actuation_stage();
-                if self.dyno.is_some() {
-                    self.plant.apply_joint_torque(self.elbow, self.machine_torque);
-                }
+                self.apply_machine_torque();
                 self.integrate_stage();
                 self.geometry_stage();
                 self.muscle_stage_between();
@@ -378,6 +379,11 @@ impl<'m> Simulation<'m> {
     /// Stage 5: the dynamometer's torque for the step, from everything else acting on the hinge.
     fn machine_stage(&mut self) {
         self.machine_torque_for_step();
+        self.apply_machine_torque();
+    }
+
+    /// The dynamometer's torque for this step onto the hinge (nothing without one).
+    fn apply_machine_torque(&mut self) {
         if self.dyno.is_some() {
             self.plant.apply_joint_torque(self.elbow, self.machine_torque);
         }
