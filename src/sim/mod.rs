@@ -111,7 +111,8 @@ pub struct MtcState {
     /// Force applied to the plant in the last step (N): the trapezoidal mean,
     /// or with [`Coupling::Leapfrog`] the force at `t` the next step applies; 0 for an excluded MTC.
     pub applied_force: f64,
-    /// MTC lengthening speed at `t` (m/s), where the leapfrog's next muscle stage starts.
+    /// MTC lengthening speed from the last geometry stage (m/s): with
+    /// [`Coupling::Leapfrog`] the speed at `t`, where its next muscle stage starts.
     pub speed: f64,
     /// The muscle pipeline's state (excitation, activation dynamics, effects,
     /// contraction state and outputs at the end of the last step).
@@ -268,7 +269,7 @@ impl<'m> Simulation<'m> {
                 self.apply_machine_torque();
                 self.integrate_stage();
                 self.geometry_stage();
-                self.muscle_stage_between();
+                self.muscle_stage();
                 self.machine_torque_for_step();
             }
         }
@@ -313,41 +314,31 @@ impl<'m> Simulation<'m> {
     }
 
     /// Stage 3: every MTC's pipeline over the step (delay, activation,
-    /// effects on activation, contraction, history); the applied force is the
-    /// trapezoidal mean of the step's start and end forces.
-    fn muscle_stage(&mut self) {
-        let dt = self.opts.dt;
-        let mut mtc_torque = 0.0;
-        for k in 0..self.mtc.len() {
-            let unit = &self.units[k];
-            let st = &mut self.mtc[k];
-            let g = &self.geometry.mtcs[k];
-            let f0 = unit.force_at(&st.unit, g.length, g.speed);
-            let out = unit.advance(&mut st.unit, self.view.u[k], g.length, g.speed, g.length + g.speed * dt, g.speed, dt);
-            st.applied_force = if self.excluded[k] { 0.0 } else { 0.5 * (f0 + out.force) };
-            mtc_torque += g.lever_arms[self.elbow] * st.applied_force;
-            self.view.activation[k] = st.unit.effective_activation;
-            self.view.force[k] = out.force;
-            self.view.length[k] = g.length;
-        }
-        self.mtc_torque = mtc_torque;
-    }
-
-    /// Stage 3 of [`Coupling::Leapfrog`], after the drift: every MTC's pipeline
-    /// over the step just taken, from the length and speed it had at t_n
+    /// effects on activation, contraction, history). Trapezoidal: from the
+    /// geometry at q_n along L_n + v_n (t − t_n), the applied force the mean
+    /// of the step's start and end forces. Leapfrog, after the drift: over the
+    /// step just taken, from the length and speed the MTC had at t_n
     /// (`view.length`, `MtcState::speed`) to the geometry at q_{n+1}, the
     /// controller's excitation u_n held over the step (so excitations that
     /// switch at step boundaries keep the second order); the force applied in
     /// the next step is the force at its end.
-    fn muscle_stage_between(&mut self) {
+    fn muscle_stage(&mut self) {
         let dt = self.opts.dt;
+        let leapfrog = self.opts.coupling == Coupling::Leapfrog;
         let mut mtc_torque = 0.0;
         for k in 0..self.mtc.len() {
             let unit = &self.units[k];
             let st = &mut self.mtc[k];
             let g = &self.geometry.mtcs[k];
-            let out = unit.advance_held(&mut st.unit, self.view.u[k], self.view.length[k], st.speed, g.length, g.speed, dt);
-            st.applied_force = if self.excluded[k] { 0.0 } else { out.force };
+            let (applied, out) = if leapfrog {
+                let out = unit.advance_held(&mut st.unit, self.view.u[k], self.view.length[k], st.speed, g.length, g.speed, dt);
+                (out.force, out)
+            } else {
+                let f0 = unit.force_at(&st.unit, g.length, g.speed);
+                let out = unit.advance(&mut st.unit, self.view.u[k], g.length, g.speed, g.length + g.speed * dt, g.speed, dt);
+                (0.5 * (f0 + out.force), out)
+            };
+            st.applied_force = if self.excluded[k] { 0.0 } else { applied };
             st.speed = g.speed;
             mtc_torque += g.lever_arms[self.elbow] * st.applied_force;
             self.view.activation[k] = st.unit.effective_activation;

@@ -24,8 +24,11 @@ FLEXORS = {"BIClong", "BICshort", "BRA"}
 MOVEMENTS = [("sweep", 0.2, 0.12, 30.0), ("co-contraction", 0.6, 0.6, 60.0)]
 
 
-def movement(flex, ext, start_deg):
-    model = osim.Model(SRC)
+def released_forearm(flex, ext, start_deg, path=SRC):
+    """arm26 with the shoulder locked, excitations `flex`/`ext` held by a
+    PrescribedController, the elbow at rest at `start_deg`, the muscles
+    equilibrated: (model, state, elbow coordinate)."""
+    model = osim.Model(path)
     ctrl = osim.PrescribedController()
     muscles = model.getMuscles()
     for i in range(muscles.getSize()):
@@ -41,6 +44,11 @@ def movement(flex, ext, start_deg):
     for i in range(muscles.getSize()):
         muscles.get(i).setActivation(state, flex if muscles.get(i).getName() in FLEXORS else ext)
     model.equilibrateMuscles(state)
+    return model, state, elbow
+
+
+def movement(flex, ext, start_deg):
+    model, state, elbow = released_forearm(flex, ext, start_deg)
     manager = osim.Manager(model)
     manager.setIntegratorAccuracy(1e-8)
     manager.initialize(state)

@@ -28,29 +28,15 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 OSIM_MODEL = os.path.join(ROOT, "models", "arm26", "source", "arm26.osim")
 
 OPENSIM_RUN = r'''
-import json, math, sys, time
+import json, sys, time
 t0 = time.perf_counter()
 import opensim as osim
 osim.Logger.setLevelString("warn")  # the Manager logs every integrate() call otherwise
+sys.path.insert(0, "tools/opensim")
+from free_movement_fixtures import released_forearm
 t_import = time.perf_counter()
 accuracy, flex, ext, start = (float(x) for x in sys.argv[2:6])
-model = osim.Model(sys.argv[1])
-flexors = {"BIClong", "BICshort", "BRA"}
-ctrl = osim.PrescribedController()
-muscles = model.getMuscles()
-for i in range(muscles.getSize()):
-    m = muscles.get(i)
-    ctrl.addActuator(m)
-    ctrl.prescribeControlForActuator(m.getName(), osim.Constant(flex if m.getName() in flexors else ext))
-model.addController(ctrl)
-model.getCoordinateSet().get("r_shoulder_elev").setDefaultLocked(True)
-state = model.initSystem()
-elbow = model.getCoordinateSet().get("r_elbow_flex")
-elbow.setValue(state, math.radians(start))
-elbow.setSpeedValue(state, 0.0)
-for i in range(muscles.getSize()):
-    muscles.get(i).setActivation(state, flex if muscles.get(i).getName() in flexors else ext)
-model.equilibrateMuscles(state)
+model, state, elbow = released_forearm(flex, ext, start, sys.argv[1])
 t_setup = time.perf_counter()
 manager = osim.Manager(model)
 manager.setIntegratorAccuracy(accuracy)
