@@ -168,8 +168,8 @@ pub struct Simulation<'m> {
     /// Gravity torque about the elbow (N m) at the pose the machine torque was
     /// computed for: the last step's start, or with [`Coupling::Leapfrog`] `t`.
     pub last_gravity: f64,
-    /// Coordinate speeds at `t` (rad/s): the plant's, or with
-    /// [`Coupling::Leapfrog`] extrapolated from its half-step speeds.
+    /// With [`Coupling::Leapfrog`], the coordinate speeds at `t` (rad/s),
+    /// extrapolated from the plant's half-step speeds (see [`Simulation::qdot`]).
     speed: Vec<f64>,
     /// With [`Coupling::Leapfrog`], the plant's speeds before the last step, q̇_{n−½}.
     half_speed: Vec<f64>,
@@ -220,7 +220,7 @@ impl<'m> Simulation<'m> {
 
     fn observation(&self) -> Observation<'_> {
         let v = &self.view;
-        Observation { t: self.t, q: self.plant.q(), qdot: &self.speed, elbow: self.elbow, activation: &v.activation, force: &v.force, mtc_length: &v.length }
+        Observation { t: self.t, q: self.plant.q(), qdot: self.qdot(), elbow: self.elbow, activation: &v.activation, force: &v.force, mtc_length: &v.length }
     }
 
     /// The muscles in equilibrium with the controller's excitations at t = 0.
@@ -247,9 +247,13 @@ impl<'m> Simulation<'m> {
         Ok(())
     }
 
-    /// Coordinate speeds at the current time `t` (rad/s).
+    /// Coordinate speeds at the current time `t` (rad/s): the plant's, or
+    /// with [`Coupling::Leapfrog`] extrapolated from its half-step speeds.
     pub fn qdot(&self) -> &[f64] {
-        &self.speed
+        match self.opts.coupling {
+            Coupling::Trapezoidal => self.plant.qdot(),
+            Coupling::Leapfrog => &self.speed,
+        }
     }
 
     /// One step through the stages (see the module documentation).
@@ -310,7 +314,11 @@ impl<'m> Simulation<'m> {
 
     /// Stage 2: MTC lengths, speeds, lever arms and paths at the current pose.
     fn geometry_stage(&mut self) {
-        self.geometry.update(self.model, self.plant.q(), &self.speed, &self.need);
+        let qdot = match self.opts.coupling {
+            Coupling::Trapezoidal => self.plant.qdot(),
+            Coupling::Leapfrog => &self.speed,
+        };
+        self.geometry.update(self.model, self.plant.q(), qdot, &self.need);
     }
 
     /// Stage 3: every MTC's pipeline over the step (delay, activation,
@@ -401,13 +409,10 @@ impl<'m> Simulation<'m> {
     /// q̇_{n+1} ≈ (3 q̇_{n+½} − q̇_{n−½})/2 (second order).
     fn integrate_stage(&mut self) {
         self.plant.step();
-        match self.opts.coupling {
-            Coupling::Trapezoidal => self.speed.copy_from_slice(self.plant.qdot()),
-            Coupling::Leapfrog => {
-                for (c, v) in self.plant.qdot().iter().enumerate() {
-                    self.speed[c] = 1.5 * v - 0.5 * self.half_speed[c];
-                    self.half_speed[c] = *v;
-                }
+        if self.opts.coupling == Coupling::Leapfrog {
+            for (c, v) in self.plant.qdot().iter().enumerate() {
+                self.speed[c] = 1.5 * v - 0.5 * self.half_speed[c];
+                self.half_speed[c] = *v;
             }
         }
         self.t = (self.steps + 1) as f64 * self.opts.dt;
