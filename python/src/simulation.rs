@@ -138,11 +138,9 @@ fn setup(
     brachium::protocol::files::check_mode(&mode, "<argument mode>", "mode").map_err(err)?;
     let muscle_model = crate::protocols::contraction(muscle_model)?;
     let settings = DynamometerSettings { shoulder_deg: deg(shoulder_rad), gravity_correction, ..Default::default() };
-    let coupling = match coupling {
-        "trapezoidal" => Coupling::Trapezoidal,
-        "leapfrog" => Coupling::Leapfrog,
-        other => return Err(invalid("coupling", format!("unknown coupling `{other}`"), "use trapezoidal (first order) or leapfrog (second order; within 0.1° at dt_s = 5e-3 on smooth movements)")),
-    };
+    let coupling: Coupling = coupling
+        .parse()
+        .map_err(|_| invalid("coupling", format!("unknown coupling `{coupling}`"), "use trapezoidal (first order) or leapfrog (second order; within 0.1° at dt_s = 5e-3 on smooth movements)"))?;
     let opts = SimOptions { dt: dt_s, shoulder: Some(shoulder_rad), gravity, muscle_model, table: Some(model.table(shoulder_rad)?), coupling, exclude, ..Default::default() };
     Ok(Setup { mode, settings, opts })
 }

@@ -26,3 +26,12 @@ impl Coupling {
         *self == Coupling::Trapezoidal
     }
 }
+
+impl std::str::FromStr for Coupling {
+    type Err = String;
+
+    /// `trapezoidal` or `leapfrog` (the names the CLI and protocol files use).
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        <Self as clap::ValueEnum>::from_str(s, false)
+    }
+}

@@ -250,10 +250,7 @@ impl<'m> Simulation<'m> {
     /// Coordinate speeds at the current time `t` (rad/s): the plant's, or
     /// with [`Coupling::Leapfrog`] extrapolated from its half-step speeds.
     pub fn qdot(&self) -> &[f64] {
-        match self.opts.coupling {
-            Coupling::Trapezoidal => self.plant.qdot(),
-            Coupling::Leapfrog => &self.speed,
-        }
+        speeds_at_t(self.opts.coupling, &self.plant, &self.speed)
     }
 
     /// One step through the stages (see the module documentation).
@@ -314,10 +311,7 @@ impl<'m> Simulation<'m> {
 
     /// Stage 2: MTC lengths, speeds, lever arms and paths at the current pose.
     fn geometry_stage(&mut self) {
-        let qdot = match self.opts.coupling {
-            Coupling::Trapezoidal => self.plant.qdot(),
-            Coupling::Leapfrog => &self.speed,
-        };
+        let qdot = speeds_at_t(self.opts.coupling, &self.plant, &self.speed);
         self.geometry.update(self.model, self.plant.q(), qdot, &self.need);
     }
 
@@ -447,6 +441,16 @@ impl<'m> Simulation<'m> {
                 result.push_from(self);
             }
         }
+    }
+}
+
+/// The coordinate speeds at the simulation's time: the plant's own with the
+/// trapezoidal coupling, the extrapolated `speed` with the leapfrog (a free
+/// function, so the geometry stage can borrow it beside its own state).
+fn speeds_at_t<'a>(coupling: Coupling, plant: &'a Plant, speed: &'a [f64]) -> &'a [f64] {
+    match coupling {
+        Coupling::Trapezoidal => plant.qdot(),
+        Coupling::Leapfrog => speed,
     }
 }
 
