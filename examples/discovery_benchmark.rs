@@ -5,9 +5,11 @@
 //! (SEEDS: N for seeds 1–N, or FIRST:LAST; default: seeds 1–3, every effect and control). `BRACHIUM_ENVELOPE=trial`
 //! (or a chain preset) sets discovery's EMG amplitude estimate (default `sanger2007`);
 //! `BRACHIUM_UNWEIGHTED=1` fits without the torque error model (`discover --unweighted`);
+//! `BRACHIUM_REFINE_TOLERANCE` sets [`DiscoveryOptions::refine_tolerance`];
 //! `BRACHIUM_TRUTH_MUSCLE=degroote2016` (any contraction model) generates the
 //! sessions with other true muscles than the fitted model's (a session from
-//! "another simulator").
+//! "another simulator"); `BRACHIUM_PROGRESS=1` prints discovery's progress,
+//! each line with the seconds since the session's discovery began.
 
 use brachium::fitting::benchmark::{Case, confusion_matrix, gap_closed, hidden_effects, oracle_rmse, run_case};
 use brachium::fitting::discovery::{DiscoveryOptions, mean_rmse};
@@ -29,6 +31,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         options.envelope = if e == "trial" { None } else { Some(e.parse()?) };
     }
     options.error_model = !std::env::var("BRACHIUM_UNWEIGHTED").is_ok_and(|v| v == "1");
+    if let Ok(t) = std::env::var("BRACHIUM_REFINE_TOLERANCE") {
+        options.refine_tolerance = t.parse().map_err(|e| format!("BRACHIUM_REFINE_TOLERANCE: {e}"))?;
+    }
     let truth: Option<brachium::model::ContractionModel> = match std::env::var("BRACHIUM_TRUTH_MUSCLE") {
         Ok(name) => Some(name.parse().map_err(|e: String| format!("BRACHIUM_TRUTH_MUSCLE: {e}"))?),
         Err(_) => None,
@@ -38,7 +43,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for seed in seeds.clone() {
         for h in &effects {
             let dir = std::env::temp_dir().join(format!("brachium_bench_{}_{}_{}", std::process::id(), h.name, seed));
-            let (case, d) = run_case(&model, h, seed, &dir, &options, truth)?;
+            let started = std::time::Instant::now();
+            let show_progress = std::env::var("BRACHIUM_PROGRESS").is_ok_and(|v| v == "1");
+            let progress = |s: &str| {
+                if show_progress {
+                    println!("      [{:7.1} s] {s}", started.elapsed().as_secs_f64());
+                }
+            };
+            let (case, d) = run_case(&model, h, seed, &dir, &options, truth, &progress)?;
             if h.name == "none" {
                 let (cal, val) = oracle_rmse(&model, h, seed, &dir, &options, truth)?;
                 println!(

@@ -28,7 +28,7 @@ fn discovery_names_hidden_effects_blind_and_nothing_on_controls() {
     // rest); about 10 minutes on the 2-core CI machine.
     for h in hidden_effects(&["none", "strength", "tendon_slack", "delay", "activation_dynamics", "history", "fatigue", "angle_offset", "torque_offset"]) {
         let dir = std::env::temp_dir().join(format!("brachium_discovery_{}_{}", std::process::id(), h.name));
-        let (case, d) = run_case(&model, &h, 1, &dir, &options, None).unwrap();
+        let (case, d) = run_case(&model, &h, 1, &dir, &options, None, &|_| {}).unwrap();
         let _ = std::fs::remove_dir_all(&dir);
         println!("{}: {} ({:.1} s); validation RMSE {:.3} → {:.3} N m; parameter {:?}", h.name, case.answer, case.seconds, case.validation_rmse.0, case.validation_rmse.1, case.parameter);
         if h.control {
@@ -63,7 +63,7 @@ fn run_session_from(truth: brachium::model::ContractionModel, hidden: &str, tag:
     let model = Model::load(root("models/arm26")).unwrap();
     let h = hidden_effects(&[hidden]).remove(0);
     let dir = std::env::temp_dir().join(format!("brachium_discovery_{}_{tag}", std::process::id()));
-    let result = run_case(&model, &h, 1, &dir, options, Some(truth)).unwrap();
+    let result = run_case(&model, &h, 1, &dir, options, Some(truth), &|_| {}).unwrap();
     let _ = std::fs::remove_dir_all(&dir);
     result
 }

@@ -131,13 +131,14 @@ pub fn score(hidden: &HiddenEffect, value: f64, seed: u64, intrinsic: &[(&str, f
 /// Write the session hiding `hidden` (its default value) for `seed` into
 /// `dir`, load it as a user's trial files and discover blind. `truth`: the
 /// true muscles' contraction model, when it is not the model file's (a
-/// session from "another simulator").
-pub fn run_case(model: &Model, hidden: &HiddenEffect, seed: u64, dir: &Path, options: &DiscoveryOptions, truth: Option<ContractionModel>) -> Result<(Case, Discovery)> {
+/// session from "another simulator"). `progress` receives discovery's
+/// progress messages.
+pub fn run_case(model: &Model, hidden: &HiddenEffect, seed: u64, dir: &Path, options: &DiscoveryOptions, truth: Option<ContractionModel>, progress: &dyn Fn(&str)) -> Result<(Case, Discovery)> {
     let value = hidden.default_value;
     let subject = SyntheticSubject { truth_contraction: truth, ..benchmark_subject(hidden, value, seed)? };
     let paths = write_session(model, &subject, &discovery_session(model, seed), dir, true)?;
     let trials: Vec<Trial> = paths.iter().map(|p| Trial::load(p, model)).collect::<Result<_>>()?;
-    let d = discover(model, &trials, &CalibrationConfig::default_config(), options, &|_| {})?;
+    let d = discover(model, &trials, &CalibrationConfig::default_config(), options, progress)?;
     Ok((score(hidden, value, seed, &intrinsic_effects(model, truth), &d), d))
 }
 
