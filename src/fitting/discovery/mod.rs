@@ -96,9 +96,11 @@ pub struct DiscoveryOptions {
     pub max_effects: usize,
     /// Levenberg–Marquardt evaluations (Jacobian columns included) of a candidate's recalibration.
     pub refine_evals: usize,
-    /// Relative reduction of the objective at which every refinement of
-    /// discovery stops (the baseline's included).
+    /// Relative reduction of the objective at which the baseline's and the
+    /// structural candidate's refinements stop.
     pub refine_tolerance: f64,
+    /// The same for an effect's recalibration (a test, the backward pass).
+    pub effect_refine_tolerance: f64,
     /// Annealing evaluations of the baseline calibration (at most the file's).
     pub baseline_annealing_evals: usize,
     /// Step of the kinematic replay (s); replaces the calibration file's.
@@ -132,7 +134,12 @@ impl Default for DiscoveryOptions {
     /// (the decision turns on held-out differences of per cent, and the
     /// folds refit by a Gauss–Newton step from the optimum: the last
     /// MINPACK-tolerance iterations, a fifth of the evaluations, changed
-    /// no answer) and 1 annealing evaluation (the baseline is refined
+    /// no answer), an effect's recalibration at 10⁻⁴ (on the seed-1 clean
+    /// session from Haeufle's muscles it moved no held-out gain by more than
+    /// 0.001 and no answer, and took the session 75 → 57 s with every fit
+    /// at 10⁻⁴; the structural fit keeps 10⁻⁶: on the MuJoCo history
+    /// session its refits crawled at 10⁻⁴–5·10⁻⁴ a step before falling into
+    /// the better valley, a crawl 10⁻⁴ would call converged) and 1 annealing evaluation (the baseline is refined
     /// from the model's own values); a 4 ms replay (the EMG envelope is
     /// band-limited to 6 Hz); the EMG amplitude re-estimated with Sanger's
     /// Bayesian filter (`sanger2007`): a 6 Hz envelope's plateau fluctuation
@@ -154,6 +161,7 @@ impl Default for DiscoveryOptions {
             max_effects: 2,
             refine_evals: 300,
             refine_tolerance: 1e-6,
+            effect_refine_tolerance: 1e-4,
             baseline_annealing_evals: 1,
             replay_dt_s: 0.004,
             envelope: Some(crate::emg::ChainPreset::Sanger2007),

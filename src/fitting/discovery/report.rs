@@ -150,12 +150,13 @@ pub fn markdown(d: &Discovery, plots: &[(String, String)]) -> String {
         num(super::mean_rmse(&d.improved, false), 3)
     ));
     s.push_str(&format!(
-        "Decision: an effect is named when its held-out error, trial by trial, is lower than the current model's by ≥ {:.0} % ({:.0} % once the muscles' own curves were recalibrated, {:.0} % for an effect that trades with them, l_opt(a), and then no effect their shape confounds, such as an angle offset, is tested) with a paired z ≥ {:.1}, and the never-fitted validation trials are predicted no worse (mean RMSE within {:.0} %), and no effect parameter is left on a bound of its range (the range would then set its size, not the data). Trials are the exchangeable unit; samples within a trial are autocorrelated and are not counted as observations.\n\n",
+        "Decision: an effect is named when its held-out error, trial by trial, is lower than the current model's by ≥ {:.0} % ({:.0} % once the muscles' own curves were recalibrated, {:.0} % for an effect that trades with them, l_opt(a), and then no effect their shape confounds, such as an angle offset, is tested) with a paired z ≥ {:.1}, and the never-fitted validation trials are predicted no worse (mean RMSE within {:.0} %), and no effect parameter is left on a bound of its range (the range would then set its size, not the data). Trials are the exchangeable unit; samples within a trial are autocorrelated and are not counted as observations. In a round where the muscles' own curves pass, an effect whose screened gain lies more than {:.0} points below theirs is not recalibrated in that round (it cannot win it; it is screened again on the model with the curves).\n\n",
         100.0 * d.options.min_gain,
         100.0 * d.options.min_gain_after_structure,
         100.0 * d.options.min_gain_trading_curves,
         d.options.z_threshold,
-        100.0 * (super::selection::VALIDATION_TOLERANCE - 1.0)
+        100.0 * (super::selection::VALIDATION_TOLERANCE - 1.0),
+        100.0 * super::selection::CANNOT_BEAT_CURVES
     ));
     s.push_str(&match &d.error_model {
         Some(e) => format!(

@@ -148,6 +148,18 @@ const SLOW_REFIT: f64 = 1e-2;
 /// ended at 17.377 on the cap. (One session: the value is not tuned.)
 const PATTERN_MOVE: f64 = 8.0;
 
+/// How far (in held-out gain) an effect's screen may lie below what the
+/// passing structural candidate gained and still be recalibrated in that
+/// round: an effect that far below cannot win the round (the curves are
+/// taken, and the effect is screened again on the model with them). Over
+/// 381 round-1 recalibrations kept from the week's benchmark logs
+/// (2026-12-18 … 24, every truth), recalibration raised a screened gain by
+/// 0.276 at most (an angle offset, 0.086 → 0.362); in the 43 sessions whose
+/// curves passed in round 1, one effect beat them (l_opt(a) on a De Groote
+/// session, screen 0.384, gain 0.619, against the curves' 0.100), and the
+/// closest any other came was a screen 0.147 below the curves' gain.
+pub(super) const CANNOT_BEAT_CURVES: f64 = 0.35;
+
 fn numerical(message: String) -> Error {
     Error::Numerical { context: "discovery".into(), message }
 }
@@ -200,43 +212,8 @@ impl<'a> Selection<'a> {
             }
             progress(&format!("round {}: screening {} candidates", round + 1, pool.len()));
             let screened = self.screen(&current, &pool)?;
-            // Tests: recalibrate the most promising.
-            let mut round_tests: Vec<RoundTest> = Vec::new();
             let after_structure = !structure.is_empty();
-            // Ranks count the candidates that can be named: one the
-            // curves confound is shown, not recalibrated, and takes no slot.
-            let mut rank = 0;
-            for s in &screened {
-                let c = pool[s.index];
-                if after_structure && c.after_curves == AfterCurves::Confounded {
-                    tests.push(CandidateTest { confounded: true, ..untested(c, round, s.screen, &current) });
-                    continue;
-                }
-                rank += 1;
-                // Delay is always recalibrated: at d = 0 its linearisation sits on
-                // the bound, and a delay the filter poles absorbed looks like no gain.
-                // After the first round, a candidate whose linearised gain is
-                // below `later_round_min_screen` is only screened; so is the
-                // structural candidate in every round (its recalibration
-                // re-runs every MTC at each evaluation: on the seed-1 clean
-                // control it screened at 0.8 %, gained 1.0 % and doubled the
-                // session's time).
-                // (The same holds after the curves are taken. Linearised at
-                // recalibrated curves from De Groote sessions, the screens
-                // once said −13 % to −11 000 % for effects whose
-                // recalibration then gained 76 %: a failed implicit stage
-                // made one trial's residual jump under the finite
-                // differences. With the stage bracketed, the seed-1 screens
-                // after the curves ranged −9 % to +32 %, and every effect
-                // that was hidden screened ≥ 3 %.)
-                let below_screen = (round > 0 || c.structural) && s.screen.gain < self.options.later_round_min_screen;
-                if (rank > self.options.screened || below_screen) && c.effect != Effect::Delay {
-                    tests.push(untested(c, round, s.screen, &current));
-                    continue;
-                }
-                progress(&format!("round {}: testing {}", round + 1, c.effect));
-                round_tests.push(self.test(&current, c, s, round, after_structure)?);
-            }
+            let mut round_tests = self.test_round(&current, &pool, &screened, round, after_structure, &mut tests, progress)?;
             // "X or Y" is an answer about the first effect (after the structural candidate, if taken first).
             let (chosen, round_ambiguous) = self.decide(&round_tests, named.is_empty());
             if round_ambiguous.is_some() {
@@ -264,6 +241,75 @@ impl<'a> Selection<'a> {
             }
         }
         Ok(Forward { current, named, structure, tests, ambiguous, convergence })
+    }
+
+    /// Recalibrate the round's most promising candidates (best screened
+    /// first, at most `options.screened` of those that can be named) and
+    /// return their tests; the candidates only screened go into `tests`.
+    /// The structural candidate is tested first: once it passed, an effect
+    /// whose screen is more than [`CANNOT_BEAT_CURVES`] below the curves'
+    /// held-out gain is only screened this round (it is screened again on
+    /// the model with the curves).
+    #[allow(clippy::too_many_arguments)]
+    fn test_round(
+        &self,
+        current: &Current,
+        pool: &[&Candidate],
+        screened: &[Screened],
+        round: usize,
+        after_structure: bool,
+        tests: &mut Vec<CandidateTest>,
+        progress: &dyn Fn(&str),
+    ) -> Result<Vec<RoundTest>> {
+        let mut round_tests: Vec<RoundTest> = Vec::new();
+        // Ranks count the candidates that can be named: one the
+        // curves confound is shown, not recalibrated, and takes no slot.
+        let mut ranked: Vec<(&Screened, usize)> = Vec::new();
+        let mut rank = 0;
+        for s in screened {
+            let c = pool[s.index];
+            if after_structure && c.after_curves == AfterCurves::Confounded {
+                tests.push(CandidateTest { confounded: true, ..untested(c, round, s.screen, current) });
+                continue;
+            }
+            rank += 1;
+            ranked.push((s, rank));
+        }
+        // A stable sort: the structural candidate first, the rest in screened order.
+        ranked.sort_by_key(|(s, _)| !pool[s.index].structural);
+        let mut structural_gain: Option<f64> = None;
+        for (s, rank) in ranked {
+            let c = pool[s.index];
+            // Delay is always recalibrated: at d = 0 its linearisation sits on
+            // the bound, and a delay the filter poles absorbed looks like no gain.
+            // After the first round, a candidate whose linearised gain is
+            // below `later_round_min_screen` is only screened; so is the
+            // structural candidate in every round (its recalibration
+            // re-runs every MTC at each evaluation: on the seed-1 clean
+            // control it screened at 0.8 %, gained 1.0 % and doubled the
+            // session's time).
+            // (The same holds after the curves are taken. Linearised at
+            // recalibrated curves from De Groote sessions, the screens
+            // once said −13 % to −11 000 % for effects whose
+            // recalibration then gained 76 %: a failed implicit stage
+            // made one trial's residual jump under the finite
+            // differences. With the stage bracketed, the seed-1 screens
+            // after the curves ranged −9 % to +32 %, and every effect
+            // that was hidden screened ≥ 3 %.)
+            let below_screen = (round > 0 || c.structural) && s.screen.gain < self.options.later_round_min_screen;
+            let cannot_beat_curves = structural_gain.is_some_and(|g| s.screen.gain + CANNOT_BEAT_CURVES < g);
+            if (rank > self.options.screened || below_screen || cannot_beat_curves) && c.effect != Effect::Delay {
+                tests.push(untested(c, round, s.screen, current));
+                continue;
+            }
+            progress(&format!("round {}: testing {}", round + 1, c.effect));
+            let t = self.test(current, c, s, round, after_structure, progress)?;
+            if c.structural && t.test.passes {
+                structural_gain = t.test.held_out.map(|h| h.gain);
+            }
+            round_tests.push(t);
+        }
+        Ok(round_tests)
     }
 
     /// Refit `current` from its own values until the refinement stops
@@ -390,7 +436,7 @@ impl<'a> Selection<'a> {
     /// Recalibrate `current` with candidate `c` added and compare it with
     /// `current` on the held-out trials; `after_structure`: the model's own
     /// curves were recalibrated before.
-    fn test(&self, current: &Current, c: &Candidate, s: &Screened, round: usize, after_structure: bool) -> Result<RoundTest> {
+    fn test(&self, current: &Current, c: &Candidate, s: &Screened, round: usize, after_structure: bool, progress: &dyn Fn(&str)) -> Result<RoundTest> {
         // Once the model's own curves had to be recalibrated, the residual
         // carries the rest of a structural misfit: a higher bar, higher still
         // for an effect that trades with the curves (and no effect the
@@ -408,7 +454,10 @@ impl<'a> Selection<'a> {
         }
         cfg.annealing.max_evals = 1;
         cfg.refine.max_evals = self.options.refine_evals;
+        // (Set either way: the configuration carries on from the current model's.)
+        cfg.refine.tolerance = if c.structural { self.options.refine_tolerance } else { self.options.effect_refine_tolerance };
         let r = calibrate_replays(self.model, self.replays, &cfg, &|_, _| {})?;
+        progress(&format!("round {}: {} recalibrated in {} evaluations ({})", round + 1, c.effect, r.evaluations.0 + r.evaluations.1, r.refine_termination));
         let x = x_of(&r);
         let ps = ParameterSet::new(self.model, &cfg);
         let lin_c = linearise(self.model, &ps, self.replays, &x).ok_or_else(|| numerical(format!("a replay failed while testing {}", c.effect)))?;
@@ -559,6 +608,7 @@ impl<'a> Selection<'a> {
         }
         cfg.annealing.max_evals = 1;
         cfg.refine.max_evals = self.options.refine_evals;
+        cfg.refine.tolerance = self.options.effect_refine_tolerance;
         let r = calibrate_replays(self.model, self.replays, &cfg, &|_, _| {})?;
         let x = x_of(&r);
         let errors = self.held(&cfg, &x)?;
