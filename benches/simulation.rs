@@ -120,6 +120,25 @@ fn mtc_eval(c: &mut Criterion) {
         g.bench_function(name.name(), |b| b.iter(|| std::hint::black_box(model.evaluate(std::hint::black_box(&input), std::hint::black_box(x)))));
     }
     g.finish();
+    // One 4 ms step of each model's own integrator (discovery's replay
+    // step), shortening at 0.1 m/s under a rising activation: the implicit
+    // stages' Newton iterations included, from the state and slope one
+    // step left.
+    let mut g = c.benchmark_group("MTC integration step, 4 ms");
+    for name in ContractionModel::ALL {
+        let model: Box<dyn Contraction> = build_contraction(&mtc, name, "bench").unwrap();
+        let (a, b) = (MtcInput { length: 0.14, speed: -0.1, activation: 0.7 }, MtcInput { length: 0.1396, speed: -0.1, activation: 0.72 });
+        let x0 = model.equilibrium(&a).unwrap();
+        let (mut x1, mut slope) = (x0, None);
+        brachium::muscle::contraction::integrate_from(model.as_ref(), &a, &b, 0.004, &mut x1, &mut slope);
+        g.bench_function(name.name(), |bench| {
+            bench.iter(|| {
+                let (mut x, mut s) = (x0, slope);
+                std::hint::black_box(brachium::muscle::contraction::integrate_from(model.as_ref(), std::hint::black_box(&a), &b, 0.004, &mut x, &mut s))
+            })
+        });
+    }
+    g.finish();
 }
 
 fn calibration_objective(c: &mut Criterion) {

@@ -52,6 +52,26 @@ pub struct DeGroote2016 {
     pub a_min: f64,
     k_t: f64,
     height: f64,
+    /// Eq S3's value at l̃ = 0.2 (the curve's zero) and its denominator, once.
+    passive_off: f64,
+    passive_denominator: f64,
+    /// f_V at the ends of [`VELOCITY_LIMITS`], once.
+    fv_limits: (f64, f64),
+}
+
+/// What the state derivative passes through at one state: the tendon's
+/// normalised force and length, the fibre's length, cos α, f_L, f_P (and
+/// their slopes in l̃) and the normalised fibre velocity.
+struct Balance {
+    ft: f64,
+    tln: f64,
+    lm: f64,
+    cos: f64,
+    fl: f64,
+    dfl: f64,
+    fp: f64,
+    dfp: f64,
+    vn: f64,
 }
 
 impl DeGroote2016 {
@@ -59,7 +79,10 @@ impl DeGroote2016 {
     pub fn new(hill: HillParameters, params: DeGroote2016Params, a_min: f64) -> Self {
         let k_t = ((1.0 + C3) / C1).ln() / (1.0 + params.tendon_strain_at_one_norm_force - C2);
         let height = hill.optimal_fiber_length * hill.pennation_angle_at_optimal.sin();
-        Self { hill, params, a_min, k_t, height }
+        let passive_off = (KPE * (0.2 - params.passive_onset) / params.passive_fiber_strain_at_one_norm_force).exp();
+        let passive_denominator = KPE.exp() - passive_off;
+        let fv_limits = (Self::force_velocity(VELOCITY_LIMITS.0), Self::force_velocity(VELOCITY_LIMITS.1));
+        Self { hill, params, a_min, k_t, height, passive_off, passive_denominator, fv_limits }
     }
 
     /// Tendon stiffness constant k_T (eq S1 with OpenSim's ε₀ mapping).
@@ -69,8 +92,21 @@ impl DeGroote2016 {
 
     /// Active force–length multiplier f_L(l̃) (eq S2).
     pub fn active_force_length(&self, lcen: f64) -> f64 {
-        let x = (lcen - 1.0) / self.params.active_force_width_scale + 1.0;
-        B.iter().map(|b| b[0] * (-0.5 * (x - b[1]).powi(2) / (b[2] + b[3] * x).powi(2)).exp()).sum()
+        self.active_force_length_with_slope(lcen).0
+    }
+
+    /// f_L(l̃) and df_L/dl̃, each Gaussian-like term's exponential evaluated once.
+    fn active_force_length_with_slope(&self, lcen: f64) -> (f64, f64) {
+        let w = self.params.active_force_width_scale;
+        let x = (lcen - 1.0) / w + 1.0;
+        let (mut f, mut dfdx) = (0.0, 0.0);
+        for b in &B {
+            let (n, d) = (x - b[1], b[2] + b[3] * x);
+            let term = b[0] * (-0.5 * n.powi(2) / d.powi(2)).exp();
+            f += term;
+            dfdx += term * (-n / (d * d) + n * n * b[3] / (d * d * d));
+        }
+        (f, dfdx / w)
     }
 
     /// Force–velocity multiplier f_V(ṽ) (eq S4), ṽ in v_max units, lengthening positive.
@@ -87,10 +123,14 @@ impl DeGroote2016 {
     /// Passive force–length multiplier f_P(l̃) (eq S3, measured from the
     /// onset l̃₀: 1 in the paper).
     pub fn passive_force_length(&self, lcen: f64) -> f64 {
+        self.passive_force_length_with_slope(lcen).0
+    }
+
+    /// f_P(l̃) and df_P/dl̃, the exponential evaluated once.
+    fn passive_force_length_with_slope(&self, lcen: f64) -> (f64, f64) {
         let e0 = self.params.passive_fiber_strain_at_one_norm_force;
-        let onset = self.params.passive_onset;
-        let off = (KPE * (0.2 - onset) / e0).exp();
-        ((KPE * (lcen - onset) / e0).exp() - off) / (KPE.exp() - off)
+        let e = (KPE * (lcen - self.params.passive_onset) / e0).exp();
+        ((e - self.passive_off) / self.passive_denominator, KPE / e0 * e / self.passive_denominator)
     }
 
     /// Normalised tendon force f_T(l̃_T) (eq S1).
@@ -123,8 +163,7 @@ impl DeGroote2016 {
         let (lo, hi) = VELOCITY_LIMITS;
         if beta <= 0.0 {
             let fv = (ft / cos - fp) / afl;
-            let fv_lo = Self::force_velocity(lo);
-            let fv_hi = Self::force_velocity(hi);
+            let (fv_lo, fv_hi) = self.fv_limits;
             return if fv <= fv_lo {
                 lo
             } else if fv >= fv_hi {
@@ -142,6 +181,29 @@ impl DeGroote2016 {
             return hi;
         }
         illinois_root(&r, lo, hi, 1e-13, 80)
+    }
+
+    /// The force balance at state `x` (f̃_T, clamped) under `input`.
+    fn balance(&self, input: &MtcInput, x: f64) -> Balance {
+        let h = &self.hill;
+        let a = self.activation(input.activation);
+        let ft = x.clamp(TENDON_FORCE_BOUNDS.0, TENDON_FORCE_BOUNDS.1);
+        let tln = self.tendon_length_norm(ft);
+        let (lm, cos) = self.fiber(input.length, tln * h.tendon_slack_length);
+        let lcen = lm / h.optimal_fiber_length;
+        let (fl, dfl) = self.active_force_length_with_slope(lcen);
+        let (fp, dfp) = self.passive_force_length_with_slope(lcen);
+        let vn = self.fiber_velocity(a, fl, fp, cos, ft);
+        Balance { ft, tln, lm, cos, fl, dfl, fp, dfp, vn }
+    }
+
+    /// d f̃_T/dt at balance `b`: f_T'(l̃_T) (L̇ − v_M/cos α)/l_ts.
+    fn tendon_force_rate(&self, input: &MtcInput, b: &Balance) -> f64 {
+        let h = &self.hill;
+        let vmax = h.max_contraction_velocity * h.optimal_fiber_length;
+        let vm = b.vn * vmax;
+        let dlt = input.speed - vm / b.cos;
+        C1 * self.k_t * (self.k_t * (b.tln - C2)).exp() * dlt / h.tendon_slack_length
     }
 }
 
@@ -196,17 +258,11 @@ impl Contraction for DeGroote2016 {
         let (lopt, lts, fmax) = (h.optimal_fiber_length, h.tendon_slack_length, h.max_isometric_force);
         let vmax = h.max_contraction_velocity * lopt;
         let a = self.activation(input.activation);
-        let ft = x.clamp(TENDON_FORCE_BOUNDS.0, TENDON_FORCE_BOUNDS.1);
-        let tln = self.tendon_length_norm(ft);
+        let b = self.balance(input, x);
+        let dft = self.tendon_force_rate(input, &b);
+        let Balance { ft, tln, lm, cos, fl, fp, vn, .. } = b;
         let lt = tln * lts;
-        let (lm, cos) = self.fiber(input.length, lt);
-        let lcen = lm / lopt;
-        let fl = self.active_force_length(lcen);
-        let fp = self.passive_force_length(lcen);
-        let vn = self.fiber_velocity(a, fl, fp, cos, ft);
         let vm = vn * vmax;
-        let dlt = input.speed - vm / cos;
-        let dft = C1 * self.k_t * (self.k_t * (tln - C2)).exp() * dlt / lts;
         let fv = Self::force_velocity(vn);
         let active = a * fl * fv * fmax;
         let damping = self.params.fiber_damping * vn * fmax;
@@ -227,11 +283,130 @@ impl Contraction for DeGroote2016 {
         (dft, out)
     }
 
+    fn derivative(&self, input: &MtcInput, x: f64) -> f64 {
+        // `evaluate`'s state derivative, without the outputs.
+        self.tendon_force_rate(input, &self.balance(input, x))
+    }
+
+    fn derivative_with_slope(&self, input: &MtcInput, x: f64) -> Option<(f64, f64)> {
+        // `derivative` and its chain rule through eqs S1–S4: f̃_T → l_T →
+        // the fibre (l_M = √((L − l_T)² + h²), cos α = (L − l_T)/l_M) → f_L,
+        // f_P → ṽ (the inverse curve, or the damped balance by the implicit
+        // function theorem) → f_T'(l̃_T)(L̇ − v_M/cos α)/l_ts, with
+        // f_T'(l̃_T) = k_T (f̃_T + c₃) from eq S1. A clamp that holds gives no slope.
+        let h = &self.hill;
+        let (lopt, lts) = (h.optimal_fiber_length, h.tendon_slack_length);
+        let vmax = h.max_contraction_velocity * lopt;
+        let a = self.activation(input.activation);
+        let b = self.balance(input, x);
+        let rate = self.tendon_force_rate(input, &b);
+        if !(x > TENDON_FORCE_BOUNDS.0 && x < TENDON_FORCE_BOUNDS.1) {
+            return Some((rate, 0.0));
+        }
+        let along_free = input.length - b.tln * lts;
+        let d_along = if along_free > 1e-9 * lopt { -lts / (self.k_t * (b.ft + C3)) } else { 0.0 };
+        let along = along_free.max(1e-9 * lopt);
+        let lm_free = (along * along + self.height * self.height).sqrt();
+        let dlm = if lm_free > FIBER_LENGTH_BOUNDS.0 * lopt && lm_free < FIBER_LENGTH_BOUNDS.1 * lopt { along / b.lm * d_along } else { 0.0 };
+        let cos_free = along / b.lm;
+        let dcos = if cos_free > 1e-3 && cos_free < 1.0 { d_along / b.lm - along * dlm / (b.lm * b.lm) } else { 0.0 };
+        let (dfl, dfp) = (b.dfl * dlm / lopt, b.dfp * dlm / lopt);
+        let afl_free = a * b.fl;
+        let afl = afl_free.max(1e-12);
+        let dafl = if afl_free > 1e-12 { a * dfl } else { 0.0 };
+        // d(f̃_T / cos α)/df̃_T
+        let dload = 1.0 / b.cos - b.ft * dcos / (b.cos * b.cos);
+        let (lo, hi) = VELOCITY_LIMITS;
+        let beta = self.params.fiber_damping;
+        let dvn = if b.vn <= lo || b.vn >= hi {
+            0.0
+        } else if beta <= 0.0 {
+            let fv = (b.ft / b.cos - b.fp) / afl;
+            let dfv = (dload - dfp - fv * dafl) / afl;
+            ((fv - D4) / D1).cosh() / (D1 * D2) * dfv
+        } else {
+            // r(ṽ, f̃_T) = a f_L f_V(ṽ) + f_P + β ṽ − f̃_T/cos α = 0.
+            let z = D2 * b.vn + D3;
+            let dfv_dv = D1 * D2 / (z * z + 1.0).sqrt();
+            -(dafl * Self::force_velocity(b.vn) + dfp - dload) / (afl * dfv_dv + beta)
+        };
+        let e = (self.k_t * (b.tln - C2)).exp();
+        let dlt_rate = input.speed - b.vn * vmax / b.cos;
+        let d_dlt_rate = -vmax * (dvn / b.cos - b.vn * dcos / (b.cos * b.cos));
+        let slope = C1 * self.k_t / lts * (e / (b.ft + C3) * dlt_rate + e * d_dlt_rate);
+        Some((rate, slope))
+    }
+
     fn clamp(&self, x: f64) -> f64 {
         x.clamp(TENDON_FORCE_BOUNDS.0, TENDON_FORCE_BOUNDS.1)
     }
 
     fn integrator(&self) -> Integrator {
         Integrator::Sdirk2
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lean `derivative` is `evaluate`'s state derivative bit for bit
+    /// (the integrators call the one, the outputs come from the other), over
+    /// slack to stretched MTCs, shortening to lengthening, low to full
+    /// activation, with and without fibre damping, and states past both bounds.
+    #[test]
+    fn the_derivative_is_evaluates_bit_for_bit() {
+        let hill = HillParameters { max_isometric_force: 624.3, optimal_fiber_length: 0.1157, tendon_slack_length: 0.2723, pennation_angle_at_optimal: 0.1, max_contraction_velocity: 10.0 };
+        let mut checked = 0;
+        for damping in [0.0, 0.01] {
+            let m = DeGroote2016::new(hill, DeGroote2016Params { fiber_damping: damping, ..Default::default() }, 0.01);
+            for length in [0.33, 0.38, 0.40, 0.45] {
+                for speed in [-0.8, -0.1, 0.0, 0.2, 0.9] {
+                    for activation in [0.0, 0.05, 0.5, 1.0] {
+                        for x in [-0.1, 0.0, 0.02, 0.3, 1.0, 1.6, 5.5] {
+                            let input = MtcInput { length, speed, activation };
+                            assert_eq!(m.derivative(&input, x).to_bits(), m.evaluate(&input, x).0.to_bits(), "L {length} v {speed} a {activation} x {x}");
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 1120);
+    }
+
+    /// `derivative_with_slope`'s slope against central differences of
+    /// `derivative` over the same grid, away from the clamps' kinks (a
+    /// point whose difference quotients on either side disagree by more
+    /// than the tolerance straddles one and is skipped).
+    #[test]
+    fn the_slope_matches_central_differences() {
+        let hill = HillParameters { max_isometric_force: 624.3, optimal_fiber_length: 0.1157, tendon_slack_length: 0.2723, pennation_angle_at_optimal: 0.1, max_contraction_velocity: 10.0 };
+        let mut checked = 0;
+        for damping in [0.0, 0.01] {
+            let m = DeGroote2016::new(hill, DeGroote2016Params { fiber_damping: damping, ..Default::default() }, 0.01);
+            for length in [0.33, 0.36, 0.38, 0.40, 0.42] {
+                for speed in [-0.8, -0.1, 0.0, 0.2, 0.9] {
+                    for activation in [0.02, 0.05, 0.5, 1.0] {
+                        for k in 1..50 {
+                            let x = 0.05 * k as f64;
+                            let input = MtcInput { length, speed, activation };
+                            let e = 1e-6;
+                            let (f0, slope) = m.derivative_with_slope(&input, x).unwrap();
+                            let (fp, fm) = (m.derivative(&input, x + e), m.derivative(&input, x - e));
+                            let (right, left) = ((fp - f0) / e, (f0 - fm) / e);
+                            let scale = right.abs().max(left.abs()).max(1.0);
+                            if (right - left).abs() > 1e-3 * scale {
+                                continue;
+                            }
+                            let central = (fp - fm) / (2.0 * e);
+                            assert!((slope - central).abs() <= 1e-5 * scale, "β {damping} L {length} v {speed} a {activation} x {x}: {slope} vs {central}");
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 1000, "only {checked} points");
     }
 }
