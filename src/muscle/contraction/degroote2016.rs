@@ -350,13 +350,18 @@ impl Contraction for DeGroote2016 {
 mod tests {
     use super::*;
 
+    /// An arm26-sized MTC (the Thelen tests' F_max, l_opt, l_ts) pennate at 0.1 rad, so that cos α moves with the fibre.
+    fn pennate_mtc() -> HillParameters {
+        HillParameters { max_isometric_force: 624.3, optimal_fiber_length: 0.1157, tendon_slack_length: 0.2723, pennation_angle_at_optimal: 0.1, max_contraction_velocity: 10.0 }
+    }
+
     /// The lean `derivative` is `evaluate`'s state derivative bit for bit
     /// (the integrators call the one, the outputs come from the other), over
     /// slack to stretched MTCs, shortening to lengthening, low to full
     /// activation, with and without fibre damping, and states past both bounds.
     #[test]
     fn the_derivative_is_evaluates_bit_for_bit() {
-        let hill = HillParameters { max_isometric_force: 624.3, optimal_fiber_length: 0.1157, tendon_slack_length: 0.2723, pennation_angle_at_optimal: 0.1, max_contraction_velocity: 10.0 };
+        let hill = pennate_mtc();
         let mut checked = 0;
         for damping in [0.0, 0.01] {
             let m = DeGroote2016::new(hill, DeGroote2016Params { fiber_damping: damping, ..Default::default() }, 0.01);
@@ -376,12 +381,12 @@ mod tests {
     }
 
     /// `derivative_with_slope`'s slope against central differences of
-    /// `derivative` over the same grid, away from the clamps' kinks (a
+    /// `derivative` over a like grid (states inside the bounds), away from the clamps' kinks (a
     /// point whose difference quotients on either side disagree by more
     /// than the tolerance straddles one and is skipped).
     #[test]
     fn the_slope_matches_central_differences() {
-        let hill = HillParameters { max_isometric_force: 624.3, optimal_fiber_length: 0.1157, tendon_slack_length: 0.2723, pennation_angle_at_optimal: 0.1, max_contraction_velocity: 10.0 };
+        let hill = pennate_mtc();
         let mut checked = 0;
         for damping in [0.0, 0.01] {
             let m = DeGroote2016::new(hill, DeGroote2016Params { fiber_damping: damping, ..Default::default() }, 0.01);
