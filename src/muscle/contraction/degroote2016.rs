@@ -52,16 +52,24 @@ pub struct DeGroote2016 {
     pub a_min: f64,
     k_t: f64,
     height: f64,
-    /// Eq S3's value at l̃ = 0.2 (the curve's zero) and its denominator, once.
+    /// Eq S3's value at l̃ = 0.2 (the curve's zero) and its denominator's
+    /// reciprocal, once.
     passive_off: f64,
-    passive_denominator: f64,
+    passive_denominator_inverse: f64,
+    /// Reciprocals the state derivative would otherwise divide by: 1/k_T,
+    /// 1/l_opt, 1/(width scale), 4/e₀ (eq S3's exponent per unit length).
+    k_t_inverse: f64,
+    lopt_inverse: f64,
+    width_inverse: f64,
+    passive_rate: f64,
     /// f_V at the ends of [`VELOCITY_LIMITS`], once.
     fv_limits: (f64, f64),
 }
 
 /// What the state derivative passes through at one state: the tendon's
 /// normalised force and length, the fibre's length, cos α, f_L, f_P (and
-/// their slopes in l̃) and the normalised fibre velocity.
+/// their slopes in l̃), the normalised fibre velocity and, where the inverse
+/// force–velocity curve gave it, that curve's slope dṽ/df_V.
 struct Balance {
     ft: f64,
     tln: f64,
@@ -72,6 +80,7 @@ struct Balance {
     fp: f64,
     dfp: f64,
     vn: f64,
+    dvn_dfv: f64,
 }
 
 impl DeGroote2016 {
@@ -80,9 +89,22 @@ impl DeGroote2016 {
         let k_t = ((1.0 + C3) / C1).ln() / (1.0 + params.tendon_strain_at_one_norm_force - C2);
         let height = hill.optimal_fiber_length * hill.pennation_angle_at_optimal.sin();
         let passive_off = (KPE * (0.2 - params.passive_onset) / params.passive_fiber_strain_at_one_norm_force).exp();
-        let passive_denominator = KPE.exp() - passive_off;
+        let passive_denominator_inverse = 1.0 / (KPE.exp() - passive_off);
         let fv_limits = (Self::force_velocity(VELOCITY_LIMITS.0), Self::force_velocity(VELOCITY_LIMITS.1));
-        Self { hill, params, a_min, k_t, height, passive_off, passive_denominator, fv_limits }
+        Self {
+            hill,
+            params,
+            a_min,
+            k_t,
+            height,
+            passive_off,
+            passive_denominator_inverse,
+            k_t_inverse: 1.0 / k_t,
+            lopt_inverse: 1.0 / hill.optimal_fiber_length,
+            width_inverse: 1.0 / params.active_force_width_scale,
+            passive_rate: KPE / params.passive_fiber_strain_at_one_norm_force,
+            fv_limits,
+        }
     }
 
     /// Tendon stiffness constant k_T (eq S1 with OpenSim's ε₀ mapping).
@@ -95,18 +117,19 @@ impl DeGroote2016 {
         self.active_force_length_with_slope(lcen).0
     }
 
-    /// f_L(l̃) and df_L/dl̃, each Gaussian-like term's exponential evaluated once.
+    /// f_L(l̃) and df_L/dl̃, each Gaussian-like term's exponential evaluated
+    /// once: b₁ exp(−u²/2) with u = (x − b₂)/(b₃ + b₄x), du/dx = (1 − u b₄)/(b₃ + b₄x).
     fn active_force_length_with_slope(&self, lcen: f64) -> (f64, f64) {
-        let w = self.params.active_force_width_scale;
-        let x = (lcen - 1.0) / w + 1.0;
+        let x = (lcen - 1.0) * self.width_inverse + 1.0;
         let (mut f, mut dfdx) = (0.0, 0.0);
         for b in &B {
-            let (n, d) = (x - b[1], b[2] + b[3] * x);
-            let term = b[0] * (-0.5 * n.powi(2) / d.powi(2)).exp();
+            let d_inverse = 1.0 / (b[2] + b[3] * x);
+            let u = (x - b[1]) * d_inverse;
+            let term = b[0] * (-0.5 * u * u).exp();
             f += term;
-            dfdx += term * (-n / (d * d) + n * n * b[3] / (d * d * d));
+            dfdx -= term * u * (1.0 - u * b[3]) * d_inverse;
         }
-        (f, dfdx / w)
+        (f, dfdx * self.width_inverse)
     }
 
     /// Force–velocity multiplier f_V(ṽ) (eq S4), ṽ in v_max units, lengthening positive.
@@ -128,9 +151,8 @@ impl DeGroote2016 {
 
     /// f_P(l̃) and df_P/dl̃, the exponential evaluated once.
     fn passive_force_length_with_slope(&self, lcen: f64) -> (f64, f64) {
-        let e0 = self.params.passive_fiber_strain_at_one_norm_force;
-        let e = (KPE * (lcen - self.params.passive_onset) / e0).exp();
-        ((e - self.passive_off) / self.passive_denominator, KPE / e0 * e / self.passive_denominator)
+        let e = (self.passive_rate * (lcen - self.params.passive_onset)).exp();
+        ((e - self.passive_off) * self.passive_denominator_inverse, self.passive_rate * e * self.passive_denominator_inverse)
     }
 
     /// Normalised tendon force f_T(l̃_T) (eq S1).
@@ -139,7 +161,7 @@ impl DeGroote2016 {
     }
 
     fn tendon_length_norm(&self, ft: f64) -> f64 {
-        ((ft + C3) / C1).ln() / self.k_t + C2
+        ((ft + C3) / C1).ln() * self.k_t_inverse + C2
     }
 
     fn activation(&self, a: f64) -> f64 {
@@ -156,8 +178,11 @@ impl DeGroote2016 {
         (lm, cos)
     }
 
-    /// Normalised fibre velocity that balances normalised tendon force `ft`.
-    fn fiber_velocity(&self, a: f64, fl: f64, fp: f64, cos: f64, ft: f64) -> f64 {
+    /// Normalised fibre velocity that balances normalised tendon force `ft`,
+    /// and without damping the inverse curve's slope dṽ/df_V there (0 at a
+    /// velocity limit): ṽ = (sinh s − d₃)/d₂ and dṽ/df_V = cosh s/(d₁d₂),
+    /// s = (f_V − d₄)/d₁, both from one exponential.
+    fn fiber_velocity(&self, a: f64, fl: f64, fp: f64, cos: f64, ft: f64) -> (f64, f64) {
         let beta = self.params.fiber_damping;
         let afl = (a * fl).max(1e-12);
         let (lo, hi) = VELOCITY_LIMITS;
@@ -165,22 +190,24 @@ impl DeGroote2016 {
             let fv = (ft / cos - fp) / afl;
             let (fv_lo, fv_hi) = self.fv_limits;
             return if fv <= fv_lo {
-                lo
+                (lo, 0.0)
             } else if fv >= fv_hi {
-                hi
+                (hi, 0.0)
             } else {
-                Self::force_velocity_inverse(fv)
+                let e = ((fv - D4) * (1.0 / D1)).exp();
+                let e_inverse = 1.0 / e;
+                ((0.5 * (e - e_inverse) - D3) * (1.0 / D2), 0.5 * (e + e_inverse) * (1.0 / (D1 * D2)))
             };
         }
         // a f_L f_V(v) + f_P + β v = f̃_T / cos α, increasing in v.
         let r = |v: f64| afl * Self::force_velocity(v) + fp + beta * v - ft / cos;
         if r(lo) >= 0.0 {
-            return lo;
+            return (lo, 0.0);
         }
         if r(hi) <= 0.0 {
-            return hi;
+            return (hi, 0.0);
         }
-        illinois_root(&r, lo, hi, 1e-13, 80)
+        (illinois_root(&r, lo, hi, 1e-13, 80), 0.0)
     }
 
     /// The force balance at state `x` (f̃_T, clamped) under `input`.
@@ -190,20 +217,21 @@ impl DeGroote2016 {
         let ft = x.clamp(TENDON_FORCE_BOUNDS.0, TENDON_FORCE_BOUNDS.1);
         let tln = self.tendon_length_norm(ft);
         let (lm, cos) = self.fiber(input.length, tln * h.tendon_slack_length);
-        let lcen = lm / h.optimal_fiber_length;
+        let lcen = lm * self.lopt_inverse;
         let (fl, dfl) = self.active_force_length_with_slope(lcen);
         let (fp, dfp) = self.passive_force_length_with_slope(lcen);
-        let vn = self.fiber_velocity(a, fl, fp, cos, ft);
-        Balance { ft, tln, lm, cos, fl, dfl, fp, dfp, vn }
+        let (vn, dvn_dfv) = self.fiber_velocity(a, fl, fp, cos, ft);
+        Balance { ft, tln, lm, cos, fl, dfl, fp, dfp, vn, dvn_dfv }
     }
 
-    /// d f̃_T/dt at balance `b`: f_T'(l̃_T) (L̇ − v_M/cos α)/l_ts.
+    /// d f̃_T/dt at balance `b`: f_T'(l̃_T) (L̇ − v_M/cos α)/l_ts, where eq S1's
+    /// slope f_T'(l̃_T) = c₁k_T exp(k_T(l̃_T − c₂)) is k_T(f̃_T + c₃).
     fn tendon_force_rate(&self, input: &MtcInput, b: &Balance) -> f64 {
         let h = &self.hill;
         let vmax = h.max_contraction_velocity * h.optimal_fiber_length;
         let vm = b.vn * vmax;
         let dlt = input.speed - vm / b.cos;
-        C1 * self.k_t * (self.k_t * (b.tln - C2)).exp() * dlt / h.tendon_slack_length
+        self.k_t * (b.ft + C3) * dlt / h.tendon_slack_length
     }
 }
 
@@ -323,17 +351,17 @@ impl Contraction for DeGroote2016 {
         } else if beta <= 0.0 {
             let fv = (b.ft / b.cos - b.fp) / afl;
             let dfv = (dload - dfp - fv * dafl) / afl;
-            ((fv - D4) / D1).cosh() / (D1 * D2) * dfv
+            b.dvn_dfv * dfv
         } else {
             // r(ṽ, f̃_T) = a f_L f_V(ṽ) + f_P + β ṽ − f̃_T/cos α = 0.
             let z = D2 * b.vn + D3;
             let dfv_dv = D1 * D2 / (z * z + 1.0).sqrt();
             -(dafl * Self::force_velocity(b.vn) + dfp - dload) / (afl * dfv_dv + beta)
         };
-        let e = (self.k_t * (b.tln - C2)).exp();
+        // rate = k_T (f̃_T + c₃)(L̇ − v_M/cos α)/l_ts
         let dlt_rate = input.speed - b.vn * vmax / b.cos;
         let d_dlt_rate = -vmax * (dvn / b.cos - b.vn * dcos / (b.cos * b.cos));
-        let slope = C1 * self.k_t / lts * (e / (b.ft + C3) * dlt_rate + e * d_dlt_rate);
+        let slope = self.k_t / lts * (dlt_rate + (b.ft + C3) * d_dlt_rate);
         Some((rate, slope))
     }
 
