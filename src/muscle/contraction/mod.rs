@@ -182,10 +182,15 @@ pub fn integrate_from(model: &dyn Contraction, a: &MtcInput, b: &MtcInput, dt: f
     }
 }
 
+/// A Newton step below this fraction of the state's scale is taken as the
+/// stage's solution (see [`implicit_stage`]).
+const ACCEPTED_NEWTON_STEP: f64 = 3e-6;
+
 /// Solve k = f(base + h k) for the stage slope k (safeguarded Newton on
 /// y = base + h k, the derivative the model's closed form
 /// ([`Contraction::derivative_with_slope`]) or else a one-sided difference; the stage residual
-/// is solved to 1e-11 of the state's scale, well below the integration error).
+/// is solved to 1e-11 of the state's scale, or a Newton step below
+/// [`ACCEPTED_NEWTON_STEP`] of it is taken: well below the integration error).
 /// Newton starts from `predicted` (a slope known to be close: the last
 /// step's, or one extrapolated through the previous stage), else from the
 /// explicit Euler step.
@@ -211,8 +216,13 @@ fn implicit_stage(model: &dyn Contraction, input: &MtcInput, base: f64, h: f64, 
         let y_new = model.clamp(y + step.clamp(-0.2 * scale, 0.2 * scale));
         // A full Newton step this small leaves an error of order its square
         // (and 1e-7 of it from the difference quotient): converged, without
-        // another evaluation to confirm it.
-        if (y_new - y).abs() < 1e-15 * scale || (step.abs() < 1e-7 * scale && y_new == y + step) {
+        // another evaluation to confirm it. Measured over 10 s of a 4 ms
+        // replay (a brachioradialis length and speed swinging, activation
+        // pulsed 0.05–0.55): at 3e-6 of the scale instead of 1e-7, 3.33 → 2.03
+        // (Thelen) and 3.71 → 2.08 (De Groote) model evaluations per step,
+        // the force 7e-4 / 9e-8 N from the stricter run's where the 4 ms step
+        // itself is 6.5 / 15 N from a 0.25 ms one.
+        if (y_new - y).abs() < 1e-15 * scale || (step.abs() < ACCEPTED_NEWTON_STEP * scale && y_new == y + step) {
             y = y_new;
             converged = true;
             break;
