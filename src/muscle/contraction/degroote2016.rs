@@ -66,15 +66,25 @@ pub struct DeGroote2016 {
     fv_limits: (f64, f64),
 }
 
+/// The fibre's geometry at one tendon length, before and after the clamps:
+/// its length along the MTC, l_M = √(along² + h²) and cos α = along/l_M.
+struct FiberGeometry {
+    along_free: f64,
+    along: f64,
+    lm_free: f64,
+    lm: f64,
+    cos_free: f64,
+    cos: f64,
+}
+
 /// What the state derivative passes through at one state: the tendon's
-/// normalised force and length, the fibre's length, cos α, f_L, f_P (and
+/// normalised force and length, the fibre's geometry, f_L, f_P (and
 /// their slopes in l̃), the normalised fibre velocity and, where the inverse
 /// force–velocity curve gave it, that curve's slope dṽ/df_V.
 struct Balance {
     ft: f64,
     tln: f64,
-    lm: f64,
-    cos: f64,
+    geometry: FiberGeometry,
     fl: f64,
     dfl: f64,
     fp: f64,
@@ -170,12 +180,21 @@ impl DeGroote2016 {
 
     /// Fibre length and cos α at MTC length `l` with tendon length `lt`.
     fn fiber(&self, l: f64, lt: f64) -> (f64, f64) {
+        let g = self.fiber_geometry(l, lt);
+        (g.lm, g.cos)
+    }
+
+    /// [`Self::fiber`] with the values before its clamps (the slope is zero
+    /// where one holds).
+    fn fiber_geometry(&self, l: f64, lt: f64) -> FiberGeometry {
         let lopt = self.hill.optimal_fiber_length;
-        let along = (l - lt).max(1e-9 * lopt);
-        let lm = (along * along + self.height * self.height).sqrt();
-        let lm = lm.clamp(FIBER_LENGTH_BOUNDS.0 * lopt, FIBER_LENGTH_BOUNDS.1 * lopt);
-        let cos = (along / lm).clamp(0.0, 1.0).max(1e-3);
-        (lm, cos)
+        let along_free = l - lt;
+        let along = along_free.max(1e-9 * lopt);
+        let lm_free = (along * along + self.height * self.height).sqrt();
+        let lm = lm_free.clamp(FIBER_LENGTH_BOUNDS.0 * lopt, FIBER_LENGTH_BOUNDS.1 * lopt);
+        let cos_free = along / lm;
+        let cos = cos_free.clamp(0.0, 1.0).max(1e-3);
+        FiberGeometry { along_free, along, lm_free, lm, cos_free, cos }
     }
 
     /// Normalised fibre velocity that balances normalised tendon force `ft`,
@@ -216,12 +235,12 @@ impl DeGroote2016 {
         let a = self.activation(input.activation);
         let ft = x.clamp(TENDON_FORCE_BOUNDS.0, TENDON_FORCE_BOUNDS.1);
         let tln = self.tendon_length_norm(ft);
-        let (lm, cos) = self.fiber(input.length, tln * h.tendon_slack_length);
-        let lcen = lm * self.lopt_inverse;
+        let geometry = self.fiber_geometry(input.length, tln * h.tendon_slack_length);
+        let lcen = geometry.lm * self.lopt_inverse;
         let (fl, dfl) = self.active_force_length_with_slope(lcen);
         let (fp, dfp) = self.passive_force_length_with_slope(lcen);
-        let (vn, dvn_dfv) = self.fiber_velocity(a, fl, fp, cos, ft);
-        Balance { ft, tln, lm, cos, fl, dfl, fp, dfp, vn, dvn_dfv }
+        let (vn, dvn_dfv) = self.fiber_velocity(a, fl, fp, geometry.cos, ft);
+        Balance { ft, tln, geometry, fl, dfl, fp, dfp, vn, dvn_dfv }
     }
 
     /// d f̃_T/dt at balance `b`: f_T'(l̃_T) (L̇ − v_M/cos α)/l_ts, where eq S1's
@@ -230,7 +249,7 @@ impl DeGroote2016 {
         let h = &self.hill;
         let vmax = h.max_contraction_velocity * h.optimal_fiber_length;
         let vm = b.vn * vmax;
-        let dlt = input.speed - vm / b.cos;
+        let dlt = input.speed - vm / b.geometry.cos;
         self.k_t * (b.ft + C3) * dlt / h.tendon_slack_length
     }
 }
@@ -288,7 +307,7 @@ impl Contraction for DeGroote2016 {
         let a = self.activation(input.activation);
         let b = self.balance(input, x);
         let dft = self.tendon_force_rate(input, &b);
-        let Balance { ft, tln, lm, cos, fl, fp, vn, .. } = b;
+        let Balance { ft, tln, fl, fp, vn, geometry: FiberGeometry { lm, cos, .. }, .. } = b;
         let lt = tln * lts;
         let vm = vn * vmax;
         let fv = Self::force_velocity(vn);
@@ -331,25 +350,22 @@ impl Contraction for DeGroote2016 {
         if !(x > TENDON_FORCE_BOUNDS.0 && x < TENDON_FORCE_BOUNDS.1) {
             return Some((rate, 0.0));
         }
-        let along_free = input.length - b.tln * lts;
+        let FiberGeometry { along_free, along, lm_free, lm, cos_free, cos } = b.geometry;
         let d_along = if along_free > 1e-9 * lopt { -lts / (self.k_t * (b.ft + C3)) } else { 0.0 };
-        let along = along_free.max(1e-9 * lopt);
-        let lm_free = (along * along + self.height * self.height).sqrt();
-        let dlm = if lm_free > FIBER_LENGTH_BOUNDS.0 * lopt && lm_free < FIBER_LENGTH_BOUNDS.1 * lopt { along / b.lm * d_along } else { 0.0 };
-        let cos_free = along / b.lm;
-        let dcos = if cos_free > 1e-3 && cos_free < 1.0 { d_along / b.lm - along * dlm / (b.lm * b.lm) } else { 0.0 };
+        let dlm = if lm_free > FIBER_LENGTH_BOUNDS.0 * lopt && lm_free < FIBER_LENGTH_BOUNDS.1 * lopt { along / lm * d_along } else { 0.0 };
+        let dcos = if cos_free > 1e-3 && cos_free < 1.0 { d_along / lm - along * dlm / (lm * lm) } else { 0.0 };
         let (dfl, dfp) = (b.dfl * dlm / lopt, b.dfp * dlm / lopt);
         let afl_free = a * b.fl;
         let afl = afl_free.max(1e-12);
         let dafl = if afl_free > 1e-12 { a * dfl } else { 0.0 };
         // d(f̃_T / cos α)/df̃_T
-        let dload = 1.0 / b.cos - b.ft * dcos / (b.cos * b.cos);
+        let dload = 1.0 / cos - b.ft * dcos / (cos * cos);
         let (lo, hi) = VELOCITY_LIMITS;
         let beta = self.params.fiber_damping;
         let dvn = if b.vn <= lo || b.vn >= hi {
             0.0
         } else if beta <= 0.0 {
-            let fv = (b.ft / b.cos - b.fp) / afl;
+            let fv = (b.ft / cos - b.fp) / afl;
             let dfv = (dload - dfp - fv * dafl) / afl;
             b.dvn_dfv * dfv
         } else {
@@ -359,8 +375,8 @@ impl Contraction for DeGroote2016 {
             -(dafl * Self::force_velocity(b.vn) + dfp - dload) / (afl * dfv_dv + beta)
         };
         // rate = k_T (f̃_T + c₃)(L̇ − v_M/cos α)/l_ts
-        let dlt_rate = input.speed - b.vn * vmax / b.cos;
-        let d_dlt_rate = -vmax * (dvn / b.cos - b.vn * dcos / (b.cos * b.cos));
+        let dlt_rate = input.speed - b.vn * vmax / cos;
+        let d_dlt_rate = -vmax * (dvn / cos - b.vn * dcos / (cos * cos));
         let slope = self.k_t / lts * (dlt_rate + (b.ft + C3) * d_dlt_rate);
         Some((rate, slope))
     }
