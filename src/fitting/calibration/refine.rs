@@ -214,7 +214,19 @@ pub fn uncertainty(residuals: &(dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync), x: &
     let rss: f64 = r0.iter().map(|r| r * r).sum();
     let sigma2 = rss / (m as f64 - p as f64).max(1.0);
     let jtj = j.transpose() * &j;
-    let inv = jtj.try_inverse()?;
+    // Two parameters that enter the model alike (Buchanan's γ₁ = γ₂: the
+    // filter is symmetric in them) give equal Jacobian columns, and JᵀJ is
+    // singular to the last bit: a ridge of 1e-12 of the largest diagonal
+    // keeps every other parameter's error and gives those an unbounded one
+    // (reported not identifiable) instead of no uncertainty at all.
+    let inv = jtj.clone().try_inverse().or_else(|| {
+        let ridge = 1e-12 * jtj.diagonal().max();
+        let mut ridged = jtj.clone();
+        for i in 0..p {
+            ridged[(i, i)] += ridge;
+        }
+        ridged.try_inverse()
+    })?;
     let cov = inv * sigma2;
     let se: Vec<f64> = (0..p).map(|i| cov[(i, i)].max(0.0).sqrt()).collect();
     let correlation = (0..p).map(|i| (0..p).map(|k| cov[(i, k)] / (se[i] * se[k]).max(1e-300)).collect()).collect();
@@ -244,5 +256,18 @@ mod tests {
         assert!(!why.out_of_budget(), "{why}");
         let (_, evals, why) = refine(&res, &[0.0], &[[-10.0, 10.0]], 2, MINPACK_TOLERANCE);
         assert_eq!((evals, why), (1, Termination::Budget(2)));
+    }
+
+    // Analytic: a and b enter only as a + b (equal Jacobian columns, JᵀJ
+    // exactly singular); c is decoupled from them, so its variance is
+    // σ²/(1² + 0.5²) with σ² = RSS/(m − p) = 0.02/1 at x = (0.5, 0.5, 3).
+    #[test]
+    fn parameters_that_enter_alike_get_an_unbounded_error_and_the_rest_theirs() {
+        let res = |x: &[f64]| Some(vec![x[0] + x[1] - 1.0, 2.0 * (x[0] + x[1]) - 2.1, x[2] - 3.0, 0.5 * x[2] - 1.4]);
+        let u = uncertainty(&res, &[0.5, 0.5, 3.0], &[[0.0, 1.0], [0.0, 1.0], [0.0, 10.0]]).expect("an uncertainty");
+        // (The ridge's conditioning, 10¹², costs c's error its fifth digit.)
+        assert!((u.std_error[2] / (0.02f64 / 1.25).sqrt() - 1.0).abs() < 1e-4, "{:?}", u.std_error);
+        assert!(u.std_error[0] > 1e3 && u.std_error[1] > 1e3, "{:?}", u.std_error);
+        assert!((u.correlation[0][1] + 1.0).abs() < 1e-6, "{:?}", u.correlation);
     }
 }
