@@ -150,7 +150,15 @@ impl DeGroote2016 {
 
     /// Inverse of [`Self::force_velocity`].
     pub fn force_velocity_inverse(fv: f64) -> f64 {
-        (((fv - D4) / D1).sinh() - D3) / D2
+        Self::force_velocity_inverse_with_slope(fv).0
+    }
+
+    /// The inverse curve ṽ = (sinh s − d₃)/d₂ and its slope dṽ/df_V =
+    /// cosh s/(d₁d₂), s = (f_V − d₄)/d₁, both from one exponential.
+    fn force_velocity_inverse_with_slope(fv: f64) -> (f64, f64) {
+        let e = ((fv - D4) * (1.0 / D1)).exp();
+        let e_inverse = 1.0 / e;
+        ((0.5 * (e - e_inverse) - D3) * (1.0 / D2), 0.5 * (e + e_inverse) * (1.0 / (D1 * D2)))
     }
 
     /// Passive force–length multiplier f_P(l̃) (eq S3, measured from the
@@ -199,8 +207,7 @@ impl DeGroote2016 {
 
     /// Normalised fibre velocity that balances normalised tendon force `ft`,
     /// and without damping the inverse curve's slope dṽ/df_V there (0 at a
-    /// velocity limit): ṽ = (sinh s − d₃)/d₂ and dṽ/df_V = cosh s/(d₁d₂),
-    /// s = (f_V − d₄)/d₁, both from one exponential.
+    /// velocity limit).
     fn fiber_velocity(&self, a: f64, fl: f64, fp: f64, cos: f64, ft: f64) -> (f64, f64) {
         let beta = self.params.fiber_damping;
         let afl = (a * fl).max(1e-12);
@@ -213,9 +220,7 @@ impl DeGroote2016 {
             } else if fv >= fv_hi {
                 (hi, 0.0)
             } else {
-                let e = ((fv - D4) * (1.0 / D1)).exp();
-                let e_inverse = 1.0 / e;
-                ((0.5 * (e - e_inverse) - D3) * (1.0 / D2), 0.5 * (e + e_inverse) * (1.0 / (D1 * D2)))
+                Self::force_velocity_inverse_with_slope(fv)
             };
         }
         // a f_L f_V(v) + f_P + β v = f̃_T / cos α, increasing in v.
