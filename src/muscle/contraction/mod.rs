@@ -346,8 +346,8 @@ mod tests {
         MtcInput { length: 0.3 + 0.02 * (1.3 * t).sin(), speed: 0.026 * (1.3 * t).cos(), activation: 0.05 + 0.5 * (0.5 - 0.5 * (2.0 * t).cos()) * pulse }
     }
 
-    /// Forces of the swing at step `dt` (inputs interpolated over `sub`
-    /// substeps of each 4 ms interval), and model evaluations per interval.
+    /// Forces of the swing at the end of each 4 ms interval, integrated in `sub`
+    /// substeps (inputs interpolated), and model evaluations per interval.
     fn forces(model: &Counted, sub: usize, accepted: f64) -> (Vec<f64>, f64) {
         const DT: f64 = 0.004;
         const N: usize = 2500;
